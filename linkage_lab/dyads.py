@@ -1,0 +1,180 @@
+"""Dyads from G-manifold coefficients and back (notes, sec. 1), and MOC rows (sec. 2).
+
+* RR: fixed pivot (a, b), moving pivot (u, v) in the moving frame, length l:
+  q = [1, -v, u, -b, a, a v - b u, (a u + b v)/2, (u²+v²+a²+b²-l²)/4].
+* PR: moving point (u, v) slides on the fixed line L1 X + L2 Y + L3 = 0:
+  q = [0, 0, 0, 2 L2, -2 L1, 2(L2 u - L1 v), -(L1 u + L2 v), L3].
+* RP: fixed point (c1, c2) lies on the moving-frame line M1 u + M2 v + M3 = 0:
+  q = [0, 2 M2, -2 M1, 0, 0, 2(M1 c2 - M2 c1), -(M1 c1 + M2 c2), M3].
+
+q1 = 0 marks a prismatic joint; which pair of (q2, q3), (q4, q5) vanishes tells
+PR from RP.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .problem import MotionConstraint
+
+PRISMATIC_TOL = 1e-9  # |q1| / |q| below this is a prismatic dyad
+
+
+@dataclass(frozen=True)
+class Dyad:
+    """One dyad of a four-bar, in the fixed frame and the moving (coupler) frame.
+
+    Attributes
+    ----------
+    type : str
+        "RR", "PR" (slider on a fixed line) or "RP" (moving line through a fixed point).
+    q : ndarray (8,)
+        Its G-manifold coefficients (Eq. 30), unit norm.
+    fixed_pivot : complex or None
+        RR: the fixed pivot; RP: the fixed point the moving line passes through.
+    moving_pivot : complex or None
+        RR: the moving pivot in the moving frame; PR: the sliding point (moving frame).
+    length : float or None
+        RR: link length.
+    line : tuple or None
+        PR: (L1, L2, L3) of the fixed line; RP: (M1, M2, M3) of the moving-frame line,
+        with (L1, L2) (or (M1, M2)) of unit length.
+    """
+
+    type: str
+    q: np.ndarray
+    fixed_pivot: complex | None = None
+    moving_pivot: complex | None = None
+    length: float | None = None
+    line: tuple[float, float, float] | None = None
+
+    @property
+    def is_revolute(self) -> bool:
+        return self.type == "RR"
+
+
+def dyad_from_q(q: np.ndarray, tol: float = PRISMATIC_TOL) -> Dyad | None:
+    """Read a dyad off G-manifold coefficients; None if q is no real dyad.
+
+    Examples
+    --------
+    >>> d = dyad_from_q(q_from_rr(0.5 + 1j, 2 - 1j, 3.0))
+    >>> d.type, d.fixed_pivot, d.moving_pivot, round(d.length, 12)
+    ('RR', (0.5+1j), (2-1j), 3.0)
+    """
+    q = np.asarray(q, dtype=float)
+    norm = np.linalg.norm(q)
+    if norm == 0 or not np.all(np.isfinite(q)):
+        return None
+    q = q / norm
+    if abs(q[0]) > tol:
+        p = q / q[0]
+        u, v, a, b = p[2], -p[1], p[4], -p[3]
+        l2 = u * u + v * v + a * a + b * b - 4 * p[7]
+        if l2 <= 0:
+            return None
+        return Dyad("RR", q * np.sign(q[0]), complex(a, b), complex(u, v), float(np.sqrt(l2)))
+    s23, s45 = np.hypot(q[1], q[2]), np.hypot(q[3], q[4])
+    if max(s23, s45) <= tol:
+        return None  # only an orientation condition: no dyad
+    if s23 <= s45:  # PR
+        L1, L2, L3 = -q[4] / 2, q[3] / 2, q[7]
+        M = np.array([[2 * L2, -2 * L1], [-L1, -L2]])
+        u, v = np.linalg.solve(M, q[5:7])
+        k = np.hypot(L1, L2)
+        return Dyad("PR", q, moving_pivot=complex(u, v), line=(L1 / k, L2 / k, L3 / k))
+    M1, M2, M3 = -q[2] / 2, q[1] / 2, q[7]
+    M = np.array([[-2 * M2, 2 * M1], [-M1, -M2]])
+    c1, c2 = np.linalg.solve(M, q[5:7])
+    k = np.hypot(M1, M2)
+    return Dyad("RP", q, fixed_pivot=complex(c1, c2), line=(M1 / k, M2 / k, M3 / k))
+
+
+def q_from_rr(fixed_pivot: complex, moving_pivot: complex, length: float) -> np.ndarray:
+    """G-manifold coefficients of an RR dyad, q1 = 1 (notes, sec. 1)."""
+    a, b = fixed_pivot.real, fixed_pivot.imag
+    u, v = moving_pivot.real, moving_pivot.imag
+    return np.array([1, -v, u, -b, a, a * v - b * u, (a * u + b * v) / 2, (u * u + v * v + a * a + b * b - length**2) / 4])
+
+
+def q_from_pr(line: tuple[float, float, float], moving_pivot: complex) -> np.ndarray:
+    """Coefficients of a PR dyad: moving point ``moving_pivot`` on the fixed ``line``."""
+    L1, L2, L3 = line
+    u, v = moving_pivot.real, moving_pivot.imag
+    return np.array([0, 0, 0, 2 * L2, -2 * L1, 2 * (L2 * u - L1 * v), -(L1 * u + L2 * v), L3])
+
+
+def q_from_rp(fixed_pivot: complex, line: tuple[float, float, float]) -> np.ndarray:
+    """Coefficients of an RP dyad: the moving-frame ``line`` passes through ``fixed_pivot``."""
+    M1, M2, M3 = line
+    c1, c2 = fixed_pivot.real, fixed_pivot.imag
+    return np.array([0, 2 * M2, -2 * M1, 0, 0, 2 * (M1 * c2 - M2 * c1), -(M1 * c1 + M2 * c2), M3])
+
+
+def q_from_dyad(dyad: Dyad) -> np.ndarray:
+    """Coefficients of any dyad (inverse of :func:`dyad_from_q`, up to scale)."""
+    if dyad.type == "RR":
+        return q_from_rr(dyad.fixed_pivot, dyad.moving_pivot, dyad.length)
+    if dyad.type == "PR":
+        return q_from_pr(dyad.line, dyad.moving_pivot)
+    return q_from_rp(dyad.fixed_pivot, dyad.line)
+
+
+def motion_constraint_rows(constraints) -> np.ndarray:
+    """Linear rows C with C q = 0 for the MOC (notes, sec. 2); shape (rows, 8).
+
+    Examples
+    --------
+    >>> from linkage_lab.problem import MotionConstraint
+    >>> C = motion_constraint_rows([MotionConstraint("fixed_pivot_at", point=(2.0, 3.0))])
+    >>> bool(np.allclose(C @ q_from_rr(2 + 3j, 1j, 1.0), 0))
+    True
+    """
+    rows = []
+    for c in constraints:
+        r = np.zeros(8)
+        if c.type == "fixed_pivot_on_line":
+            L1, L2, L3 = c.line()
+            r[[4, 3, 0]] = L1, -L2, L3
+            rows.append(r)
+        elif c.type == "fixed_pivot_at":
+            X0, Y0 = c.point
+            r1, r2 = np.zeros(8), np.zeros(8)
+            r1[[4, 0]] = 1, -X0
+            r2[[3, 0]] = 1, Y0
+            rows += [r1, r2]
+        elif c.type == "moving_pivot_on_line":
+            M1, M2, M3 = c.line()
+            r[[2, 1, 0]] = M1, -M2, M3
+            rows.append(r)
+        elif c.type == "moving_pivot_at":
+            U0, V0 = c.point
+            r1, r2 = np.zeros(8), np.zeros(8)
+            r1[[2, 0]] = 1, -U0
+            r2[[1, 0]] = 1, V0
+            rows += [r1, r2]
+    return np.array(rows).reshape(-1, 8)
+
+
+def meets_constraint(dyad: Dyad, constraint: MotionConstraint, tol: float) -> bool:
+    """Whether a dyad meets a MOC geometrically, not only through a vanishing row.
+
+    A prismatic dyad makes some MOC rows vanish identically (its pivot lies at
+    infinity): a fixed-pivot line lets through every RP dyad and PR dyads
+    perpendicular to it. Such a dyad meets the row but not the constraint.
+    """
+    kind = constraint.type
+    if kind.startswith("fixed"):
+        if dyad.type == "PR":
+            return False
+        p = dyad.fixed_pivot
+    else:
+        if dyad.type == "RP":
+            return False
+        p = dyad.moving_pivot
+    if kind.endswith("_at"):
+        return abs(p - complex(*constraint.point)) <= tol
+    L1, L2, L3 = constraint.line()
+    return abs(L1 * p.real + L2 * p.imag + L3) <= tol

@@ -1,0 +1,55 @@
+"""Exceptions raised by linkage_lab.
+
+Two kinds of refusal exist, mirroring the paper's Table 1:
+
+* :class:`ProblemError` -- the input itself is malformed (a key is missing, a
+  number is not finite, a constraint has the wrong shape).
+* :class:`UnderconstrainedError` -- the input is well formed but the problem
+  cannot be solved as posed; the message names the constraint to add.
+
+Both derive from :class:`LinkageLabError`, so a caller can catch one type.
+"""
+
+from __future__ import annotations
+
+
+class LinkageLabError(Exception):
+    """Base class of every error this package raises on purpose."""
+
+
+class ProblemError(LinkageLabError, ValueError):
+    """Bad input: names the offending field and how to fix it.
+
+    Examples
+    --------
+    >>> raise ProblemError("positions[2].x", "is NaN", "give a finite number")
+    Traceback (most recent call last):
+    ...
+    linkage_lab.errors.ProblemError: positions[2].x is NaN: give a finite number
+    """
+
+    def __init__(self, field: str, problem: str, fix: str = ""):
+        self.field = field
+        self.problem = problem
+        self.fix = fix
+        message = f"{field} {problem}" + (f": {fix}" if fix else "")
+        super().__init__(message)
+
+
+class UnderconstrainedError(LinkageLabError):
+    """A cell of Table 1 that needs more constraints (or cannot be solved).
+
+    Attributes
+    ----------
+    m, n : int
+        Number of poses and of path points.
+    needs : dict
+        What would make the problem solvable, e.g. ``{"mixed": 1}`` or
+        ``{"motion": 1}``; empty for a cell that no constraint can rescue.
+    """
+
+    def __init__(self, message: str, m: int, n: int, needs: dict | None = None):
+        self.m = m
+        self.n = n
+        self.needs = dict(needs or {})
+        super().__init__(message)

@@ -1,0 +1,91 @@
+"""Known four-bars to synthesize from: the paper's Example 1 mechanism and random ones.
+
+A synthesis method is tested best against a mechanism whose answer is known:
+sample positions exactly along its motion, synthesize, compare. These helpers
+build such mechanisms and problems.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .dyads import Dyad
+from .fourbar import FourBar
+from .problem import Position, Problem
+
+
+def fourbar_from_points(input_fixed, input_moving, output_fixed, output_moving, coupler_point,
+                        coupler_angle: float = 0.0) -> FourBar:
+    """A four-bar given by its pivots and coupler point in one configuration (fixed frame).
+
+    Examples
+    --------
+    >>> fb = example1_mechanism()
+    >>> {k: round(float(v), 4) for k, v in fb.link_lengths().items()}
+    {'ground': 5.099, 'input': 1.4142, 'coupler': 3.1623, 'output': 4.2426}
+    """
+    P, rot = complex(*coupler_point), np.exp(-1j * coupler_angle)
+    f1, m1, f2, m2 = (complex(*p) for p in (input_fixed, input_moving, output_fixed, output_moving))
+    return FourBar(Dyad("RR", None, f1, (m1 - P) * rot, abs(m1 - f1)),
+                   Dyad("RR", None, f2, (m2 - P) * rot, abs(m2 - f2)))
+
+
+def example1_mechanism() -> FourBar:
+    """The paper's Example 1 source mechanism (Table 2), coupler angle 0 at its coupler point."""
+    return fourbar_from_points((-3.0, 0.0), (-2.0, 1.0), (2.0, 1.0), (-1.0, 4.0), (1.0, -1.0), 0.0)
+
+
+def random_grashof_fourbar(rng: np.random.Generator, max_tries: int = 1000) -> FourBar:
+    """A random crank-rocker of size about 1-3 with a random coupler point and frame.
+
+    Examples
+    --------
+    >>> random_grashof_fourbar(np.random.default_rng(0)).grashof()
+    'crank-rocker'
+    """
+    for _ in range(max_tries):
+        ground, crank, coupler, rocker = rng.uniform(0.3, 1.0), *rng.uniform(1.0, 3.0, 3)
+        crank = rng.uniform(0.3, 0.9) * min(ground, coupler, rocker) if rng.random() < 0.5 else crank
+        lengths = np.array([ground, crank, coupler, rocker])
+        if lengths.argmin() != 1:
+            ground, crank = max(ground, crank), min(ground, crank)
+            lengths = np.array([ground, crank, coupler, rocker])
+        if lengths.argmin() != 1 or lengths.min() + lengths.max() >= lengths.sum() - lengths.min() - lengths.max():
+            continue
+        A0 = complex(*rng.uniform(-1, 1, 2))
+        B0 = A0 + ground * np.exp(1j * rng.uniform(0, 2 * np.pi))
+        a_m = complex(*rng.uniform(-2, 2, 2))
+        b_m = a_m + coupler * np.exp(1j * rng.uniform(0, 2 * np.pi))
+        fb = FourBar(Dyad("RR", None, A0, a_m, crank), Dyad("RR", None, B0, b_m, rocker))
+        if fb.grashof() == "crank-rocker" and len(fb.circuits()) == 2:
+            return fb
+    raise RuntimeError("no Grashof four-bar found")  # pragma: no cover
+
+
+def sample_problem(fourbar: FourBar, m: int, n: int, rng: np.random.Generator, sense: int = 1,
+                   span: float = 0.8, circuit: int = 0, pose_indices=None, name: str = "") -> Problem:
+    """m poses and n path points taken exactly from a four-bar's motion.
+
+    The crank turns over ``span`` of a full turn from a random start, in the
+    ``sense`` ±1; m + n crank angles are drawn (sorted along the motion) and m
+    of them, at random unless ``pose_indices`` says which, carry their
+    coupler angle.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(1)
+    >>> p = sample_problem(random_grashof_fourbar(rng), 2, 4, rng)
+    >>> p.m, p.n
+    (2, 4)
+    """
+    count = m + n
+    start = rng.uniform(0, 2 * np.pi)
+    fractions = np.sort(rng.uniform(0, 1, count))
+    fractions = (fractions - fractions[0]) / max(fractions[-1] - fractions[0], 1e-12)
+    phi = start + sense * 2 * np.pi * span * fractions
+    c = fourbar.circuits()[circuit]
+    point, zeta = fourbar.coupler_pose(phi, c.sign)
+    poses = set(rng.choice(count, size=m, replace=False).tolist()) if pose_indices is None else set(pose_indices)
+    positions = tuple(Position(float(p.real), float(p.imag), float(zeta[i]) if i in poses else None)
+                      for i, p in enumerate(point))
+    return Problem(positions, name)

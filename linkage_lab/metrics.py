@@ -1,0 +1,80 @@
+"""The paper's error measures (Sec. 6).
+
+* mean path error: mean over all m + n positions of the distance from the
+  position to the coupler curve traced on one circuit;
+* max angle error: max over the poses of the wrapped difference between the
+  pose's angle and the coupler angle at the configuration on that circuit
+  nearest to the pose.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .fourbar import Circuit
+
+
+def wrap_angle(a):
+    """Angle(s) wrapped to (-π, π].
+
+    Examples
+    --------
+    >>> round(float(wrap_angle(3 * np.pi / 2)), 6)
+    -1.570796
+    """
+    return np.pi - np.mod(np.pi - np.asarray(a, dtype=float), 2 * np.pi)
+
+
+@dataclass(frozen=True)
+class CircuitErrors:
+    """How well one circuit of a linkage meets the positions.
+
+    Attributes
+    ----------
+    path_errors : ndarray
+        Distance of each position to the coupler curve.
+    angle_errors : ndarray
+        Wrapped orientation difference at each pose (NaN at path points).
+    parameters : ndarray
+        Loop parameter of the configuration nearest to each position.
+    """
+
+    path_errors: np.ndarray
+    angle_errors: np.ndarray
+    parameters: np.ndarray
+
+    @property
+    def mean_path_error(self) -> float:
+        return float(np.mean(self.path_errors))
+
+    @property
+    def max_angle_error(self) -> float | None:
+        """Largest |angle error| over the poses; None when there are no poses."""
+        a = self.angle_errors[~np.isnan(self.angle_errors)]
+        return float(np.max(np.abs(a))) if a.size else None
+
+
+def circuit_errors(circuit: Circuit, z, angles) -> CircuitErrors:
+    """Errors of one circuit against positions ``z`` and pose ``angles`` (NaN for points).
+
+    Examples
+    --------
+    A position the linkage passes through exactly has zero error:
+
+    >>> from linkage_lab.dyads import Dyad
+    >>> from linkage_lab.fourbar import FourBar
+    >>> crank = Dyad("RR", None, -3 + 0j, (-2 + 1j) - (1 - 1j), 2 ** 0.5)
+    >>> rocker = Dyad("RR", None, 2 + 1j, (-1 + 4j) - (1 - 1j), 18 ** 0.5)
+    >>> fb = FourBar(crank, rocker)
+    >>> errs = [circuit_errors(c, [1 - 1j], [0.0]) for c in fb.circuits()]
+    >>> round(min(e.mean_path_error for e in errs), 9), round(min(e.max_angle_error for e in errs), 9)
+    (0.0, 0.0)
+    """
+    z = np.asarray(z, dtype=complex)
+    angles = np.asarray(angles, dtype=float)
+    s = circuit.nearest(z)
+    point, zeta = circuit.at(s)
+    diff = np.where(np.isnan(angles), np.nan, wrap_angle(np.nan_to_num(angles) - zeta))
+    return CircuitErrors(np.abs(point - z), diff, s)

@@ -1,0 +1,42 @@
+"""Planar quaternions of poses: the kinematic mapping (Eqs. 26-29).
+
+A pose (x, y, ζ) maps the moving-frame point w to R(ζ) w + (x, y). Its planar
+quaternion Z = (Z1, Z2, Z3, Z4) is
+
+    Z1 = (x cos ζ/2 + y sin ζ/2) / 2,   Z2 = (-x sin ζ/2 + y cos ζ/2) / 2,
+    Z3 = sin ζ/2,                        Z4 = cos ζ/2,
+
+and back: x = 2 (Z1 Z4 - Z2 Z3), y = 2 (Z1 Z3 + Z2 Z4), ζ = 2 atan2(Z3, Z4).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def to_quaternion(x, y, zeta) -> np.ndarray:
+    """Planar quaternions (..., 4) of poses (Eqs. 26-29).
+
+    Examples
+    --------
+    >>> to_quaternion(2.0, 0.0, 0.0).tolist()
+    [1.0, 0.0, 0.0, 1.0]
+    """
+    x, y, zeta = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x, y, zeta)))
+    c, s = np.cos(zeta / 2), np.sin(zeta / 2)
+    return np.stack([(x * c + y * s) / 2, (-x * s + y * c) / 2, s, c], axis=-1)
+
+
+def from_quaternion(Z) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Poses (x, y, ζ) of planar quaternions, ζ in (-2π, 2π].
+
+    Examples
+    --------
+    >>> x, y, zeta = from_quaternion(to_quaternion(1.0, -2.0, 0.5))
+    >>> [round(float(v), 12) for v in (x, y, zeta)]
+    [1.0, -2.0, 0.5]
+    """
+    Z = np.asarray(Z, dtype=float)
+    Z1, Z2, Z3, Z4 = np.moveaxis(Z, -1, 0)
+    norm2 = Z3**2 + Z4**2
+    return 2 * (Z1 * Z4 - Z2 * Z3) / norm2, 2 * (Z1 * Z3 + Z2 * Z4) / norm2, 2 * np.arctan2(Z3, Z4)

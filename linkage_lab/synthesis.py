@@ -1,0 +1,461 @@
+"""Unified path, motion and mixed synthesis: Algorithm 1 over every cell of Table 1.
+
+For m poses and n path points:
+
+1. :func:`classify` reads the problem's cell of Table 1 and refuses it, naming
+   what to add, when it cannot be solved;
+2. for each sense of the crank along the input order, a Fourier task curve is
+   fitted through all m + n positions (Eqs. 18-23) and the MSP z1, z2, z3 are
+   found from the poses and MIC (Eq. 17), or, with no poses, by making
+   |P + z2 + z3 exp(jωt)| constant (pure path synthesis);
+3. every path point gets the orientation of Eq. 16, so all m + n positions are
+   poses; with no path points the poses are used as given;
+4. the poses' planar quaternions (Eqs. 26-29) give the G-manifold fit (Eqs.
+   30-41) with the MOC as hard constraints, whose pencil meets the quadrics of
+   Eq. 42 in up to four dyads (RR, PR, RP);
+5. dyads of one orientation set are paired into four-bars, each circuit is
+   traced and scored with the paper's errors, and the linkages are ranked.
+
+The whole computation runs in coordinates centred on the positions and scaled
+to unit RMS radius, so the answer does not depend on where the problem sits.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .dyads import Dyad, dyad_from_q, meets_constraint, motion_constraint_rows, q_from_dyad
+from .errors import ProblemError, UnderconstrainedError
+from .fourbar import FourBar
+from .fourier import TaskCurve, fit_task_curve
+from .gmanifold import ManifoldFit, fit_manifold, intersect_pencil, manifold_rows
+from .metrics import CircuitErrors, circuit_errors
+from .orientation import MSP, path_msp, solve_msp
+from .problem import Crank, Coupler, MixedConstraints, MotionConstraint, Problem
+from .quaternion import to_quaternion
+
+SENSES = {"ccw": 2 * np.pi, "cw": -2 * np.pi}
+MIC_NAMES = {"coupler": "coupler (r, alpha, delta)", "fixed_pivot": "fixed pivot", "crank": "crank (length, theta1, phi0)"}
+MOC_HINT = "fixed_pivot_on_line, fixed_pivot_at, moving_pivot_on_line or moving_pivot_at"
+
+
+def _plural(k: int, word: str) -> str:
+    return f"{k} {word}" + ("" if k == 1 else "s")
+
+
+def _cell_name(m: int, n: int) -> str:
+    return f"{_plural(m, 'pose')} and {_plural(n, 'path point')}"
+
+
+@dataclass(frozen=True)
+class Case:
+    """The problem's cell of Table 1 and how each stage is constrained.
+
+    Attributes
+    ----------
+    m, n : int
+        Poses and path points.
+    table1 : str
+        The cell's entry in Table 1 ("FD", "FD*", "1 MIC", "2 MIC*", "1 MOC", ...).
+    msp : str
+        "over-constrained", "fully constrained", "path" (no poses) or "none" (no path points).
+    motion : str
+        "over-constrained" or "fully constrained" G-manifold fit.
+    """
+
+    m: int
+    n: int
+    table1: str
+    msp: str
+    motion: str
+    mixed_constraints: int
+    motion_constraint_rows: int
+
+    def to_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+def table1_entry(m: int, n: int) -> str:
+    """The entry of the paper's Table 1 for m poses and n path points.
+
+    Examples
+    --------
+    >>> [table1_entry(2, 4), table1_entry(1, 3), table1_entry(3, 0), table1_entry(0, 4), table1_entry(2, 1)]
+    ['1 MIC', '2 MIC*', '2 MOC', 'FD*', 'X']
+    """
+    if m == 0:
+        return "X" if n < 4 else ("FD*" if n == 4 else "FD")
+    if m == 1:
+        return "X" if n < 3 else ("2 MIC*" if n == 3 else "2 MIC")
+    if m == 2:
+        return "X" if n < 2 else "1 MIC"
+    if m == 3 and n < 2:
+        return "2 MOC" if n == 0 else "1 MOC"
+    if m == 4 and n == 0:
+        return "1 MOC"
+    return "FD"
+
+
+def classify(problem: Problem) -> Case:
+    """Place the problem in Table 1, or refuse it with what would make it solvable.
+
+    Raises
+    ------
+    UnderconstrainedError
+        For a cell marked X, or when MIC or MOC are missing. The message names
+        every missing constraint; ``needs`` counts them.
+
+    Examples
+    --------
+    >>> p = Problem.from_dict({"positions": [{"x": 0, "y": 0, "angle": 0}] + [{"x": i, "y": i * i} for i in (1, 2, 3)]
+    ...                        + [{"x": 5, "y": 1, "angle": 1}, {"x": 6, "y": 0}]})
+    >>> classify(p)
+    Traceback (most recent call last):
+    ...
+    linkage_lab.errors.UnderconstrainedError: 2 poses and 4 path points: add 1 mixed constraint (coupler (r, alpha, delta), fixed pivot or crank (length, theta1, phi0)) (Table 1: 1 MIC)
+    """
+    m, n = problem.m, problem.n
+    N = m + n
+    entry = table1_entry(m, n)
+    cell = _cell_name(m, n)
+    if m == 0 and n < 4:
+        raise UnderconstrainedError(
+            f"{cell}: pure path synthesis needs at least 4 path points (Table 1: X); add {4 - n} path point(s)",
+            m, n, {"positions": 4 - n})
+    if n > 0 and N < 4:
+        raise UnderconstrainedError(
+            f"{cell}: a Fourier task curve needs at least 4 positions (Table 1: X); add {4 - N} pose(s) or path point(s)",
+            m, n, {"positions": 4 - N})
+    if n == 0 and m < 3:
+        raise UnderconstrainedError(
+            f"{cell}: poses alone need at least 3 poses, and 5 conditions with motion constraints (Table 1: X); "
+            "add poses, or path points to make at least 4 positions", m, n, {"positions": 3 - m})
+    mic = problem.mixed_constraints
+    c = problem.motion_rows
+    needs: dict[str, int] = {}
+    parts = []
+    if m > 0 and n > 0:
+        unknown = 3 - mic.count
+        if m < unknown:
+            needs["mixed"] = unknown - m
+            missing = [MIC_NAMES[k] for k, v in (("coupler", mic.coupler), ("fixed_pivot", mic.fixed_pivot),
+                                                  ("crank", mic.crank)) if v is None]
+            parts.append(f"add {_plural(unknown - m, 'mixed constraint')} ({', '.join(missing[:-1])} or {missing[-1]})"
+                         if len(missing) > 1 else f"add the {missing[0]} mixed constraint")
+        msp = "over-constrained" if m > unknown else "fully constrained"
+    else:
+        msp = "path" if m == 0 else "none"
+    conditions = N + c
+    if conditions < 5:
+        needs["motion"] = 5 - conditions
+        parts.append(f"add {_plural(5 - conditions, 'motion constraint')} ({MOC_HINT}): "
+                     f"the G-manifold fit needs 5 conditions and has {conditions}")
+    if parts:
+        raise UnderconstrainedError(f"{cell}: " + " and ".join(parts) + f" (Table 1: {entry})", m, n, needs)
+    if c > 5:
+        raise ProblemError("motion_constraints", f"impose {c} conditions", "use at most 5: more leave no dyad to fit")
+    motion = "over-constrained" if conditions > 5 else "fully constrained"
+    if m == 0:
+        motion = "over-constrained" if max(N, 5 - c) + c > 5 else "fully constrained"
+    return Case(m, n, entry, msp, motion, mic.count, c)
+
+
+# -- coordinates -------------------------------------------------------------------
+@dataclass(frozen=True)
+class Frame:
+    """The similarity x -> (x - center) / scale into the computation's coordinates."""
+
+    center: complex
+    scale: float
+
+    @classmethod
+    def of(cls, z: np.ndarray) -> "Frame":
+        center = complex(np.mean(z))
+        scale = float(np.sqrt(np.mean(np.abs(z - center) ** 2)))
+        return cls(center, scale if scale > 0 else 1.0)
+
+    def point_in(self, p):
+        return (p - self.center) / self.scale
+
+    def point_out(self, p):
+        return p * self.scale + self.center
+
+    def problem_in(self, problem: Problem) -> Problem:
+        f = self.point_in
+        pos = tuple(replace(p, x=f(p.z).real, y=f(p.z).imag) for p in problem.positions)
+        mic = problem.mixed_constraints
+        fixed = None if mic.fixed_pivot is None else (f(complex(*mic.fixed_pivot)).real, f(complex(*mic.fixed_pivot)).imag)
+        crank = None if mic.crank is None else replace(mic.crank, length=mic.crank.length / self.scale)
+        coupler = None if mic.coupler is None else replace(mic.coupler, r=mic.coupler.r / self.scale)
+        mocs = []
+        for c in problem.motion_constraints:
+            g = f if c.type.startswith("fixed") else (lambda w: w / self.scale)
+            conv = lambda pt: (g(complex(*pt)).real, g(complex(*pt)).imag)
+            mocs.append(replace(c, through=None if c.through is None else tuple(conv(p) for p in c.through),
+                                point=None if c.point is None else conv(c.point)))
+        return Problem(pos, problem.name, MixedConstraints(fixed, crank, coupler), tuple(mocs))
+
+    def dyad_out(self, d: Dyad) -> Dyad:
+        s = self.scale
+        if d.type == "RR":
+            out = Dyad("RR", None, self.point_out(d.fixed_pivot), d.moving_pivot * s, d.length * s)
+        elif d.type == "PR":
+            L1, L2, L3 = d.line
+            out = Dyad("PR", None, moving_pivot=d.moving_pivot * s,
+                       line=(L1, L2, L3 * s - (L1 * self.center.real + L2 * self.center.imag)))
+        else:
+            M1, M2, M3 = d.line
+            out = Dyad("RP", None, fixed_pivot=self.point_out(d.fixed_pivot), line=(M1, M2, M3 * s))
+        q = q_from_dyad(out)
+        return replace(out, q=q / np.linalg.norm(q))
+
+
+# -- results -------------------------------------------------------------------------
+@dataclass(frozen=True)
+class OrientationSet:
+    """One way of turning all positions into poses, and its G-manifold fit.
+
+    Attributes
+    ----------
+    sense : str or None
+        "ccw" or "cw": the crank's sense along the input order (None with no path points).
+    curve : TaskCurve or None
+        The Fourier task curve (in the computation's coordinates).
+    msp : MSP or None
+        Mixed synthesis parameters (in the computation's coordinates).
+    orientations : ndarray
+        One angle per position: given at poses, from Eq. 16 at path points.
+    modulus : ndarray
+        |right-hand side of Eq. 16| at each position (1 is perfectly consistent).
+    fit : ManifoldFit
+        Singular values and pencil of the constrained G-manifold fit.
+    """
+
+    sense: str | None
+    curve: TaskCurve | None
+    msp: MSP | None
+    orientations: np.ndarray
+    modulus: np.ndarray
+    fit: ManifoldFit
+
+
+@dataclass(frozen=True)
+class Linkage:
+    """One four-bar on one circuit, with the paper's errors.
+
+    ``configuration`` holds the assembled configuration nearest to position 1:
+    fixed pivots, moving pivots (fixed frame), coupler point and angle.
+    """
+
+    dyads: tuple[int, int]
+    orientation_set: int
+    fourbar: FourBar
+    circuit: int
+    errors: CircuitErrors
+    grashof: str
+    configuration: dict
+    score: float
+
+    @property
+    def mean_path_error(self) -> float:
+        return self.errors.mean_path_error
+
+    @property
+    def max_angle_error(self) -> float | None:
+        return self.errors.max_angle_error
+
+
+@dataclass
+class SynthesisResult:
+    """Everything :func:`synthesize` found, best linkage first.
+
+    Attributes
+    ----------
+    problem : Problem
+    case : Case
+        The problem's cell of Table 1.
+    orientation_sets : list of OrientationSet
+    dyads : list of Dyad
+        All dyads, in the problem's coordinates.
+    dyad_sets : list of int
+        Orientation set of each dyad.
+    linkages : list of Linkage
+        Sorted best first.
+    notes : list of str
+        What was dropped or could not be done, and why.
+    """
+
+    problem: Problem
+    case: Case
+    orientation_sets: list[OrientationSet]
+    dyads: list[Dyad]
+    dyad_sets: list[int]
+    linkages: list[Linkage]
+    notes: list[str] = field(default_factory=list)
+    frame: Frame | None = None
+
+    @property
+    def best(self) -> Linkage | None:
+        return self.linkages[0] if self.linkages else None
+
+    @property
+    def best_set(self) -> int:
+        return self.best.orientation_set if self.best else 0
+
+    @property
+    def orientations(self) -> np.ndarray:
+        """One angle per position, of the best linkage's orientation set."""
+        return self.orientation_sets[self.best_set].orientations
+
+    def to_dict(self) -> dict:
+        from .report import result_to_dict
+
+        return result_to_dict(self)
+
+
+def _poses(problem: Problem, sense: str | None, mic: MixedConstraints, notes: list[str]):
+    """Orientation sets: (sense, curve, msp, orientations, modulus, fit poses) for one sense."""
+    z = problem.z
+    if problem.n == 0:
+        return [(None, None, None, problem.angles, np.ones(len(z)), z, problem.angles)]
+    curve = fit_task_curve(z, SENSES[sense])
+    if problem.m == 0:
+        msps = path_msp(curve, mic)
+    else:
+        pose = np.flatnonzero(problem.pose_mask)
+        msps = [solve_msp(curve, pose, problem.angles[pose], mic)]
+    out = []
+    for msp in msps:
+        zeta, modulus = msp.orientation(curve, curve.t)
+        zeta = np.where(problem.pose_mask, problem.angles, zeta)
+        fit_z, fit_zeta = z, zeta
+        if problem.m == 0 and len(z) < 5:
+            # pure path synthesis at n = 4: add task-curve samples between the points
+            tm = (curve.t[:-1] + curve.t[1:]) / 2
+            zm, _ = msp.orientation(curve, tm)
+            fit_z = np.concatenate([z, curve(tm)])
+            fit_zeta = np.concatenate([zeta, zm])
+        out.append((sense, curve, msp, zeta, modulus, fit_z, fit_zeta))
+    return out
+
+
+def _dyads_of_set(fit: ManifoldFit, problem: Problem, notes: list[str], label: str) -> list[Dyad]:
+    if fit.free_directions > 3:
+        notes.append(f"{label}: the poses leave a {fit.free_directions - 1}-parameter family of dyads "
+                     "(repeated or degenerate positions); no dyads were chosen from it")
+        return []
+    dyads, spurious, unreal = [], 0, 0
+    for q in intersect_pencil(fit.pencil):
+        d = dyad_from_q(q)
+        if d is None:
+            unreal += 1
+            continue
+        if d.type != "RR" and problem.motion_constraints and not all(
+                meets_constraint(d, c, 1e-6) for c in problem.motion_constraints):
+            spurious += 1
+            continue
+        if d.type == "RR" and d.length < 1e-6:
+            unreal += 1
+            continue
+        dyads.append(d)
+    if spurious:
+        notes.append(f"{label}: dropped {_plural(spurious, 'prismatic dyad')} that meet the motion constraint only "
+                     "with a pivot at infinity")
+    if unreal:
+        notes.append(f"{label}: dropped {_plural(unreal, 'solution')} of Eq. 42 that are no real dyad "
+                     "(negative squared length or zero-length link)")
+    return dyads
+
+
+def _pair(i: Dyad, j: Dyad) -> FourBar | None:
+    """The four-bar of two dyads with an RR input (a crank where one exists)."""
+    if i.type != "RR" and j.type != "RR":
+        return None
+    if i.type != "RR":
+        i, j = j, i
+    fb = FourBar(i, j)
+    if j.type == "RR" and fb.grashof() == "rocker-crank":
+        fb = FourBar(j, i)
+    return fb
+
+
+def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> SynthesisResult:
+    """Solve an m-pose, n-path-point problem (Algorithm 1).
+
+    Parameters
+    ----------
+    problem : Problem
+        From :func:`linkage_lab.load_problem` or :meth:`Problem.from_dict`.
+    refine : bool
+        Nonlinear refinement of each candidate (not available yet).
+    senses : tuple of str
+        Crank senses to try along the input order: "ccw" (ω = 2π) and/or "cw".
+
+    Returns
+    -------
+    SynthesisResult
+
+    Raises
+    ------
+    UnderconstrainedError
+        The problem's cell of Table 1 needs more constraints (the message says which).
+
+    Examples
+    --------
+    >>> from linkage_lab import load_problem
+    >>> result = synthesize(load_problem("data/examples/example2.json"))  # doctest: +SKIP
+    """
+    if refine:
+        raise NotImplementedError("refine=True is not available yet: use refine=False")
+    if not isinstance(problem, Problem):
+        raise ProblemError("problem", f"is a {type(problem).__name__}", "pass a Problem (use load_problem)")
+    case = classify(problem)
+    frame = Frame.of(problem.z)
+    local = frame.problem_in(problem)
+    C = motion_constraint_rows(local.motion_constraints)
+    notes: list[str] = []
+    sets: list[OrientationSet] = []
+    dyads: list[Dyad] = []
+    dyad_sets: list[int] = []
+    linkages: list[Linkage] = []
+    z, angles = problem.z, problem.angles
+    size = frame.scale
+    sense_list = senses if problem.n > 0 else (None,)
+    for sense in sense_list:
+        try:
+            prepared = _poses(local, sense, local.mixed_constraints, notes)
+        except UnderconstrainedError as exc:
+            notes.append(f"{sense}: {exc}")
+            continue
+        for s_, curve, msp, zeta, modulus, fit_z, fit_zeta in prepared:
+            k = len(sets)
+            fit = fit_manifold(manifold_rows(to_quaternion(fit_z.real, fit_z.imag, fit_zeta)), C)
+            sets.append(OrientationSet(s_, curve, msp, zeta, modulus, fit))
+            label = f"orientation set {k}" + (f" ({s_})" if s_ else "")
+            local_dyads = _dyads_of_set(fit, local, notes, label)
+            first = len(dyads)
+            for d in local_dyads:
+                dyads.append(frame.dyad_out(d))
+                dyad_sets.append(k)
+            for a, b in itertools.combinations(range(first, len(dyads)), 2):
+                if abs(abs(dyads[a].q @ dyads[b].q) - 1) < 1e-9:
+                    continue  # a repeated root: the same dyad twice
+                fb = _pair(dyads[a], dyads[b])
+                if fb is None:
+                    notes.append(f"{label}: dyads {a} and {b} are both prismatic; no crank-driven four-bar")
+                    continue
+                ia = a if fb.input is dyads[a] else b
+                ib = b if ia == a else a
+                for ci, circuit in enumerate(fb.circuits()):
+                    err = circuit_errors(circuit, z, angles)
+                    conf = fb.pivots(*[v[0] for v in circuit.parameters(np.array([err.parameters[0]]))])
+                    angle_term = err.max_angle_error or 0.0
+                    score = err.mean_path_error / size + angle_term
+                    linkages.append(Linkage((ia, ib), k, fb, ci, err, fb.grashof(), conf, float(score)))
+    linkages.sort(key=lambda l: l.score)
+    if not linkages:
+        notes.append("no linkage: no two real dyads could be assembled into a four-bar")
+    return SynthesisResult(problem, case, sets, dyads, dyad_sets, linkages, notes, frame)
