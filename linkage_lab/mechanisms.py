@@ -79,6 +79,8 @@ def sample_problem(fourbar: FourBar, m: int, n: int, rng: np.random.Generator, s
     (2, 4)
     """
     count = m + n
+    if count == 0:
+        return Problem((), name)
     start = rng.uniform(0, 2 * np.pi)
     fractions = np.sort(rng.uniform(0, 1, count))
     fractions = (fractions - fractions[0]) / max(fractions[-1] - fractions[0], 1e-12)

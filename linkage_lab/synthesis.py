@@ -148,7 +148,8 @@ def classify(problem: Problem) -> Case:
         msp = "over-constrained" if m > unknown else "fully constrained"
     else:
         msp = "path" if m == 0 else "none"
-    conditions = N + c
+    fitted = N if m > 0 or N >= 5 else 2 * N - 1  # pure path at n = 4 adds task-curve samples
+    conditions = fitted + c
     if conditions < 5:
         needs["motion"] = 5 - conditions
         parts.append(f"add {_plural(5 - conditions, 'motion constraint')} ({MOC_HINT}): "
@@ -158,8 +159,6 @@ def classify(problem: Problem) -> Case:
     if c > 5:
         raise ProblemError("motion_constraints", f"impose {c} conditions", "use at most 5: more leave no dyad to fit")
     motion = "over-constrained" if conditions > 5 else "fully constrained"
-    if m == 0:
-        motion = "over-constrained" if max(N, 5 - c) + c > 5 else "fully constrained"
     return Case(m, n, entry, msp, motion, mic.count, c)
 
 
@@ -435,27 +434,28 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> 
             fit = fit_manifold(manifold_rows(to_quaternion(fit_z.real, fit_z.imag, fit_zeta)), C)
             sets.append(OrientationSet(s_, curve, msp, zeta, modulus, fit))
             label = f"orientation set {k}" + (f" ({s_})" if s_ else "")
-            local_dyads = _dyads_of_set(fit, local, notes, label)
-            first = len(dyads)
-            for d in local_dyads:
+            for d in _dyads_of_set(fit, local, notes, label):
                 dyads.append(frame.dyad_out(d))
                 dyad_sets.append(k)
-            for a, b in itertools.combinations(range(first, len(dyads)), 2):
-                if abs(abs(dyads[a].q @ dyads[b].q) - 1) < 1e-9:
-                    continue  # a repeated root: the same dyad twice
-                fb = _pair(dyads[a], dyads[b])
-                if fb is None:
-                    notes.append(f"{label}: dyads {a} and {b} are both prismatic; no crank-driven four-bar")
-                    continue
-                ia = a if fb.input is dyads[a] else b
-                ib = b if ia == a else a
-                for ci, circuit in enumerate(fb.circuits()):
-                    err = circuit_errors(circuit, z, angles)
-                    conf = fb.pivots(*[v[0] for v in circuit.parameters(np.array([err.parameters[0]]))])
-                    angle_term = err.max_angle_error or 0.0
-                    score = err.mean_path_error / size + angle_term
-                    linkages.append(Linkage((ia, ib), k, fb, ci, err, fb.grashof(), conf, float(score)))
+    # Dyads of one set were fitted to the same poses. With m >= 1 the given poses fix the
+    # moving frame for every set, so dyads of different senses may be paired as well.
+    for a, b in itertools.combinations(range(len(dyads)), 2):
+        if dyad_sets[a] != dyad_sets[b] and problem.m == 0:
+            continue
+        if abs(abs(dyads[a].q @ dyads[b].q) - 1) < 1e-6:
+            continue  # a repeated root: the same dyad twice
+        fb = _pair(dyads[a], dyads[b])
+        if fb is None:
+            notes.append(f"dyads {a} and {b} are both prismatic: no crank-driven four-bar")
+            continue
+        ia, ib = (a, b) if fb.input is dyads[a] else (b, a)
+        for ci, circuit in enumerate(fb.circuits()):
+            err = circuit_errors(circuit, z, angles)
+            conf = fb.pivots(*[v[0] for v in circuit.parameters(np.array([err.parameters[0]]))])
+            score = err.mean_path_error / size + (err.max_angle_error or 0.0)
+            linkages.append(Linkage((ia, ib), dyad_sets[ia], fb, ci, err, fb.grashof(), conf, float(score)))
     linkages.sort(key=lambda l: l.score)
     if not linkages:
-        notes.append("no linkage: no two real dyads could be assembled into a four-bar")
+        notes.append(f"no linkage: {_plural(len(dyads), 'real dyad')} found, and no two of them assemble "
+                     "into a four-bar; add positions or change the constraints")
     return SynthesisResult(problem, case, sets, dyads, dyad_sets, linkages, notes, frame)
