@@ -108,7 +108,7 @@ def fit_manifold(A: np.ndarray, C: np.ndarray | None = None) -> ManifoldFit:
     dim = N.shape[1]
     if AN.shape[0] < dim:
         AN = np.vstack([AN, np.zeros((dim - AN.shape[0], dim))])
-    _, s, Vt = np.linalg.svd(AN)
+    _, s, Vt = np.linalg.svd(AN, full_matrices=False)
     Y = Vt[-3:].T
     pencil = (N @ Y) * _COLUMN_SCALE[:, None]
     pencil, _ = np.linalg.qr(pencil)

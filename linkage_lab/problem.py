@@ -26,8 +26,10 @@ coupler point, x axis along the pose angle).
 
 from __future__ import annotations
 
+import functools
 import json
 import math
+import numbers
 import os
 import tempfile
 from dataclasses import dataclass, field
@@ -37,6 +39,17 @@ from typing import Any
 import numpy as np
 
 from .errors import ProblemError
+
+#: Most positions a problem may have. 20,000 are solved in seconds (README, "Limits").
+MAX_POSITIONS = 20_000
+#: Largest problem file read (bytes): ample for MAX_POSITIONS positions with pretty-printing.
+MAX_FILE_BYTES = 16 * 2**20
+#: Two points closer than this times their coordinates' magnitude are one point (rounding).
+SAME_POINT = 1e-12
+#: Consecutive positions closer than this times the problem's RMS radius repeat each other.
+REPEAT = 1e-9
+PROBLEM_KEYS = ("name", "positions", "mixed_constraints", "motion_constraints", "description", "source")
+RESULT_KEYS = ("orientations", "dyads", "linkages", "notes")
 
 MOTION_CONSTRAINT_TYPES = {
     "fixed_pivot_on_line": ("through",),
@@ -174,8 +187,10 @@ class Problem:
     name: str = ""
     mixed_constraints: MixedConstraints = field(default_factory=MixedConstraints)
     motion_constraints: tuple[MotionConstraint, ...] = ()
+    description: str = ""
+    source: str = ""
 
-    @property
+    @functools.cached_property
     def m(self) -> int:
         """Number of poses."""
         return sum(p.is_pose for p in self.positions)
@@ -206,31 +221,50 @@ class Problem:
     # -- JSON ---------------------------------------------------------------
     @classmethod
     def from_dict(cls, data: Any) -> "Problem":
-        """Build and validate a problem from the JSON structure of the README."""
+        """Build and validate a problem from the JSON structure of the README.
+
+        Raises
+        ------
+        ProblemError
+            Naming the offending field and the fix (see :func:`validate_problem`).
+        """
         if not isinstance(data, dict):
             raise ProblemError("the problem", f"is a {type(data).__name__}", "give a JSON object with a 'positions' list")
-        unknown = set(data) - {"name", "positions", "mixed_constraints", "motion_constraints", "description", "source"}
+        unknown = set(data) - set(PROBLEM_KEYS)
         if unknown:
-            raise ProblemError(f"key {sorted(unknown)[0]!r}", "is not a problem key",
+            raise ProblemError(f"key {_first(unknown)}", "is not a problem key",
                                "use name, positions, mixed_constraints, motion_constraints (and description, source)")
         if "positions" not in data:
             raise ProblemError("'positions'", "is missing", "give a list of {\"x\", \"y\"[, \"angle\"]} objects")
         raw = data["positions"]
         if not isinstance(raw, list) or not raw:
-            raise ProblemError("'positions'", "is not a non-empty list", "give a list of {\"x\", \"y\"[, \"angle\"]} objects")
+            raise ProblemError("'positions'", f"is {_show(raw)}, not a non-empty list",
+                               "give a list of {\"x\", \"y\"[, \"angle\"]} objects")
+        if len(raw) > MAX_POSITIONS:
+            raise ProblemError("'positions'", f"has {len(raw)} entries, more than the cap of {MAX_POSITIONS}",
+                               f"thin the path to at most {MAX_POSITIONS} positions")
         positions = tuple(_position(p, i) for i, p in enumerate(raw))
-        name = data.get("name", "")
-        if not isinstance(name, str):
-            raise ProblemError("'name'", "is not a string", "give a text name or leave it out")
-        mic = _mixed(data.get("mixed_constraints", {}) or {})
-        moc_raw = data.get("motion_constraints", []) or []
+        text = {}
+        for key in ("name", "description", "source"):
+            value = data.get(key, "")
+            if not isinstance(value, str):
+                raise ProblemError(f"'{key}'", f"is {_show(value)}, not a string", f"give a text {key} or leave it out")
+            text[key] = value
+        mic_raw = data.get("mixed_constraints")
+        mic = _mixed({} if mic_raw is None else mic_raw)
+        moc_raw = data.get("motion_constraints")
+        moc_raw = [] if moc_raw is None else moc_raw
         if not isinstance(moc_raw, list):
-            raise ProblemError("'motion_constraints'", "is not a list", "give a list of constraint objects")
+            raise ProblemError("'motion_constraints'", f"is {_show(moc_raw)}, not a list", "give a list of constraint objects")
         moc = tuple(_motion(c, i) for i, c in enumerate(moc_raw))
-        return cls(positions=positions, name=name, mixed_constraints=mic, motion_constraints=moc)
+        return validate_problem(cls(positions=positions, mixed_constraints=mic, motion_constraints=moc, **text))
 
     def to_dict(self) -> dict:
-        out: dict[str, Any] = {"name": self.name, "positions": []}
+        out: dict[str, Any] = {"name": self.name}
+        for key in ("description", "source"):
+            if getattr(self, key):
+                out[key] = getattr(self, key)
+        out["positions"] = []
         for p in self.positions:
             item = {"x": p.x, "y": p.y}
             if p.angle is not None:
@@ -243,43 +277,125 @@ class Problem:
         return out
 
 
-def load_problem(source: str | os.PathLike | dict) -> Problem:
-    """Read a problem from a JSON file (or an already parsed dict) and validate it.
+def load_problem(source: str | os.PathLike | dict | bytes) -> Problem:
+    """Read a problem from a JSON file (or an already parsed dict, or raw bytes) and validate it.
+
+    Raises
+    ------
+    ProblemError
+        For a file that cannot be read, is not UTF-8 text or not JSON, and for
+        every invalid field (see :func:`validate_problem`).
 
     Examples
     --------
     >>> p = load_problem({"name": "tiny", "positions": [{"x": 1, "y": 2}]})
     >>> p.positions[0].z
     (1+2j)
+    >>> load_problem(b'{"positions": [{"x": 1, "y": NaN}]}')
+    Traceback (most recent call last):
+    ...
+    linkage_lab.errors.ProblemError: positions[0].y is nan: give a finite number
     """
     if isinstance(source, dict):
         return Problem.from_dict(source)
-    path = Path(source)
+    if isinstance(source, (bytes, bytearray)):
+        where, raw = "the document", bytes(source)
+    else:
+        path = Path(source)
+        where = f"file {str(path)!r}"
+        try:
+            raw = path.read_bytes()
+        except OSError as exc:
+            raise ProblemError(where, f"cannot be read ({exc.strerror or type(exc).__name__})", "check the path") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ProblemError(where, f"has {len(raw)} bytes, more than the cap of {MAX_FILE_BYTES}",
+                           f"give at most {MAX_POSITIONS} positions")
     try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ProblemError(f"file {str(path)!r}", f"cannot be read ({exc.strerror})", "check the path") from None
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ProblemError(where, f"is not UTF-8 text (byte {exc.start})", "save the problem as UTF-8 JSON") from None
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
-        raise ProblemError(f"file {str(path)!r}", f"is not JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})",
+        raise ProblemError(where, f"is not JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})",
                            "fix the JSON syntax") from None
+    except RecursionError:
+        raise ProblemError(where, "is nested too deeply to be a problem", "give the structure of the README") from None
     return Problem.from_dict(data)
 
 
 def save_problem(problem: Problem, path: str | os.PathLike) -> None:
-    """Write a problem as JSON; the file is written beside and renamed, never truncated."""
-    write_json_atomic(problem.to_dict(), path)
+    """Write a problem as JSON; the file is written beside and renamed, never truncated.
+
+    The problem is validated first, so what is saved loads back equal:
+
+    >>> import tempfile, pathlib
+    >>> p = Problem((Position(0.1, 0.2, 0.3), Position(1.0, 2.0)), name="two")
+    >>> f = pathlib.Path(tempfile.mkdtemp()) / "p.json"
+    >>> save_problem(p, f); load_problem(f) == p
+    True
+    """
+    write_json_atomic(validate_problem(problem).to_dict(), path)
+
+
+def save_result(result: Any, path: str | os.PathLike) -> None:
+    """Write a synthesis result (its ``to_dict()``, the ``--json`` object) atomically.
+
+    Every number must be finite: a NaN or infinity raises ``ValueError`` and
+    leaves any existing file untouched. :func:`load_result` reads it back equal.
+    """
+    data = result.to_dict() if hasattr(result, "to_dict") else result
+    if not isinstance(data, dict):
+        raise ProblemError("result", f"is a {type(data).__name__}", "pass a SynthesisResult or its to_dict()")
+    write_json_atomic(data, path)
+
+
+def load_result(path: str | os.PathLike) -> dict:
+    """Read a result written by :func:`save_result` (or ``--json``): the same dict as ``to_dict()``.
+
+    Raises
+    ------
+    ProblemError
+        If the file cannot be read, is not JSON, or lacks the result keys.
+    """
+    path = Path(path)
+    where = f"file {str(path)!r}"
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ProblemError(where, f"cannot be read ({exc.strerror or type(exc).__name__})", "check the path") from None
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
+        raise ProblemError(where, f"is not a JSON result ({type(exc).__name__})", "give a file written by save_result or --json") from None
+    missing = [k for k in RESULT_KEYS if not isinstance(data, dict) or k not in data]
+    if missing:
+        raise ProblemError(where, f"has no {missing[0]!r}", "give a file written by save_result or --json")
+    return data
 
 
 def write_json_atomic(data: Any, path: str | os.PathLike) -> None:
-    """Write ``data`` as JSON to ``path`` through a temporary file and a rename."""
+    """Write ``data`` as JSON to ``path`` through a temporary file and a rename.
+
+    The temporary file sits beside ``path``, is flushed to disk and renamed over
+    it, so a failure at any point (a value that is not JSON, a NaN, a full disk)
+    leaves an existing file as it was and no temporary file behind. The new file
+    gets the mode an ordinary write would give it (the existing file's, or 0666
+    less the umask).
+    """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent or ".", prefix=f".{path.name}.", suffix=".tmp")
     try:
-        with os.fdopen(fd, "w") as fh:
-            json.dump(data, fh, indent=2)
+        mode = os.stat(path).st_mode & 0o7777
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        mode = 0o666 & ~umask
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            json.dump(data, fh, indent=2, allow_nan=False)
             fh.write("\n")
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, mode)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -287,28 +403,181 @@ def write_json_atomic(data: Any, path: str | os.PathLike) -> None:
         raise
 
 
-# -- validation helpers --------------------------------------------------------
-def _number(value: Any, field: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ProblemError(field, f"is {value!r}, not a number", "give a finite number")
-    if not math.isfinite(value):
-        raise ProblemError(field, f"is {value!r}", "give a finite number")
-    return float(value)
+# -- validation ------------------------------------------------------------------------
+def validate_problem(problem: Any) -> Problem:
+    """Check a problem however it was built (loader or by hand); return it unchanged.
+
+    Besides the types and finiteness of every number, it refuses what no
+    synthesis can use: more than ``MAX_POSITIONS`` positions, all positions at
+    one point, a position repeating the one before it (or the last repeating
+    the first: a closed path is listed once around), and malformed MIC or MOC.
+    Collinear positions are accepted: a straight path is a task for a slider
+    or a straight-line linkage, and poses along a line with changing angles
+    are an ordinary motion task. Too few positions for a cell of Table 1 is
+    left to :func:`linkage_lab.synthesis.classify`, which says what to add.
+
+    Raises
+    ------
+    ProblemError
+        Naming the field (``positions[3]``, ``mixed_constraints.crank.length``,
+        ``motion_constraints[0].through`` ...) and the fix.
+
+    Examples
+    --------
+    >>> validate_problem(Problem((Position(0, 0), Position(0, 0), Position(1, 0))))
+    Traceback (most recent call last):
+    ...
+    linkage_lab.errors.ProblemError: positions[1] repeats positions[0] (x = 0, y = 0): remove the duplicate: positions are ordered along the path, each listed once
+    """
+    if not isinstance(problem, Problem):
+        raise ProblemError("problem", f"is a {type(problem).__name__}", "pass a Problem (use load_problem or Problem.from_dict)")
+    for key in ("name", "description", "source"):
+        if not isinstance(getattr(problem, key), str):
+            raise ProblemError(f"'{key}'", f"is {_show(getattr(problem, key))}, not a string", f"give a text {key}")
+    pos = problem.positions
+    if not isinstance(pos, (tuple, list)) or len(pos) == 0:
+        raise ProblemError("'positions'", f"is {_show(pos)}, not a non-empty sequence of Position",
+                           "give the positions along the path, e.g. (Position(x, y, angle), Position(x, y))")
+    if len(pos) > MAX_POSITIONS:
+        raise ProblemError("'positions'", f"has {len(pos)} entries, more than the cap of {MAX_POSITIONS}",
+                           f"thin the path to at most {MAX_POSITIONS} positions")
+    for i, p in enumerate(pos):
+        if not isinstance(p, Position):
+            raise ProblemError(f"positions[{i}]", f"is {_show(p)}, not a Position", "give Position(x, y) or Position(x, y, angle)")
+        _real(p.x, f"positions[{i}].x")
+        _real(p.y, f"positions[{i}].y")
+        if p.angle is not None:
+            _real(p.angle, f"positions[{i}].angle")
+    z = np.array([complex(p.x, p.y) for p in pos])
+    extent = float(np.max(np.abs(z - z[0])))
+    magnitude = float(np.max(np.abs(z)))
+    if len(z) > 1 and extent <= SAME_POINT * magnitude:
+        raise ProblemError("'positions'", f"are all at one point ({_xy(z[0])})",
+                           "give positions spread along the path: a coupler turning about one point is a "
+                           "single revolute joint, not a four-bar task")
+    if len(z) > 1:
+        size = float(np.sqrt(np.mean(np.abs(z - z.mean()) ** 2)))
+        tol = max(REPEAT * size, SAME_POINT * magnitude)
+        step = np.abs(np.diff(z))
+        for i in np.flatnonzero(step <= tol):
+            raise ProblemError(f"positions[{i + 1}]", f"repeats positions[{i}] ({_xy(z[i])})",
+                               "remove the duplicate: positions are ordered along the path, each listed once")
+        if len(z) > 2 and abs(z[-1] - z[0]) <= tol:
+            raise ProblemError(f"positions[{len(z) - 1}]", f"repeats positions[0] ({_xy(z[0])})",
+                               "drop the last position: a closed path is listed once around, the closing chord is implied")
+    _check_mixed(problem.mixed_constraints)
+    mocs = problem.motion_constraints
+    if not isinstance(mocs, (tuple, list)):
+        raise ProblemError("motion_constraints", f"is {_show(mocs)}, not a sequence", "give a tuple of MotionConstraint")
+    for i, c in enumerate(mocs):
+        _check_motion(c, i)
+    return problem
 
 
-def _point(value: Any, field: str) -> tuple[float, float]:
+def _check_mixed(mic: Any) -> None:
+    field = "mixed_constraints"
+    if not isinstance(mic, MixedConstraints):
+        raise ProblemError(field, f"is {_show(mic)}, not MixedConstraints", "give MixedConstraints(fixed_pivot=..., crank=..., coupler=...)")
+    if mic.fixed_pivot is not None:
+        if not isinstance(mic.fixed_pivot, (tuple, list)) or len(mic.fixed_pivot) != 2:
+            raise ProblemError(f"{field}.fixed_pivot", f"is {_show(mic.fixed_pivot)}, not a point", "give (x0, y0)")
+        for k, v in enumerate(mic.fixed_pivot):
+            _real(v, f"{field}.fixed_pivot[{k}]")
+    for name, cls, size_key, angles in (("crank", Crank, "length", ("theta1", "phi0")),
+                                        ("coupler", Coupler, "r", ("alpha", "delta"))):
+        value = getattr(mic, name)
+        if value is None:
+            continue
+        if not isinstance(value, cls):
+            raise ProblemError(f"{field}.{name}", f"is {_show(value)}, not a {cls.__name__}", f"give {cls.__name__}(...)")
+        size = _real(getattr(value, size_key), f"{field}.{name}.{size_key}")
+        if size <= 0:
+            raise ProblemError(f"{field}.{name}.{size_key}", f"is {_show(size)}",
+                               f"give a positive {'crank length' if name == 'crank' else 'coupler distance r'}")
+        for a in angles:
+            _real(getattr(value, a), f"{field}.{name}.{a}")
+
+
+def _check_motion(c: Any, i: int) -> None:
+    field = f"motion_constraints[{i}]"
+    if not isinstance(c, MotionConstraint):
+        raise ProblemError(field, f"is {_show(c)}, not a MotionConstraint", "give MotionConstraint(type, through=... or point=...)")
+    if c.type not in MOTION_CONSTRAINT_TYPES:
+        raise ProblemError(f"{field}.type", f"is {_show(c.type)}, not a known motion constraint",
+                           f"use one of {', '.join(MOTION_CONSTRAINT_TYPES)}")
+    (key,) = MOTION_CONSTRAINT_TYPES[c.type]
+    other = "point" if key == "through" else "through"
+    if getattr(c, other) is not None:
+        raise ProblemError(f"{field}.{other}", f"is not a key of {c.type}", f"give 'type' and '{key}'")
+    expected = "moving" if c.type.startswith("moving") else "fixed"
+    # the loader's dataclass default is "fixed"; a hand-built moving constraint may leave it so
+    if c.frame not in (expected, "fixed"):
+        raise ProblemError(f"{field}.frame", f"is {_show(c.frame)}",
+                           f"{c.type} is given in the {expected} frame; write \"frame\": \"{expected}\" or leave it out")
+    if key == "through":
+        pts = c.through
+        if not isinstance(pts, (tuple, list)) or len(pts) != 2:
+            raise ProblemError(f"{field}.through", f"is {_show(pts)}", "give two distinct points [[x, y], [x, y]]")
+        a = _real_point(pts[0], f"{field}.through[0]")
+        b = _real_point(pts[1], f"{field}.through[1]")
+        if math.hypot(a[0] - b[0], a[1] - b[1]) <= SAME_POINT * max(math.hypot(*a), math.hypot(*b)):
+            raise ProblemError(f"{field}.through", "has two equal points", "give two distinct points of the line")
+    else:
+        if c.point is None:
+            raise ProblemError(f"{field}.point", "is missing", "give [x, y]")
+        _real_point(c.point, f"{field}.point")
+
+
+# -- helpers -----------------------------------------------------------------------------
+def _show(value: Any, limit: int = 40) -> str:
+    """A short repr for messages: one short paragraph, whatever the input."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _xy(z: complex) -> str:
+    return f"x = {z.real:.6g}, y = {z.imag:.6g}"
+
+
+def _first(keys) -> str:
+    return _show(sorted(keys, key=str)[0])
+
+
+def _key(keys) -> str:
+    key = str(sorted(keys, key=str)[0])
+    return key if len(key) <= 40 else key[:37] + "..."
+
+
+def _real(value: Any, field: str) -> float:
+    """A finite real number from Python or numpy (not bool), else ProblemError."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
+        raise ProblemError(field, f"is {_show(value)}, not a number", "give a finite number")
+    try:
+        out = float(value)
+    except (OverflowError, ValueError):
+        raise ProblemError(field, f"is {_show(value)}, too large", "give a finite number") from None
+    if not math.isfinite(out):
+        raise ProblemError(field, f"is {_show(out)}", "give a finite number")
+    return out
+
+
+def _real_point(value: Any, field: str) -> tuple[float, float]:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
-        raise ProblemError(field, f"is {value!r}, not a point", "give [x, y]")
-    return _number(value[0], f"{field}[0]"), _number(value[1], f"{field}[1]")
+        raise ProblemError(field, f"is {_show(value)}, not a point", "give [x, y]")
+    return _real(value[0], f"{field}[0]"), _real(value[1], f"{field}[1]")
+
+
+_number = _real
+_point = _real_point
 
 
 def _position(value: Any, i: int) -> Position:
     field = f"positions[{i}]"
     if not isinstance(value, dict):
-        raise ProblemError(field, f"is {value!r}", "give an object {\"x\": .., \"y\": ..} with an optional \"angle\"")
+        raise ProblemError(field, f"is {_show(value)}", "give an object {\"x\": .., \"y\": ..} with an optional \"angle\"")
     unknown = set(value) - {"x", "y", "angle"}
     if unknown:
-        raise ProblemError(f"{field}.{sorted(unknown)[0]}", "is not a position key", "use x, y and (for a pose) angle in radians")
+        raise ProblemError(f"{field}.{_key(unknown)}", "is not a position key", "use x, y and (for a pose) angle in radians")
     for key in ("x", "y"):
         if key not in value:
             raise ProblemError(f"{field}.{key}", "is missing", "give both x and y")
@@ -319,10 +588,10 @@ def _position(value: Any, i: int) -> Position:
 
 def _fields(value: Any, field: str, required: tuple[str, ...], optional: tuple[str, ...]) -> dict[str, float]:
     if not isinstance(value, dict):
-        raise ProblemError(field, f"is {value!r}", f"give an object with keys {', '.join(required + optional)}")
+        raise ProblemError(field, f"is {_show(value)}", f"give an object with keys {', '.join(required + optional)}")
     unknown = set(value) - set(required) - set(optional)
     if unknown:
-        raise ProblemError(f"{field}.{sorted(unknown)[0]}", "is not a known key", f"use {', '.join(required + optional)}")
+        raise ProblemError(f"{field}.{_key(unknown)}", "is not a known key", f"use {', '.join(required + optional)}")
     out = {}
     for key in required + optional:
         if key in value:
@@ -335,10 +604,10 @@ def _fields(value: Any, field: str, required: tuple[str, ...], optional: tuple[s
 def _mixed(value: Any) -> MixedConstraints:
     field = "mixed_constraints"
     if not isinstance(value, dict):
-        raise ProblemError(field, f"is {value!r}", "give an object with fixed_pivot, crank and/or coupler")
+        raise ProblemError(field, f"is {_show(value)}", "give an object with fixed_pivot, crank and/or coupler")
     unknown = set(value) - {"fixed_pivot", "crank", "coupler"}
     if unknown:
-        raise ProblemError(f"{field}.{sorted(unknown)[0]}", "is not a mixed constraint",
+        raise ProblemError(f"{field}.{_key(unknown)}", "is not a mixed constraint",
                            "use fixed_pivot [x, y], crank {length, theta1, phi0} or coupler {r, alpha, delta}")
     fixed = _point(value["fixed_pivot"], f"{field}.fixed_pivot") if value.get("fixed_pivot") is not None else None
     crank = coupler = None
@@ -358,28 +627,28 @@ def _mixed(value: Any) -> MixedConstraints:
 def _motion(value: Any, i: int) -> MotionConstraint:
     field = f"motion_constraints[{i}]"
     if not isinstance(value, dict) or "type" not in value:
-        raise ProblemError(field, f"is {value!r}", f"give an object with a 'type' among {', '.join(MOTION_CONSTRAINT_TYPES)}")
+        raise ProblemError(field, f"is {_show(value)}", f"give an object with a 'type' among {', '.join(MOTION_CONSTRAINT_TYPES)}")
     kind = value["type"]
-    if kind not in MOTION_CONSTRAINT_TYPES:
-        raise ProblemError(f"{field}.type", f"is {kind!r}, not a known motion constraint",
+    if not isinstance(kind, str) or kind not in MOTION_CONSTRAINT_TYPES:
+        raise ProblemError(f"{field}.type", f"is {_show(kind)}, not a known motion constraint",
                            f"use one of {', '.join(MOTION_CONSTRAINT_TYPES)}")
     (key,) = MOTION_CONSTRAINT_TYPES[kind]
     unknown = set(value) - {"type", key, "frame"}
     if unknown:
-        raise ProblemError(f"{field}.{sorted(unknown)[0]}", f"is not a key of {kind}", f"give 'type' and '{key}'")
+        raise ProblemError(f"{field}.{_key(unknown)}", f"is not a key of {kind}", f"give 'type' and '{key}'")
     expected_frame = "moving" if kind.startswith("moving") else "fixed"
     frame = value.get("frame", expected_frame)
     if frame != expected_frame:
-        raise ProblemError(f"{field}.frame", f"is {frame!r}",
+        raise ProblemError(f"{field}.frame", f"is {_show(frame)}",
                            f"{kind} is given in the {expected_frame} frame; write \"frame\": \"{expected_frame}\" or leave it out")
     if key not in value:
         raise ProblemError(f"{field}.{key}", "is missing", "give two points [[x, y], [x, y]]" if key == "through" else "give [x, y]")
     if key == "through":
         pts = value["through"]
         if not isinstance(pts, (list, tuple)) or len(pts) != 2:
-            raise ProblemError(f"{field}.through", f"is {pts!r}", "give two distinct points [[x, y], [x, y]]")
+            raise ProblemError(f"{field}.through", f"is {_show(pts)}", "give two distinct points [[x, y], [x, y]]")
         a, b = _point(pts[0], f"{field}.through[0]"), _point(pts[1], f"{field}.through[1]")
-        if math.hypot(a[0] - b[0], a[1] - b[1]) <= 1e-12 * (1 + math.hypot(*a)):
+        if math.hypot(a[0] - b[0], a[1] - b[1]) <= SAME_POINT * max(math.hypot(*a), math.hypot(*b)):
             raise ProblemError(f"{field}.through", "has two equal points", "give two distinct points of the line")
         return MotionConstraint(kind, through=(a, b), frame=frame)
     return MotionConstraint(kind, point=_point(value["point"], f"{field}.point"), frame=frame)

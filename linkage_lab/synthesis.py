@@ -34,7 +34,7 @@ from .fourier import TaskCurve, fit_task_curve
 from .gmanifold import ManifoldFit, fit_manifold, intersect_pencil, manifold_rows
 from .metrics import CircuitErrors, circuit_errors
 from .orientation import MSP, path_msp, solve_msp
-from .problem import Crank, Coupler, MixedConstraints, MotionConstraint, Problem
+from .problem import Crank, Coupler, MixedConstraints, MotionConstraint, Problem, validate_problem
 from .quaternion import to_quaternion
 
 SENSES = {"ccw": 2 * np.pi, "cw": -2 * np.pi}
@@ -343,8 +343,13 @@ def _poses(problem: Problem, sense: str | None, mic: MixedConstraints, notes: li
 
 def _dyads_of_set(fit: ManifoldFit, problem: Problem, notes: list[str], label: str) -> list[Dyad]:
     if fit.free_directions > 3:
+        angles = problem.angles[problem.pose_mask]
+        if problem.n == 0 and np.ptp(angles) <= 1e-9:
+            why = "all poses have the same angle: the coupler only translates, so every dyad of a family fits"
+        else:
+            why = "repeated or degenerate positions: fewer independent poses than the fit needs"
         notes.append(f"{label}: the poses leave a {fit.free_directions - 1}-parameter family of dyads "
-                     "(repeated or degenerate positions); no dyads were chosen from it")
+                     f"({why}); no dyads were chosen from it")
         return []
     dyads, spurious, unreal = [], 0, 0
     for q in intersect_pencil(fit.pencil):
@@ -366,7 +371,24 @@ def _dyads_of_set(fit: ManifoldFit, problem: Problem, notes: list[str], label: s
     if unreal:
         notes.append(f"{label}: dropped {_plural(unreal, 'solution')} of Eq. 42 that are no real dyad "
                      "(negative squared length or zero-length link)")
-    return dyads
+    return sorted(dyads, key=lambda d: _dyad_key(d, problem.z))
+
+
+def _dyad_key(d: Dyad, z: np.ndarray) -> tuple:
+    """A sort key of a dyad (in the computation's unit-size coordinates) that no rotation,
+    translation or scaling of the problem changes: fixed-frame points are seen from
+    position 1 with the first chord as x axis; moving-frame points are invariant already.
+    The roots of Eq. 42 come in an order that depends on the coordinates; this fixes it."""
+    turn = np.exp(-1j * np.angle(z[1] - z[0])) if len(z) > 1 else 1.0
+    if d.type == "RR":
+        a, b = (d.fixed_pivot - z[0]) * turn, d.moving_pivot
+    elif d.type == "PR":  # the line's normal up to sign (squared) and distance from position 1
+        L1, L2, L3 = d.line
+        a, b = (complex(L1, L2) * turn) ** 2, complex(abs(L1 * z[0].real + L2 * z[0].imag + L3), 0) + d.moving_pivot
+    else:
+        M1, M2, _ = d.line
+        a, b = (d.fixed_pivot - z[0]) * turn, complex(M1, M2) ** 2
+    return ("RR", "PR", "RP").index(d.type), *(round(float(v), 6) for v in (a.real, a.imag, b.real, b.imag))
 
 
 def _pair(i: Dyad, j: Dyad) -> FourBar | None:
@@ -379,6 +401,59 @@ def _pair(i: Dyad, j: Dyad) -> FourBar | None:
     if j.type == "RR" and fb.grashof() == "rocker-crank":
         fb = FourBar(j, i)
     return fb
+
+
+def _check_independent(C: np.ndarray, problem: Problem) -> None:
+    """Refuse motion constraints that repeat or imply each other (fewer conditions than counted)."""
+    if len(C) < 2:
+        return
+    Cn = C / np.linalg.norm(C, axis=1, keepdims=True)
+    for k in range(2, len(Cn) + 1):
+        s = np.linalg.svd(Cn[:k], compute_uv=False)
+        if s[-1] <= 1e-9 * s[0]:
+            rows = np.cumsum([c.rows for c in problem.motion_constraints])
+            j = int(np.searchsorted(rows, k))
+            raise ProblemError(f"motion_constraints[{j}]", "repeats or follows from the constraints before it "
+                               "(its conditions are linearly dependent on theirs)",
+                               "remove it, or give a constraint that adds a new condition")
+
+
+TIE = 1e-9  # scores (dimensionless) closer than this rank by geometry, not by rounding noise
+
+
+def _rank(linkages: list[Linkage], problem: Problem, frame: Frame, notes: list[str]) -> list[Linkage]:
+    """Linkages best first, independent of the problem's coordinates.
+
+    Sorted by score (mean path error / RMS radius + max angle error, both
+    dimensionless). Exact syntheses leave scores of 1e-15 that differ only by
+    rounding, so scores within ``TIE`` of each other are ordered by the
+    linkage's geometry seen from position 1, with the direction of the first
+    chord as x axis and the RMS radius as unit: the same under any translation,
+    rotation and scaling of the problem. Linkages with a non-finite error are
+    dropped with a note.
+    """
+    finite = [l for l in linkages if np.isfinite(l.score) and np.all(np.isfinite(l.errors.path_errors))]
+    if len(finite) < len(linkages):
+        notes.append(f"dropped {_plural(len(linkages) - len(finite), 'linkage')} whose errors are not finite "
+                     "(the coupler curve could not be traced)")
+    z = problem.z
+    turn = np.exp(-1j * np.angle(z[1] - z[0])) / frame.scale if len(z) > 1 else 1 / frame.scale
+
+    def shape(l: Linkage) -> tuple:
+        conf = l.configuration
+        pts = [*conf["fixed"], *conf["moving"]]
+        w = [(p - z[0]) * turn if p is not None else 0j for p in pts]
+        return tuple(round(float(v), 6) for c in w for v in (c.real, c.imag))
+
+    finite.sort(key=lambda l: l.score)
+    out: list[Linkage] = []
+    group: list[Linkage] = []
+    for l in finite:
+        if group and l.score - group[-1].score > TIE:
+            out += sorted(group, key=shape)
+            group = []
+        group.append(l)
+    return out + sorted(group, key=shape)
 
 
 def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> SynthesisResult:
@@ -409,15 +484,16 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> 
     """
     if refine:
         raise NotImplementedError("refine=True is not available yet: use refine=False")
-    if not isinstance(problem, Problem):
-        raise ProblemError("problem", f"is a {type(problem).__name__}", "pass a Problem (use load_problem)")
+    validate_problem(problem)  # a hand-built Problem gets the loader's checks (NaN, repeats, ...)
     case = classify(problem)
     frame = Frame.of(problem.z)
     local = frame.problem_in(problem)
     C = motion_constraint_rows(local.motion_constraints)
+    _check_independent(C, problem)
     notes: list[str] = []
     sets: list[OrientationSet] = []
     dyads: list[Dyad] = []
+    local_q: list[np.ndarray] = []  # unit q in the computation's coordinates: scale-free comparisons
     dyad_sets: list[int] = []
     linkages: list[Linkage] = []
     z, angles = problem.z, problem.angles
@@ -436,14 +512,15 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> 
             label = f"orientation set {k}" + (f" ({s_})" if s_ else "")
             for d in _dyads_of_set(fit, local, notes, label):
                 dyads.append(frame.dyad_out(d))
+                local_q.append(d.q / np.linalg.norm(d.q))
                 dyad_sets.append(k)
     # Dyads of one set were fitted to the same poses. With m >= 1 the given poses fix the
     # moving frame for every set, so dyads of different senses may be paired as well.
     for a, b in itertools.combinations(range(len(dyads)), 2):
         if dyad_sets[a] != dyad_sets[b] and problem.m == 0:
             continue
-        if abs(abs(dyads[a].q @ dyads[b].q) - 1) < 1e-6:
-            continue  # a repeated root: the same dyad twice
+        if abs(abs(local_q[a] @ local_q[b]) - 1) < 1e-6:
+            continue  # a repeated root: the same dyad twice (compared where the problem has unit size)
         fb = _pair(dyads[a], dyads[b])
         if fb is None:
             notes.append(f"dyads {a} and {b} are both prismatic: no crank-driven four-bar")
@@ -454,7 +531,7 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> 
             conf = fb.pivots(*[v[0] for v in circuit.parameters(np.array([err.parameters[0]]))])
             score = err.mean_path_error / size + (err.max_angle_error or 0.0)
             linkages.append(Linkage((ia, ib), dyad_sets[ia], fb, ci, err, fb.grashof(), conf, float(score)))
-    linkages.sort(key=lambda l: l.score)
+    linkages = _rank(linkages, problem, frame, notes)
     if not linkages:
         notes.append(f"no linkage: {_plural(len(dyads), 'real dyad')} found, and no two of them assemble "
                      "into a four-bar; add positions or change the constraints")

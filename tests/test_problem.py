@@ -63,7 +63,7 @@ def test_failed_save_keeps_the_old_file(tmp_path):
     f = tmp_path / "p.json"
     f.write_text("old")
     bad = Problem.from_dict({"positions": [{"x": 0, "y": 0}]})
-    object.__setattr__(bad, "name", object())  # not JSON-serialisable
-    with pytest.raises(TypeError):
+    object.__setattr__(bad, "name", object())  # not JSON-serialisable: refused before writing
+    with pytest.raises(ProblemError, match="'name' is <object object at .*>, not a string: give a text name"):
         save_problem(bad, f)
     assert f.read_text() == "old" and list(tmp_path.iterdir()) == [f]
