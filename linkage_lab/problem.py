@@ -435,8 +435,8 @@ def validate_problem(problem: Any) -> Problem:
         if not isinstance(getattr(problem, key), str):
             raise ProblemError(f"'{key}'", f"is {_show(getattr(problem, key))}, not a string", f"give a text {key}")
     pos = problem.positions
-    if not isinstance(pos, (tuple, list)) or len(pos) == 0:
-        raise ProblemError("'positions'", f"is {_show(pos)}, not a non-empty sequence of Position",
+    if not isinstance(pos, (tuple, list)):  # empty is left to classify, which says how many to add
+        raise ProblemError("'positions'", f"is {_show(pos)}, not a sequence of Position",
                            "give the positions along the path, e.g. (Position(x, y, angle), Position(x, y))")
     if len(pos) > MAX_POSITIONS:
         raise ProblemError("'positions'", f"has {len(pos)} entries, more than the cap of {MAX_POSITIONS}",
@@ -449,8 +449,8 @@ def validate_problem(problem: Any) -> Problem:
         if p.angle is not None:
             _real(p.angle, f"positions[{i}].angle")
     z = np.array([complex(p.x, p.y) for p in pos])
-    extent = float(np.max(np.abs(z - z[0])))
-    magnitude = float(np.max(np.abs(z)))
+    extent = float(np.max(np.abs(z - z[0]))) if len(z) else 0.0
+    magnitude = float(np.max(np.abs(z))) if len(z) else 0.0
     if len(z) > 1 and extent <= SAME_POINT * magnitude:
         raise ProblemError("'positions'", f"are all at one point ({_xy(z[0])})",
                            "give positions spread along the path: a coupler turning about one point is a "
