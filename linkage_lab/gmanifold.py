@@ -152,6 +152,7 @@ def _conic_points(D: np.ndarray, Q: np.ndarray, tol: float) -> list[np.ndarray]:
 def _polish(x: np.ndarray, Q1: np.ndarray, Q2: np.ndarray, steps: int = 4) -> np.ndarray:
     """Gauss-Newton on x^T Q1 x = x^T Q2 x = 0 with |x| = 1."""
     x = x / np.linalg.norm(x)
+    best = float(np.hypot(x @ Q1 @ x, x @ Q2 @ x))
     for _ in range(steps):
         F = np.array([x @ Q1 @ x, x @ Q2 @ x, 0.0])
         J = np.vstack([2 * Q1 @ x, 2 * Q2 @ x, x])
@@ -159,8 +160,12 @@ def _polish(x: np.ndarray, Q1: np.ndarray, Q2: np.ndarray, steps: int = 4) -> np
             dx = np.linalg.solve(J, -F)
         except np.linalg.LinAlgError:
             break
-        x = x + dx
-        x = x / np.linalg.norm(x)
+        y = x + dx
+        y = y / np.linalg.norm(y)
+        r = float(np.hypot(y @ Q1 @ y, y @ Q2 @ y))
+        if not r < best:  # at a double root J is singular: keep the better point, never step away
+            break
+        x, best = y, r
     return x
 
 

@@ -75,6 +75,44 @@ def circuit_errors(circuit: Circuit, z, angles) -> CircuitErrors:
     z = np.asarray(z, dtype=complex)
     angles = np.asarray(angles, dtype=float)
     s = circuit.nearest(z)
+    pose = ~np.isnan(angles)
+    if pose.any():
+        s = s.copy()
+        s[pose] = _matching_branch(circuit, z[pose], angles[pose])
     point, zeta = circuit.at(s)
     diff = np.where(np.isnan(angles), np.nan, wrap_angle(np.nan_to_num(angles) - zeta))
     return CircuitErrors(np.abs(point - z), diff, s)
+
+
+def _matching_branch(circuit: Circuit, z: np.ndarray, angles: np.ndarray, count: int = 720) -> np.ndarray:
+    """Loop parameter of the configuration nearest to each pose, on the branch that matches its angle.
+
+    A coupler curve may run over itself: a slider's pin, or any point of a
+    Cardan motion, runs out and back along one segment, so a pose is passed
+    twice, at the same point with two different angles. "The nearest
+    configuration" is then a tie; of the local minima of the distance that are
+    within one sample spacing of the nearest one, the one whose coupler angle is
+    closest to the pose's is taken. With a single branch near the pose this is
+    the nearest configuration, found as :meth:`Circuit.nearest` finds it.
+    """
+    S, P, Z = circuit.sample(count)
+    spacing = float(np.max(np.abs(np.diff(P, append=P[:1]))))
+    d = np.abs(P[None, :] - z[:, None])
+    local_min = (d <= np.roll(d, 1, axis=1)) & (d <= np.roll(d, -1, axis=1))
+    near = local_min & (d <= d.min(axis=1, keepdims=True) + spacing)
+    miss = np.where(near, np.abs(wrap_angle(angles[:, None] - Z[None, :])), np.inf)
+    k = np.where(near.any(axis=1), np.argmin(miss, axis=1), np.argmin(d, axis=1))
+    si = S[k]
+    h = 0.05 / count
+    lo, hi = si - 1.0 / count, si + 1.0 / count
+    for _ in range(6):  # Newton on |P(s) - z|^2, as in Circuit.nearest
+        p0, _ = circuit.at(si)
+        pp, _ = circuit.at(si + h)
+        pm, _ = circuit.at(si - h)
+        d1 = (pp - pm) / (2 * h)
+        d2 = (pp - 2 * p0 + pm) / h**2
+        g = np.real(np.conj(p0 - z) * d1)
+        H = np.abs(d1) ** 2 + np.real(np.conj(p0 - z) * d2)
+        step = np.where(H > 0, -g / np.where(H > 0, H, 1), 0.0)
+        si = np.clip(si + step, lo, hi)
+    return np.mod(si, 1.0)

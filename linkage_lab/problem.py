@@ -277,6 +277,47 @@ class Problem:
         return out
 
 
+def transform_problem(problem: Problem, scale: float = 1.0, rotation: float = 0.0, shift: complex = 0j) -> Problem:
+    """The same task moved by the similarity w -> scale * exp(j rotation) * w + shift.
+
+    Positions and fixed-frame data (the fixed-pivot MIC, fixed-frame MOC) are
+    mapped; pose angles and the crank direction turn by ``rotation``; lengths
+    (crank, coupler r) and moving-frame MOC scale. A four-bar solving the
+    original problem, moved by the same similarity, solves this one with its
+    path errors times ``scale`` and the same angle errors.
+
+    Examples
+    --------
+    >>> p = Problem((Position(1.0, 0.0, 0.5), Position(0.0, 1.0)))
+    >>> q = transform_problem(p, scale=2.0, rotation=math.pi / 2, shift=1j)
+    >>> [(round(r.x, 12), round(r.y, 12), r.angle) for r in q.positions]
+    [(0.0, 3.0, 2.0707963267948966), (-2.0, 1.0, None)]
+    """
+    scale, rotation, shift = float(scale), float(rotation), complex(shift)
+    if not (math.isfinite(scale) and scale > 0 and math.isfinite(rotation) and np.isfinite(shift)):
+        raise ProblemError("transform", f"scale {scale!r}, rotation {rotation!r}, shift {shift!r}",
+                           "give a positive finite scale and finite rotation and shift")
+    turn = scale * complex(math.cos(rotation), math.sin(rotation))
+
+    def fixed(pt):
+        w = turn * complex(*pt) + shift
+        return (w.real, w.imag)
+
+    pos = tuple(Position(*fixed((p.x, p.y)), None if p.angle is None else p.angle + rotation)
+                for p in problem.positions)
+    mic = problem.mixed_constraints
+    mic = MixedConstraints(
+        fixed_pivot=None if mic.fixed_pivot is None else fixed(mic.fixed_pivot),
+        crank=None if mic.crank is None else Crank(mic.crank.length * scale, mic.crank.theta1, mic.crank.phi0 + rotation),
+        coupler=None if mic.coupler is None else Coupler(mic.coupler.r * scale, mic.coupler.alpha, mic.coupler.delta))
+    mocs = []
+    for c in problem.motion_constraints:
+        f = fixed if c.type.startswith("fixed") else (lambda pt: (pt[0] * scale, pt[1] * scale))
+        mocs.append(MotionConstraint(c.type, through=None if c.through is None else (f(c.through[0]), f(c.through[1])),
+                                     point=None if c.point is None else f(c.point), frame=c.frame))
+    return Problem(pos, problem.name, mic, tuple(mocs), problem.description, problem.source)
+
+
 def load_problem(source: str | os.PathLike | dict | bytes) -> Problem:
     """Read a problem from a JSON file (or an already parsed dict, or raw bytes) and validate it.
 
@@ -296,8 +337,8 @@ def load_problem(source: str | os.PathLike | dict | bytes) -> Problem:
     ...
     linkage_lab.errors.ProblemError: positions[0].y is nan: give a finite number
     """
-    if isinstance(source, dict):
-        return Problem.from_dict(source)
+    if not isinstance(source, (str, os.PathLike, bytes, bytearray)):
+        return Problem.from_dict(source)  # already parsed: a dict (anything else is refused there)
     if isinstance(source, (bytes, bytearray)):
         where, raw = "the document", bytes(source)
     else:

@@ -352,7 +352,11 @@ def _dyads_of_set(fit: ManifoldFit, problem: Problem, notes: list[str], label: s
                      f"({why}); no dyads were chosen from it")
         return []
     dyads, spurious, unreal = [], 0, 0
-    for q in intersect_pencil(fit.pencil):
+    roots = intersect_pencil(fit.pencil)
+    if not roots:
+        notes.append(f"{label}: the fitted pencil meets the two quadrics of Eq. 42 in no real point "
+                     "(every solution is complex): these poses admit no real dyad")
+    for q in roots:
         d = dyad_from_q(q)
         if d is None:
             unreal += 1
