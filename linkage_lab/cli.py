@@ -19,6 +19,8 @@ def _parser() -> argparse.ArgumentParser:
     solve.add_argument("--json", action="store_true", help="print the result as one JSON object")
     solve.add_argument("--refine", action="store_true", help="refine each candidate by nonlinear least squares")
     solve.add_argument("--plot", metavar="OUT.png", help="draw the positions and the best linkage to an image file")
+    solve.add_argument("--out", metavar="RESULT.json",
+                       help="also write the --json result to a file (atomically: an existing file is never truncated)")
     return parser
 
 
@@ -36,6 +38,15 @@ def main(argv=None) -> int:
     except NotImplementedError as exc:
         print(f"linkage-lab: {exc}", file=sys.stderr)
         return 2
+    if args.out:
+        from .problem import save_result
+
+        try:
+            save_result(result, args.out)
+        except OSError as exc:
+            print(f"linkage-lab: {args.out} cannot be written ({exc.strerror or type(exc).__name__}): check the path",
+                  file=sys.stderr)
+            return 2
     if args.json:
         json.dump(result.to_dict(), sys.stdout, indent=1)
         sys.stdout.write("\n")

@@ -35,6 +35,10 @@ class ProblemError(LinkageLabError, ValueError):
         message = f"{field} {problem}" + (f": {fix}" if fix else "")
         super().__init__(message)
 
+    def __reduce__(self):
+        # rebuilt from its parts, so it survives pickling (multiprocessing workers, caches)
+        return (type(self), (self.field, self.problem, self.fix))
+
 
 class UnderconstrainedError(LinkageLabError):
     """A cell of Table 1 that needs more constraints (or cannot be solved).
@@ -53,3 +57,6 @@ class UnderconstrainedError(LinkageLabError):
         self.n = n
         self.needs = dict(needs or {})
         super().__init__(message)
+
+    def __reduce__(self):
+        return (type(self), (str(self), self.m, self.n, self.needs))

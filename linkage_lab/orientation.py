@@ -236,9 +236,13 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
     ra = float(np.mean(np.abs(P + z2a + z3a * e)))
     starts.append((z2a, z3a, ra))
     P1 = curve.descriptor(1)
+    # the ring turns with the task (its first point seen from the centre), so that the starts,
+    # and the minima they reach, do not depend on how the problem is turned
+    ref = P[0] - center
+    ref = ref / abs(ref) if abs(ref) > 1e-12 * size else 1.0
     for ring in (1.0, 2.0):
         for k in range(6):
-            A0 = center + ring * size * np.exp(2j * np.pi * (k + 0.5 * (ring > 1)) / 6)
+            A0 = center + ring * size * ref * np.exp(2j * np.pi * (k + 0.5 * (ring > 1)) / 6)
             for scale in (0.5, 1.0):
                 z3 = -scale * P1 if abs(P1) > 1e-12 else -0.5 * size
                 r0 = float(np.mean(np.abs(P - A0 + z3 * e)))

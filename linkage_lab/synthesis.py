@@ -489,6 +489,8 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> 
     if refine:
         raise NotImplementedError("refine=True is not available yet: use refine=False")
     validate_problem(problem)  # a hand-built Problem gets the loader's checks (NaN, repeats, ...)
+    if isinstance(senses, str) or not senses or any(s not in SENSES for s in senses):
+        raise ProblemError("senses", f"is {senses!r}", "give a tuple of crank senses out of 'ccw' and 'cw'")
     case = classify(problem)
     frame = Frame.of(problem.z)
     local = frame.problem_in(problem)

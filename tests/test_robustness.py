@@ -23,6 +23,9 @@ from linkage_lab.problem import (MAX_POSITIONS, Coupler, Crank, MixedConstraints
                                  load_result, save_result, transform_problem, validate_problem)
 from linkage_lab.synthesis import synthesize
 
+sys.path.insert(0, os.path.dirname(__file__))
+from helpers import MOVES, assert_same_linkages  # noqa: E402
+
 EX3 = [{"x": 4.962, "y": -0.514, "angle": 0.134}, {"x": 3.85, "y": -1.48}, {"x": 1.92, "y": -0.74},
        {"x": 0.85, "y": 0.76}, {"x": 3.36, "y": 1.65}, {"x": 4.9, "y": 1.178, "angle": 0.51}]
 
@@ -382,37 +385,6 @@ def test_a_double_root_is_returned_once():
 
 
 # -- coordinates ------------------------------------------------------------------------------
-MOVES = [(1.0, 0.0, 100 + 50j), (1.0, 0.7, 0j), (1e3, 0.0, 0j), (1e-3, 2.0, -3 + 7j), (1e4, -1.0, 1e5 - 2e5j)]
-
-
-def assert_same_linkages(r0, r1, scale, rotation, shift, tol=1e-6):
-    """r1 is r0 moved by the similarity: same ranking, geometry and errors (scaled)."""
-    turn = scale * np.exp(1j * rotation)
-    z = r0.problem.z
-    size = np.sqrt(np.mean(np.abs(z - z.mean()) ** 2))
-    assert len(r1.linkages) == len(r0.linkages)
-    assert len(r1.dyads) == len(r0.dyads)
-    for d0, d1 in zip(r0.dyads, r1.dyads):
-        assert d0.type == d1.type
-        if d0.type == "RR":
-            assert abs(turn * d0.fixed_pivot + shift - d1.fixed_pivot) <= tol * scale * size
-            assert abs(scale * d0.moving_pivot - d1.moving_pivot) <= tol * scale * size
-            assert abs(scale * d0.length - d1.length) <= tol * scale * max(size, d0.length)
-    worst = 0.0
-    for a, b in zip(r0.linkages, r1.linkages):
-        assert a.dyads == b.dyads and a.grashof == b.grashof
-        floor = 1e-9 * size  # exact syntheses: errors of 1e-15 are rounding, compared absolutely
-        assert abs(b.mean_path_error - scale * a.mean_path_error) <= scale * (tol * a.mean_path_error + floor)
-        worst = max(worst, abs(b.mean_path_error - scale * a.mean_path_error) / (scale * max(a.mean_path_error, floor)))
-        if a.max_angle_error is not None:
-            assert abs(b.max_angle_error - a.max_angle_error) <= tol * a.max_angle_error + 1e-9
-        for key in ("fixed", "moving"):
-            for p0, p1 in zip(a.configuration[key], b.configuration[key]):
-                if p0 is not None:
-                    assert abs(turn * p0 + shift - p1) <= tol * scale * size
-    return worst
-
-
 @pytest.mark.parametrize("example", ["example1", "example2", "example3", "example4"])
 def test_paper_examples_do_not_depend_on_the_coordinates(examples_dir, example):
     p = load_problem(examples_dir / f"{example}.json")
@@ -518,3 +490,28 @@ def test_validate_problem_returns_the_problem_unchanged():
     p = load_problem(FULL)
     assert validate_problem(p) is p
     assert isinstance(ProblemError("f", "p"), LinkageLabError)
+
+
+def test_cli_out_writes_the_json_result_atomically(tmp_path, examples_dir):
+    out = tmp_path / "r.json"
+    done = run_cli("solve", str(examples_dir / "example2.json"), "--json", "--out", str(out))
+    assert done.returncode == 0
+    assert load_result(out) == json.loads(done.stdout)
+    bad = run_cli("solve", str(examples_dir / "example2.json"), "--out", str(tmp_path / "no" / "r.json"))
+    assert bad.returncode == 2 and "cannot be written" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_errors_survive_pickling():
+    import pickle
+
+    e = pickle.loads(pickle.dumps(ProblemError("positions[2].x", "is nan", "give a finite number")))
+    assert (e.field, e.problem, e.fix, str(e)) == ("positions[2].x", "is nan", "give a finite number",
+                                                   "positions[2].x is nan: give a finite number")
+    u = pickle.loads(pickle.dumps(UnderconstrainedError("add 1 MOC", 3, 1, {"motion": 1})))
+    assert (str(u), u.m, u.n, u.needs) == ("add 1 MOC", 3, 1, {"motion": 1})
+
+
+@pytest.mark.parametrize("senses", ["ccw", (), ("up",)])
+def test_unknown_crank_senses_are_refused(senses):
+    with pytest.raises(ProblemError, match="senses is .*: give a tuple of crank senses out of 'ccw' and 'cw'"):
+        synthesize(GOOD, senses=senses)
