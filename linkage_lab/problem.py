@@ -48,6 +48,8 @@ MAX_FILE_BYTES = 16 * 2**20
 SAME_POINT = 1e-12
 #: Consecutive positions closer than this times the problem's RMS radius repeat each other.
 REPEAT = 1e-9
+#: Largest coordinate or length accepted: squares and products of them must stay finite.
+COORD_MAX = 1e150
 PROBLEM_KEYS = ("name", "positions", "mixed_constraints", "motion_constraints", "description", "source")
 RESULT_KEYS = ("orientations", "dyads", "linkages", "notes")
 
@@ -485,8 +487,8 @@ def validate_problem(problem: Any) -> Problem:
     for i, p in enumerate(pos):
         if not isinstance(p, Position):
             raise ProblemError(f"positions[{i}]", f"is {_show(p)}, not a Position", "give Position(x, y) or Position(x, y, angle)")
-        _real(p.x, f"positions[{i}].x")
-        _real(p.y, f"positions[{i}].y")
+        _coordinate(p.x, f"positions[{i}].x")
+        _coordinate(p.y, f"positions[{i}].y")
         if p.angle is not None:
             _real(p.angle, f"positions[{i}].angle")
     z = np.array([complex(p.x, p.y) for p in pos])
@@ -496,8 +498,11 @@ def validate_problem(problem: Any) -> Problem:
         raise ProblemError("'positions'", f"are all at one point ({_xy(z[0])})",
                            "give positions spread along the path: a coupler turning about one point is a "
                            "single revolute joint, not a four-bar task")
+    size = _rms_radius(z) if len(z) else 0.0
+    if len(z) > 1 and size < 1 / COORD_MAX:
+        raise ProblemError("'positions'", f"span only {size:.3g} (RMS radius)",
+                           f"give them in a smaller unit: the spread must be at least {1 / COORD_MAX:g}")
     if len(z) > 1:
-        size = float(np.sqrt(np.mean(np.abs(z - z.mean()) ** 2)))
         tol = max(REPEAT * size, SAME_POINT * magnitude)
         step = np.abs(np.diff(z))
         for i in np.flatnonzero(step <= tol):
@@ -523,7 +528,7 @@ def _check_mixed(mic: Any) -> None:
         if not isinstance(mic.fixed_pivot, (tuple, list)) or len(mic.fixed_pivot) != 2:
             raise ProblemError(f"{field}.fixed_pivot", f"is {_show(mic.fixed_pivot)}, not a point", "give (x0, y0)")
         for k, v in enumerate(mic.fixed_pivot):
-            _real(v, f"{field}.fixed_pivot[{k}]")
+            _coordinate(v, f"{field}.fixed_pivot[{k}]")
     for name, cls, size_key, angles in (("crank", Crank, "length", ("theta1", "phi0")),
                                         ("coupler", Coupler, "r", ("alpha", "delta"))):
         value = getattr(mic, name)
@@ -531,10 +536,11 @@ def _check_mixed(mic: Any) -> None:
             continue
         if not isinstance(value, cls):
             raise ProblemError(f"{field}.{name}", f"is {_show(value)}, not a {cls.__name__}", f"give {cls.__name__}(...)")
-        size = _real(getattr(value, size_key), f"{field}.{name}.{size_key}")
-        if size <= 0:
+        size = _coordinate(getattr(value, size_key), f"{field}.{name}.{size_key}")
+        if size < 1 / COORD_MAX:
             raise ProblemError(f"{field}.{name}.{size_key}", f"is {_show(size)}",
-                               f"give a positive {'crank length' if name == 'crank' else 'coupler distance r'}")
+                               f"give a positive {'crank length' if name == 'crank' else 'coupler distance r'}"
+                               f" of at least {1 / COORD_MAX:g}")
         for a in angles:
             _real(getattr(value, a), f"{field}.{name}.{a}")
 
@@ -559,14 +565,14 @@ def _check_motion(c: Any, i: int) -> None:
         pts = c.through
         if not isinstance(pts, (tuple, list)) or len(pts) != 2:
             raise ProblemError(f"{field}.through", f"is {_show(pts)}", "give two distinct points [[x, y], [x, y]]")
-        a = _real_point(pts[0], f"{field}.through[0]")
-        b = _real_point(pts[1], f"{field}.through[1]")
+        a = _real_point(pts[0], f"{field}.through[0]", _coordinate)
+        b = _real_point(pts[1], f"{field}.through[1]", _coordinate)
         if math.hypot(a[0] - b[0], a[1] - b[1]) <= SAME_POINT * max(math.hypot(*a), math.hypot(*b)):
             raise ProblemError(f"{field}.through", "has two equal points", "give two distinct points of the line")
     else:
         if c.point is None:
             raise ProblemError(f"{field}.point", "is missing", "give [x, y]")
-        _real_point(c.point, f"{field}.point")
+        _real_point(c.point, f"{field}.point", _coordinate)
 
 
 # -- helpers -----------------------------------------------------------------------------
@@ -602,10 +608,26 @@ def _real(value: Any, field: str) -> float:
     return out
 
 
-def _real_point(value: Any, field: str) -> tuple[float, float]:
+def _rms_radius(z: np.ndarray) -> float:
+    """RMS distance from the centroid, computed without overflow or underflow of the squares."""
+    d = np.abs(z - z.mean())
+    top = float(d.max())
+    return top * float(np.sqrt(np.mean((d / top) ** 2))) if top > 0 else 0.0
+
+
+def _coordinate(value: Any, field: str) -> float:
+    """A finite number within ±COORD_MAX (a coordinate or a length)."""
+    out = _real(value, field)
+    if abs(out) > COORD_MAX:
+        raise ProblemError(field, f"is {out:.3g}, beyond the {COORD_MAX:g} that computations can square",
+                           "give the problem in a larger unit (smaller numbers)")
+    return out
+
+
+def _real_point(value: Any, field: str, number=_real) -> tuple[float, float]:
     if not isinstance(value, (list, tuple)) or len(value) != 2:
         raise ProblemError(field, f"is {_show(value)}, not a point", "give [x, y]")
-    return _real(value[0], f"{field}[0]"), _real(value[1], f"{field}[1]")
+    return number(value[0], f"{field}[0]"), number(value[1], f"{field}[1]")
 
 
 _number = _real

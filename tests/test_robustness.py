@@ -61,7 +61,10 @@ LOADER_CASES = [
     ({"positions": [{"x": 1, "y": float("nan")}]}, "positions[0].y is nan: give a finite number"),
     ({"positions": [{"x": 1, "y": 2, "angle": float("-inf")}]}, "positions[0].angle is -inf: give a finite number"),
     ({"positions": [{"x": 10 ** 400, "y": 2}]}, "positions[0].x is 1000000000000000000000000000000000000..., too large"),
+    ({"positions": [{"x": 1e200, "y": 2}]}, "positions[0].x is 1e+200, beyond the 1e+150 that computations can square: "
+                                             "give the problem in a larger unit"),
     # geometry
+    ({"positions": pos((0, 0), (1e-200, 0), (0, 1e-200), (1e-200, 1e-200))}, "'positions' span only 7.07e-201 (RMS radius)"),
     ({"positions": pos((1, 2), (1, 2), (1, 2), (1, 2))}, "'positions' are all at one point (x = 1, y = 2)"),
     ({"positions": pos((0, 0), (1, 0), (1, 0), (2, 1))}, "positions[2] repeats positions[1] (x = 1, y = 0): remove the duplicate"),
     ({"positions": pos((0, 0), (1, 0), (2, 1), (0, 0))}, "positions[3] repeats positions[0] (x = 0, y = 0): drop the last position"),
@@ -75,6 +78,9 @@ LOADER_CASES = [
     (doc(mixed_constraints={"crank": 2}), "mixed_constraints.crank is 2: give an object with keys length, theta1, phi0"),
     (doc(mixed_constraints={"crank": {"theta1": 0}}), "mixed_constraints.crank.length is missing: give length"),
     (doc(mixed_constraints={"crank": {"length": 0}}), "mixed_constraints.crank.length is 0.0: give a positive crank length"),
+    (doc(mixed_constraints={"crank": {"length": 1e-200}}), "mixed_constraints.crank.length is 1e-200: give a positive crank "
+                                                           "length of at least 1e-150"),
+    (doc(mixed_constraints={"coupler": {"r": 1e151}}), "mixed_constraints.coupler.r is 1e+151, beyond the 1e+150"),
     (doc(mixed_constraints={"crank": {"length": 1, "phi": 0}}), "mixed_constraints.crank.phi is not a known key"),
     (doc(mixed_constraints={"crank": {"length": 1, "phi0": float("inf")}}), "mixed_constraints.crank.phi0 is inf"),
     (doc(mixed_constraints={"coupler": {"r": -2}}), "mixed_constraints.coupler.r is -2.0: give a positive coupler distance r"),
