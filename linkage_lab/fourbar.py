@@ -64,25 +64,10 @@ class Circuit:
         """Loop parameter of the coupler point nearest to each of the points ``z``.
 
         Dense sampling finds the nearest sample; Newton's method on |P(s) - z|²
-        with finite differences then converges onto the curve.
+        with finite differences then converges onto the curve. The work is done
+        by :class:`CircuitBatch`, which runs many circuits at once.
         """
-        z = np.atleast_1d(np.asarray(z, dtype=complex))
-        s, point, _ = self.sample(count)
-        k = np.argmin(np.abs(point[None, :] - z[:, None]), axis=1)
-        si = s[k]
-        h = 0.05 / count
-        lo, hi = si - 1.0 / count, si + 1.0 / count
-        for _ in range(newton_steps):
-            p0, _ = self.at(si)
-            pp, _ = self.at(si + h)
-            pm, _ = self.at(si - h)
-            d1 = (pp - pm) / (2 * h)
-            d2 = (pp - 2 * p0 + pm) / h**2
-            g = np.real(np.conj(p0 - z) * d1)
-            H = np.abs(d1) ** 2 + np.real(np.conj(p0 - z) * d2)
-            step = np.where(H > 0, -g / np.where(H > 0, H, 1), 0.0)
-            si = np.clip(si + step, lo, hi)
-        return np.mod(si, 1.0)
+        return CircuitBatch([self]).nearest(z, count, newton_steps)[0]
 
 
 @dataclass(frozen=True)
@@ -160,27 +145,32 @@ class FourBar:
 
     def circuits(self, grid: int = 720) -> list[Circuit]:
         """The circuits of the linkage (empty if it cannot be assembled)."""
-        if "circuits" in self._cache:
-            return self._cache["circuits"]
-        phi = np.arange(grid) * TWO_PI / grid
-        ok = self.discriminant(phi) >= 0
-        if ok.all():
-            result = [Circuit(self, None, 1), Circuit(self, None, -1)]
-        elif not ok.any():
-            result = []
+        if "circuits" not in self._cache:
+            trace_circuits([self], grid)
+        return self._cache["circuits"]
+
+    def coefficients(self) -> tuple:
+        """Constants of the closure equation in one form for every output type.
+
+        With A(φ) = A0 + l exp(jφ) and w = wa A + wb, the closure equation is
+        E cos ζ + F sin ζ = G with E + jF = conj(conj(w) g) and
+        G = g0 + gw |w|² + Re(conj(h) A): (A0, l, a_m, wa, wb, g, g0, gw, h).
+        """
+        if "coefficients" in self._cache:
+            return self._cache["coefficients"]
+        a_m = self.input.moving_pivot
+        out = self.output
+        if out.type == "RR":
+            c = out.moving_pivot - a_m
+            k = (1.0, -out.fixed_pivot, 2 * c, out.length**2 - abs(c) ** 2, -1.0, 0j)
+        elif out.type == "PR":
+            L1, L2, L3 = out.line
+            k = (0.0, complex(L1, L2), out.moving_pivot - a_m, -L3, 0.0, complex(-L1, -L2))
         else:
-            result = []
-            start = int(np.flatnonzero(~ok)[0])  # walk once around from outside an arc, back to it
-            idx = (start + np.arange(grid + 1)) % grid
-            okr = ok[idx]
-            edges = np.flatnonzero(np.diff(okr.astype(int)))
-            for i_on, i_off in zip(edges[::2], edges[1::2]):
-                a = self._edge(phi[idx[i_on]], phi[idx[i_on]] + TWO_PI / grid)
-                b = self._edge(phi[idx[i_off]], phi[idx[i_off]] + TWO_PI / grid)
-                if b <= a:
-                    b += TWO_PI
-                result.append(Circuit(self, (a, b)))
-        self._cache["circuits"] = result
+            M1, M2, M3 = out.line
+            k = (-1.0, out.fixed_pivot, complex(M1, M2), -(M1 * a_m.real + M2 * a_m.imag + M3), 0.0, 0j)
+        result = (complex(self.input.fixed_pivot), float(self.input.length), complex(a_m)) + k
+        self._cache["coefficients"] = result
         return result
 
     def _edge(self, lo: float, hi: float) -> float:
@@ -217,13 +207,289 @@ class FourBar:
             base = "slider" if self.output.type == "PR" else "inverted slider"
             return f"{base}-{'crank' if self.input_turns_fully() else 'rocker'}"
         L = self.link_lengths()
-        lengths = np.array(list(L.values()))
-        s, l = lengths.min(), lengths.max()
-        excess = s + l - (lengths.sum() - s - l)
-        if abs(excess) <= tol * lengths.sum():
+        lengths = list(L.values())
+        s, l = min(lengths), max(lengths)
+        total = sum(lengths)
+        excess = s + l - (total - s - l)
+        if abs(excess) <= tol * total:
             return "change-point"
         if excess > 0:
             return "triple-rocker"
-        shortest = list(L)[int(np.argmin(lengths))]
+        shortest = list(L)[lengths.index(s)]
         return {"ground": "double-crank", "input": "crank-rocker",
                 "coupler": "double-rocker", "output": "rocker-crank"}[shortest]
+
+
+# -- many linkages at once ------------------------------------------------------------
+def _coefficient_arrays(fourbars) -> tuple[np.ndarray, ...]:
+    """:meth:`FourBar.coefficients` of each linkage, stacked: nine arrays of shape (F,)."""
+    rows = [fb.coefficients() for fb in fourbars]
+    cols = list(zip(*rows)) if rows else [()] * 9
+    kinds = (complex, float, complex, float, complex, complex, float, float, complex)
+    return tuple(np.array(c, dtype=k) for c, k in zip(cols, kinds))
+
+
+def _closure(k, phi):
+    """A(φ), E, F, G of the closure equation; ``k`` broadcasts against φ."""
+    A0, l, a_m, wa, wb, g, g0, gw, h = k
+    A = A0 + l * np.exp(1j * phi)
+    w = wa * A + wb
+    K = np.conj(w) * g
+    G = g0 + gw * (w.real**2 + w.imag**2) + (h.real * A.real + h.imag * A.imag)
+    return A, K.real, -K.imag, G
+
+
+def _discriminant(k, phi):
+    _, E, F, G = _closure(k, phi)
+    return E**2 + F**2 - G**2
+
+
+def _pose(k, phi, sign):
+    """Coupler point and angle ζ at input angle φ on assembly sign ±1."""
+    A, E, F, G = _closure(k, phi)
+    R = np.hypot(E, F)
+    zeta = np.arctan2(F, E) + sign * np.arccos(np.clip(G / np.where(R > 0, R, 1), -1, 1))
+    return A - k[2] * np.exp(1j * zeta), zeta
+
+
+def _points(k, cos_phi, sin_phi, sign):
+    """Coupler points only (no angle) from cos φ and sin φ, in real arithmetic with no trigonometry.
+
+    The same point as :func:`_pose`: exp(jζ) = (E + jF)/R (c ± j sqrt(1 - c²))
+    with c = G / R clipped to [-1, 1].
+    """
+    A0, l, a_m, wa, wb, g, g0, gw, h = k
+    ax = A0.real + l * cos_phi
+    ay = A0.imag + l * sin_phi
+    wx, wy = wa * ax + wb.real, wa * ay + wb.imag
+    E = wx * g.real + wy * g.imag
+    F = wy * g.real - wx * g.imag
+    G = g0 + gw * (wx * wx + wy * wy) + (h.real * ax + h.imag * ay)
+    R = np.sqrt(E * E + F * F)
+    R = np.where(R > 0, R, 1.0)
+    c = np.clip(G / R, -1.0, 1.0)
+    sb = sign * np.sqrt(1.0 - c * c)
+    cz, sz = (E * c - F * sb) / R, (F * c + E * sb) / R
+    return ax - (a_m.real * cz - a_m.imag * sz), ay - (a_m.real * sz + a_m.imag * cz)
+
+
+def _refine_edges(k, lo, hi, steps: int = 5):
+    """Where the discriminant changes sign in [lo, hi], for many brackets at once.
+
+    Matches :meth:`FourBar._edge`: lo if the discriminant vanishes there, hi if
+    it vanishes at hi or does not change sign; otherwise the root, found by a
+    secant start and safeguarded Newton steps on the analytic derivative.
+    """
+    flo, fhi = _discriminant(k, lo), _discriminant(k, hi)
+    root = flo * fhi < 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = np.where(root, lo - flo * (hi - lo) / np.where(root, fhi - flo, 1.0), hi)
+    A0, l, a_m, wa, wb, g, g0, gw, h = k
+    for _ in range(steps):
+        e = l * np.exp(1j * x)
+        A = A0 + e
+        dA = 1j * e
+        w, dw = wa * A + wb, wa * dA
+        K, dK = np.conj(w) * g, np.conj(dw) * g
+        G = g0 + gw * (w.real**2 + w.imag**2) + (h.real * A.real + h.imag * A.imag)
+        dG = 2 * gw * (w.real * dw.real + w.imag * dw.imag) + (h.real * dA.real + h.imag * dA.imag)
+        f = K.real**2 + K.imag**2 - G**2
+        df = 2 * (K.real * dK.real + K.imag * dK.imag - G * dG)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(df != 0, -f / np.where(df != 0, df, 1.0), 0.0)
+        x = np.where(root, np.clip(x + step, lo, hi), x)
+    return np.where(flo == 0, lo, x)
+
+
+def trace_circuits(fourbars, grid: int = 720) -> list[list[Circuit]]:
+    """The circuits of many linkages at once, stored as each one's ``circuits()``.
+
+    The discriminant is evaluated on one (linkages, grid) array and the ends of
+    every rocking arc are refined together, with no Python loop over samples.
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> [[c.sign for c in cs] for cs in trace_circuits([example1_mechanism()])]
+    [[1, -1]]
+    """
+    todo = [fb for fb in fourbars if "circuits" not in fb._cache]
+    if todo:
+        k = _coefficient_arrays(todo)
+        phi = np.arange(grid) * TWO_PI / grid
+        ok = _discriminant(tuple(c[:, None] for c in k), phi[None, :]) >= 0
+        full, none = ok.all(axis=1), ~ok.any(axis=1)
+        edges = []  # (linkage, lo index) of each change of sign, walking from outside an arc
+        for i in np.flatnonzero(~full & ~none):
+            row = ok[i]
+            start = int(np.argmin(row))  # first grid point outside
+            okr = np.roll(row, -start)
+            okr = np.append(okr, okr[0])
+            for e in np.flatnonzero(okr[1:] != okr[:-1]):
+                edges.append((i, (start + e) % grid))
+        ends = np.empty(0)
+        if edges:
+            idx = np.array(edges)
+            lo = phi[idx[:, 1]]
+            ends = _refine_edges(tuple(c[idx[:, 0]] for c in k), lo, lo + TWO_PI / grid)
+        j = 0
+        for i, fb in enumerate(todo):
+            if full[i]:
+                result = [Circuit(fb, None, 1), Circuit(fb, None, -1)]
+            elif none[i]:
+                result = []
+            else:
+                result = []
+                while j < len(edges) and edges[j][0] == i:
+                    a, b = float(ends[j]), float(ends[j + 1])
+                    if b <= a:
+                        b += TWO_PI
+                    result.append(Circuit(fb, (a, b)))
+                    j += 2
+            fb._cache["circuits"] = result
+    return [fb._cache["circuits"] for fb in fourbars]
+
+
+def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 24) -> np.ndarray:
+    """Index of the sample X + jY (curves, count) nearest to each of ``z``: (curves, len(z)).
+
+    The same as ``argmin |point[:, None, :] - z[None, :, None]|`` (first index on
+    ties), found without computing every distance: the samples are grouped in
+    blocks of ``block``, each bounded by a circle, and only blocks whose circle
+    comes closer than the best upper bound are searched.
+    """
+    C, count = X.shape
+    zx, zy = z.real, z.imag
+    if count % block:
+        dx = X[:, None, :] - zx[None, :, None]
+        dy = Y[:, None, :] - zy[None, :, None]
+        return np.argmin(dx * dx + dy * dy, axis=2)
+    nb = count // block
+    Xb, Yb = X.reshape(C, nb, block), Y.reshape(C, nb, block)
+    cx = (Xb.max(axis=2) + Xb.min(axis=2)) / 2
+    cy = (Yb.max(axis=2) + Yb.min(axis=2)) / 2
+    r = np.sqrt(((Xb - cx[..., None]) ** 2 + (Yb - cy[..., None]) ** 2).max(axis=2))
+    ex, ey = cx[:, None, :] - zx[None, :, None], cy[:, None, :] - zy[None, :, None]
+    D = np.sqrt(ex * ex + ey * ey)  # (C, N, nb)
+    upper = (D + r[:, None, :]).min(axis=2)
+    slack = 1e-9 * (1.0 + D.max(initial=0.0))  # round-off: only ever adds candidates
+    ci, ni, bi = np.nonzero(D - r[:, None, :] <= upper[..., None] + slack)
+    dx = Xb[ci, bi] - zx[ni, None]
+    dy = Yb[ci, bi] - zy[ni, None]
+    d = dx * dx + dy * dy  # (candidates, block)
+    k = np.argmin(d, axis=1)
+    dmin = d[np.arange(len(k)), k]
+    group = ci * len(z) + ni  # sorted, and every (curve, point) has a candidate
+    starts = np.flatnonzero(np.r_[True, group[1:] != group[:-1]])
+    best = np.minimum.reduceat(dmin, starts)
+    sizes = np.diff(np.r_[starts, len(group)])
+    index = np.where(dmin == np.repeat(best, sizes), bi * block + k, count)
+    return np.minimum.reduceat(index, starts).reshape(C, len(z))
+
+
+_GRIDS: dict = {}
+
+
+def _sample_grid(count: int) -> dict:
+    """Per-sample constants of the loop parameter s = i / count (cached)."""
+    if count not in _GRIDS:
+        s = np.arange(count) / count
+        phi = TWO_PI * s
+        u = np.where(s < 0.5, 2 * s, 2 - 2 * s)
+        _GRIDS[count] = {"cos": np.cos(phi), "sin": np.sin(phi), "w": (1 - np.cos(np.pi * u)) / 2,
+                         "arc_sign": np.where(s < 0.5, 1.0, -1.0)}
+    return _GRIDS[count]
+
+
+class CircuitBatch:
+    """Many circuits (of one or many linkages) evaluated through stacked arrays.
+
+    Parameters
+    ----------
+    circuits : sequence of Circuit
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> batch = CircuitBatch(example1_mechanism().circuits())
+    >>> s = batch.nearest([1 - 1j])
+    >>> point, zeta = batch.at(s)
+    >>> round(float(np.abs(point - (1 - 1j)).min()), 9)
+    0.0
+    """
+
+    def __init__(self, circuits):
+        self.circuits = list(circuits)
+        k = _coefficient_arrays([c.linkage for c in self.circuits])
+        self._k = tuple(c[:, None] for c in k)
+        self._full = np.array([c.arc is None for c in self.circuits], dtype=bool)[:, None]
+        self._sign = np.array([c.sign for c in self.circuits], dtype=float)[:, None]
+        arcs = np.array([c.arc if c.arc is not None else (0.0, 0.0) for c in self.circuits], dtype=float)
+        arcs = arcs.reshape(-1, 2)
+        self._a, self._b = arcs[:, :1], arcs[:, 1:]
+
+    def __len__(self) -> int:
+        return len(self.circuits)
+
+    def parameters(self, s):
+        """Input angle φ and assembly sign at loop parameters s, shape (circuits, k)."""
+        s = np.mod(np.asarray(s, dtype=float), 1.0)
+        u = np.where(s < 0.5, 2 * s, 2 - 2 * s)
+        arc = self._a + (self._b - self._a) * (1 - np.cos(np.pi * u)) / 2
+        phi = np.where(self._full, TWO_PI * s, arc)
+        sign = np.where(self._full, self._sign, np.where(s < 0.5, 1.0, -1.0))
+        return phi, sign
+
+    def at(self, s):
+        """Coupler points and angles at loop parameters s of shape (circuits, k) or (r, circuits, k)."""
+        s = np.asarray(s, dtype=float)
+        phi, sign = self.parameters(s)
+        return _pose(self._k, phi, sign)
+
+    def _sample_points(self, count: int):
+        """Coupler points (x, y), each (circuits, count), at s = i / count.
+
+        The grid's trigonometry is shared: cos φ and sin φ of a full-turn circuit
+        come from one table, and only the rocking arcs take their own.
+        """
+        grid = _sample_grid(count)
+        C = len(self.circuits)
+        full = self._full[:, 0]
+        cos_phi = np.empty((C, count))
+        sin_phi = np.empty((C, count))
+        sign = np.empty((C, count))
+        cos_phi[full], sin_phi[full] = grid["cos"], grid["sin"]
+        sign[full] = self._sign[full]
+        arc = ~full
+        if arc.any():
+            a, b = self._a[arc], self._b[arc]
+            phi = a + (b - a) * grid["w"]
+            cos_phi[arc], sin_phi[arc] = np.cos(phi), np.sin(phi)
+            sign[arc] = grid["arc_sign"]
+        return _points(self._k, cos_phi, sin_phi, sign)
+
+    def nearest(self, z, count: int = 720, newton_steps: int = 6) -> np.ndarray:
+        """Loop parameters (circuits, points) of the coupler point nearest to each of ``z``.
+
+        The same search as :meth:`Circuit.nearest`, on all circuits at once.
+        """
+        z = np.atleast_1d(np.asarray(z, dtype=complex))
+        C = len(self.circuits)
+        if C == 0:
+            return np.zeros((0, z.size))
+        s = np.arange(count) / count
+        si = s[_nearest_samples(*self._sample_points(count), z)]
+        h = 0.05 / count
+        lo, hi = si - 1.0 / count, si + 1.0 / count
+        zz = z[None, :]
+        for _ in range(newton_steps):
+            p, _ = self.at(np.stack([si, si + h, si - h]))
+            p0, pp, pm = p
+            d1 = (pp - pm) / (2 * h)
+            d2 = (pp - 2 * p0 + pm) / h**2
+            r = p0 - zz
+            g = r.real * d1.real + r.imag * d1.imag
+            H = d1.real**2 + d1.imag**2 + (r.real * d2.real + r.imag * d2.imag)
+            step = np.where(H > 0, -g / np.where(H > 0, H, 1), 0.0)
+            si = np.clip(si + step, lo, hi)
+        return np.mod(si, 1.0)

@@ -24,8 +24,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 import scipy.linalg
+import scipy.linalg.lapack
 
 # Eq. 42 as symmetric matrices: q^T G1 q = q1 q6 + q2 q5 - q3 q4, q^T G2 q = 2 q1 q7 - q2 q4 - q3 q5.
 G1 = np.zeros((8, 8))
@@ -134,7 +137,7 @@ def _conic_points(D: np.ndarray, Q: np.ndarray, tol: float) -> list[np.ndarray]:
         return [p] if abs(p @ Q @ p) <= 1e-8 * np.abs(Q).max() else []
     points = []
     for line in lines:
-        basis = scipy.linalg.null_space(line[None, :])  # (3, 2): points s b0 + t b1 on the line
+        basis = _line_basis(line)  # (3, 2): points s b0 + t b1 on the line
         M = basis.T @ Q @ basis
         f, g = np.linalg.eigh(M)
         fs = np.abs(f).max()
@@ -149,19 +152,65 @@ def _conic_points(D: np.ndarray, Q: np.ndarray, tol: float) -> list[np.ndarray]:
     return points
 
 
+def _solve3(J, b):
+    """x with J x = b for a 3x3 J (nested lists), Gaussian elimination with partial pivoting.
+
+    None if a pivot vanishes (as LAPACK's ``gesv`` refuses an exactly singular J).
+    """
+    M = [list(J[0]) + [b[0]], list(J[1]) + [b[1]], list(J[2]) + [b[2]]]
+    for c in range(3):
+        p = max(range(c, 3), key=lambda r: abs(M[r][c]))
+        if M[p][c] == 0.0:
+            return None
+        M[c], M[p] = M[p], M[c]
+        for r in range(c + 1, 3):
+            f = M[r][c] / M[c][c]
+            if f:
+                M[r] = [M[r][k] - f * M[c][k] for k in range(4)]
+    x2 = M[2][3] / M[2][2]
+    x1 = (M[1][3] - M[1][2] * x2) / M[1][1]
+    x0 = (M[0][3] - M[0][1] * x1 - M[0][2] * x2) / M[0][0]
+    return x0, x1, x2
+
+
 def _polish(x: np.ndarray, Q1: np.ndarray, Q2: np.ndarray, steps: int = 4) -> np.ndarray:
-    """Gauss-Newton on x^T Q1 x = x^T Q2 x = 0 with |x| = 1."""
-    x = x / np.linalg.norm(x)
+    """Gauss-Newton on x^T Q1 x = x^T Q2 x = 0 with |x| = 1 (3-vectors, in plain floats)."""
+    A, B = Q1.tolist(), Q2.tolist()
+    n = math.sqrt(sum(v * v for v in x.tolist()))
+    x = [v / n for v in x.tolist()]
     for _ in range(steps):
-        F = np.array([x @ Q1 @ x, x @ Q2 @ x, 0.0])
-        J = np.vstack([2 * Q1 @ x, 2 * Q2 @ x, x])
-        try:
-            dx = np.linalg.solve(J, -F)
-        except np.linalg.LinAlgError:
+        a = [A[i][0] * x[0] + A[i][1] * x[1] + A[i][2] * x[2] for i in range(3)]
+        b = [B[i][0] * x[0] + B[i][1] * x[1] + B[i][2] * x[2] for i in range(3)]
+        F = (a[0] * x[0] + a[1] * x[1] + a[2] * x[2], b[0] * x[0] + b[1] * x[1] + b[2] * x[2], 0.0)
+        dx = _solve3(([2 * v for v in a], [2 * v for v in b], x), (-F[0], -F[1], -F[2]))
+        if dx is None:
             break
-        x = x + dx
-        x = x / np.linalg.norm(x)
-    return x
+        x = [x[i] + dx[i] for i in range(3)]
+        n = math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
+        x = [v / n for v in x]
+    return np.array(x)
+
+
+def _eigvals(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``scipy.linalg.eigvals(a, b)`` through LAPACK's ggev directly (same values, less overhead)."""
+    alphar, alphai, beta, *_, info = scipy.linalg.lapack.dggev(a, b, compute_vl=0, compute_vr=0)
+    if info != 0:
+        return scipy.linalg.eigvals(a, b)
+    alpha = alphar + 1j * alphai if np.any(alphai != 0) else alphar
+    w = np.empty_like(alpha)
+    nonzero = beta != 0
+    w[nonzero] = alpha[nonzero] / beta[nonzero]
+    w[~nonzero & (alpha != 0)] = np.inf
+    w[~nonzero & (alpha == 0)] = np.nan
+    return w
+
+
+def _line_basis(line: np.ndarray) -> np.ndarray:
+    """``scipy.linalg.null_space(line[None, :])`` for a non-zero 3-vector: (3, 2)."""
+    _, s, Vt = np.linalg.svd(line[None, :])
+    if not s[0] > 0:
+        return scipy.linalg.null_space(line[None, :])
+    return Vt[1:].T
 
 
 def intersect_pencil(pencil: np.ndarray, tol: float = 1e-9) -> list[np.ndarray]:
@@ -201,7 +250,7 @@ def intersect_pencil(pencil: np.ndarray, tol: float = 1e-9) -> list[np.ndarray]:
     if n1 == 0 or n2 == 0:
         return []
     Q1, Q2 = Q1 / n1, Q2 / n2
-    mus = scipy.linalg.eigvals(Q1, -Q2)
+    mus = _eigvals(Q1, -Q2)
     candidates: list[tuple[float, list[np.ndarray]]] = []
     for mu in mus:
         if not np.isfinite(mu):

@@ -9,11 +9,11 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from .fourbar import Circuit
+from .fourbar import Circuit, CircuitBatch
 
 
 def wrap_angle(a):
@@ -39,11 +39,15 @@ class CircuitErrors:
         Wrapped orientation difference at each pose (NaN at path points).
     parameters : ndarray
         Loop parameter of the configuration nearest to each position.
+    points, angles : ndarray or None
+        Coupler point and angle of those configurations.
     """
 
     path_errors: np.ndarray
     angle_errors: np.ndarray
     parameters: np.ndarray
+    points: np.ndarray | None = field(default=None, repr=False, compare=False)
+    angles: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     @property
     def mean_path_error(self) -> float:
@@ -72,9 +76,24 @@ def circuit_errors(circuit: Circuit, z, angles) -> CircuitErrors:
     >>> round(min(e.mean_path_error for e in errs), 9), round(min(e.max_angle_error for e in errs), 9)
     (0.0, 0.0)
     """
+    return circuit_errors_many([circuit], z, angles)[0]
+
+
+def circuit_errors_many(circuits, z, angles) -> list[CircuitErrors]:
+    """:func:`circuit_errors` of many circuits at once (one stacked computation).
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> errs = circuit_errors_many(example1_mechanism().circuits(), [1 - 1j], [0.0])
+    >>> round(min(e.mean_path_error for e in errs), 9)
+    0.0
+    """
     z = np.asarray(z, dtype=complex)
     angles = np.asarray(angles, dtype=float)
-    s = circuit.nearest(z)
-    point, zeta = circuit.at(s)
+    batch = CircuitBatch(circuits)
+    s = batch.nearest(z)
+    point, zeta = batch.at(s)
+    path = np.abs(point - z[None, :])
     diff = np.where(np.isnan(angles), np.nan, wrap_angle(np.nan_to_num(angles) - zeta))
-    return CircuitErrors(np.abs(point - z), diff, s)
+    return [CircuitErrors(path[i], diff[i], s[i], point[i], zeta[i]) for i in range(len(batch))]

@@ -29,10 +29,10 @@ import numpy as np
 
 from .dyads import Dyad, dyad_from_q, meets_constraint, motion_constraint_rows, q_from_dyad
 from .errors import ProblemError, UnderconstrainedError
-from .fourbar import FourBar
+from .fourbar import FourBar, trace_circuits
 from .fourier import TaskCurve, fit_task_curve
 from .gmanifold import ManifoldFit, fit_manifold, intersect_pencil, manifold_rows
-from .metrics import CircuitErrors, circuit_errors
+from .metrics import CircuitErrors, circuit_errors, circuit_errors_many
 from .orientation import MSP, path_msp, solve_msp
 from .problem import Crank, Coupler, MixedConstraints, MotionConstraint, Problem
 from .quaternion import to_quaternion
@@ -381,6 +381,15 @@ def _pair(i: Dyad, j: Dyad) -> FourBar | None:
     return fb
 
 
+def _configuration(fb: FourBar, point: complex, zeta: float) -> dict:
+    """:meth:`FourBar.pivots` at a configuration already solved: coupler point and angle."""
+    rot = np.exp(1j * zeta)
+    out = fb.output
+    moving_out = point + rot * out.moving_pivot if out.moving_pivot is not None else None
+    return {"fixed": (fb.input.fixed_pivot, out.fixed_pivot),
+            "moving": (point + rot * fb.input.moving_pivot, moving_out), "point": point, "angle": zeta}
+
+
 def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> SynthesisResult:
     """Solve an m-pose, n-path-point problem (Algorithm 1).
 
@@ -439,6 +448,7 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> 
                 dyad_sets.append(k)
     # Dyads of one set were fitted to the same poses. With m >= 1 the given poses fix the
     # moving frame for every set, so dyads of different senses may be paired as well.
+    pairs: list[tuple[tuple[int, int], FourBar]] = []
     for a, b in itertools.combinations(range(len(dyads)), 2):
         if dyad_sets[a] != dyad_sets[b] and problem.m == 0:
             continue
@@ -448,10 +458,14 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> 
         if fb is None:
             notes.append(f"dyads {a} and {b} are both prismatic: no crank-driven four-bar")
             continue
-        ia, ib = (a, b) if fb.input is dyads[a] else (b, a)
-        for ci, circuit in enumerate(fb.circuits()):
-            err = circuit_errors(circuit, z, angles)
-            conf = fb.pivots(*[v[0] for v in circuit.parameters(np.array([err.parameters[0]]))])
+        pairs.append(((a, b) if fb.input is dyads[a] else (b, a), fb))
+    # every circuit of every pair is traced and scored in one stacked computation
+    traced = trace_circuits([fb for _, fb in pairs])
+    errors = iter(circuit_errors_many([c for cs in traced for c in cs], z, angles))
+    for ((ia, ib), fb), circuits in zip(pairs, traced):
+        for ci in range(len(circuits)):
+            err = next(errors)
+            conf = _configuration(fb, err.points[0], err.angles[0])
             score = err.mean_path_error / size + (err.max_angle_error or 0.0)
             linkages.append(Linkage((ia, ib), dyad_sets[ia], fb, ci, err, fb.grashof(), conf, float(score)))
     linkages.sort(key=lambda l: l.score)

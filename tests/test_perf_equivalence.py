@@ -1,0 +1,45 @@
+"""The optimized code gives what the code before the optimizations gave.
+
+``tests/data/perf_reference.json`` was written by ``benchmarks/make_reference.py``
+on main at 07e032e, before any optimization: every dyad and every linkage (its
+dyads, circuit, Grashof type and errors) of the paper's examples and of random
+exact problems. Linkages are matched by (dyads, circuit), since near-ties in the
+score may swap places at round-off.
+"""
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from make_reference import reference_problems, summary  # noqa: E402
+
+REFERENCE = json.loads((ROOT / "tests" / "data" / "perf_reference.json").read_text())
+PROBLEMS = dict(reference_problems())
+
+
+@pytest.mark.parametrize("name", sorted(REFERENCE))
+def test_synthesis_matches_the_reference(name):
+    from linkage_lab.synthesis import synthesize
+
+    ref, new = REFERENCE[name], summary(synthesize(PROBLEMS[name]))
+    assert len(new["dyads"]) == len(ref["dyads"])
+    for q_new, q_ref in zip(new["dyads"], ref["dyads"]):
+        assert abs(abs(np.dot(q_new, q_ref)) - 1) < 1e-9
+    np.testing.assert_allclose(new["orientations"], ref["orientations"], atol=1e-9)
+    key = lambda l: (tuple(l["dyads"]), l["circuit"])
+    ref_l, new_l = {key(l): l for l in ref["linkages"]}, {key(l): l for l in new["linkages"]}
+    assert set(new_l) == set(ref_l)
+    for k, r in ref_l.items():
+        n = new_l[k]
+        assert n["grashof"] == r["grashof"]
+        np.testing.assert_allclose(n["path_errors"], r["path_errors"], atol=1e-9)
+        assert n["mean_path_error"] == pytest.approx(r["mean_path_error"], abs=1e-9)
+        if r["max_angle_error"] is not None:
+            assert n["max_angle_error"] == pytest.approx(r["max_angle_error"], abs=1e-9)
+    # the best linkage is the same one, up to ties within 1e-9 in the score
+    assert new["linkages"][0]["score"] == pytest.approx(ref["linkages"][0]["score"], abs=1e-9)
