@@ -22,7 +22,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
+from ._alloc import keep_heap_slack
 from .dyads import Dyad
+
+keep_heap_slack()  # stacked temporaries would otherwise fault their pages in on every call
 
 TWO_PI = 2 * np.pi
 
@@ -203,6 +206,12 @@ class FourBar:
         With a prismatic output: "slider-crank" / "slider-rocker" (PR) or
         "inverted slider-crank" / "inverted slider-rocker" (RP).
         """
+        key = ("grashof", tol)
+        if key not in self._cache:
+            self._cache[key] = self._grashof(tol)
+        return self._cache[key]
+
+    def _grashof(self, tol: float) -> str:
         if self.output.type != "RR":
             base = "slider" if self.output.type == "PR" else "inverted slider"
             return f"{base}-{'crank' if self.input_turns_fully() else 'rocker'}"
@@ -366,9 +375,9 @@ def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 2
         return np.argmin(dx * dx + dy * dy, axis=2)
     nb = count // block
     Xb, Yb = X.reshape(C, nb, block), Y.reshape(C, nb, block)
-    cx = (Xb.max(axis=2) + Xb.min(axis=2)) / 2
-    cy = (Yb.max(axis=2) + Yb.min(axis=2)) / 2
-    r = np.sqrt(((Xb - cx[..., None]) ** 2 + (Yb - cy[..., None]) ** 2).max(axis=2))
+    cx, cy = Xb[:, :, block // 2], Yb[:, :, block // 2]  # each block's middle sample
+    ex, ey = Xb - cx[..., None], Yb - cy[..., None]
+    r = np.sqrt((ex * ex + ey * ey).max(axis=2))
     ex, ey = cx[:, None, :] - zx[None, :, None], cy[:, None, :] - zy[None, :, None]
     D = np.sqrt(ex * ex + ey * ey)  # (C, N, nb)
     upper = (D + r[:, None, :]).min(axis=2)

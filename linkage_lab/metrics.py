@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -49,11 +50,11 @@ class CircuitErrors:
     points: np.ndarray | None = field(default=None, repr=False, compare=False)
     angles: np.ndarray | None = field(default=None, repr=False, compare=False)
 
-    @property
+    @cached_property
     def mean_path_error(self) -> float:
         return float(np.mean(self.path_errors))
 
-    @property
+    @cached_property
     def max_angle_error(self) -> float | None:
         """Largest |angle error| over the poses; None when there are no poses."""
         a = self.angle_errors[~np.isnan(self.angle_errors)]
@@ -96,4 +97,12 @@ def circuit_errors_many(circuits, z, angles) -> list[CircuitErrors]:
     point, zeta = batch.at(s)
     path = np.abs(point - z[None, :])
     diff = np.where(np.isnan(angles), np.nan, wrap_angle(np.nan_to_num(angles) - zeta))
-    return [CircuitErrors(path[i], diff[i], s[i], point[i], zeta[i]) for i in range(len(batch))]
+    out = [CircuitErrors(path[i], diff[i], s[i], point[i], zeta[i]) for i in range(len(batch))]
+    # the summaries of every circuit in two reductions, stored where the properties cache them
+    means = path.mean(axis=1).tolist() if path.size else [float("nan")] * len(out)
+    valid = ~np.isnan(diff)
+    maxima = [float(v) if ok else None for v, ok in
+              zip(np.where(valid, np.abs(diff), -np.inf).max(axis=1, initial=-np.inf).tolist(), valid.any(axis=1))]
+    for e, mean, mx in zip(out, means, maxima):
+        e.__dict__["mean_path_error"], e.__dict__["max_angle_error"] = mean, mx
+    return out
