@@ -1,0 +1,477 @@
+"""Many problems of one shape solved at once, through stacked arrays.
+
+:func:`solve_batch` runs the algebraic part of Algorithm 1 -- Fourier task
+curve, MSP (Eq. 17), orientations (Eq. 16), planar quaternions, the G-manifold
+fit and the pencil's intersection with the quadrics of Eq. 42, dyads -- on B
+problems with the same m poses at the same places and n path points, with
+numpy's batched linear algebra (``svd``, ``qr``, ``solve``, ``eigh``,
+``eigvals`` on stacks of matrices) and no Python loop over problems. It gives
+the same dyads as :func:`linkage_lab.synthesis.synthesize` problem by problem.
+
+:meth:`BatchResult.evaluate` then pairs the dyads into four-bars and scores
+every circuit with the paper's errors, as ``synthesize`` does, in one stacked
+circuit computation for the whole batch.
+
+Shapes handled: no mixed or motion constraints, m + n >= 5 and either n = 0
+(poses only) or m >= 3 (the MSP of Eq. 17 needs no MIC). RR dyads only: a
+solution of Eq. 42 with q1 = 0 (a prismatic joint, which exact RR data do not
+produce) is counted in ``prismatic`` and left out. Anything else: use
+:func:`~linkage_lab.synthesis.synthesize`.
+
+Examples
+--------
+Five exact poses of 100 random crank-rockers give back both of their dyads:
+
+>>> import numpy as np
+>>> from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+>>> rng = np.random.default_rng(3)
+>>> mechanisms = [random_grashof_fourbar(rng) for _ in range(100)]
+>>> problems = [sample_problem(fb, 5, 0, rng, pose_indices=range(5)) for fb in mechanisms]
+>>> result = solve_batch(*stack_problems(problems))
+>>> found = [min(np.abs(result.fixed_pivot[i][result.valid[i]] - fb.input.fixed_pivot)) < 1e-8
+...          for i, fb in enumerate(mechanisms)]
+>>> result.size, all(found)
+(100, True)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ProblemError
+from .fourier import harmonic_set
+from .gmanifold import G1, G2, _COLUMN_SCALE, manifold_rows
+from .quaternion import to_quaternion
+
+SENSE_OMEGA = {"ccw": 2 * np.pi, "cw": -2 * np.pi}
+CHUNK = 2048  # problems per stacked pass: keeps every temporary within a few MiB
+
+
+def stack_problems(problems) -> tuple[np.ndarray, np.ndarray]:
+    """Positions (B, N) complex and angles (B, N) (NaN at path points) of same-shape problems.
+
+    Raises
+    ------
+    ProblemError
+        If the problems differ in size or in which positions are poses, or carry constraints.
+
+    Examples
+    --------
+    >>> from linkage_lab.problem import Problem
+    >>> p = Problem.from_dict({"positions": [{"x": 0, "y": 0, "angle": 0.1}, {"x": 1, "y": 0}]})
+    >>> z, a = stack_problems([p, p])
+    >>> z.shape, np.isnan(a[0]).tolist()
+    ((2, 2), [False, True])
+    """
+    problems = list(problems)
+    if not problems:
+        return np.zeros((0, 0), complex), np.zeros((0, 0))
+    mask = problems[0].pose_mask
+    for p in problems:
+        if len(p.positions) != len(mask) or not np.array_equal(p.pose_mask, mask):
+            raise ProblemError("problems", "differ in shape", "give problems with the same poses and path points")
+        if p.motion_constraints or p.mixed_constraints.count:
+            raise ProblemError("problems", "carry mixed or motion constraints",
+                               "solve constrained problems with synthesize()")
+    return np.array([p.z for p in problems]), np.array([p.angles for p in problems], dtype=float)
+
+
+@dataclass
+class BatchResult:
+    """Dyads of B problems, stacked. S orientation sets (one per crank sense, 1 with no path points), 4 slots each.
+
+    Attributes
+    ----------
+    z, angles : ndarray (B, N)
+        The problems (angles NaN at path points).
+    senses : tuple of str or (None,)
+    orientations, modulus : ndarray (B, S, N)
+        Orientation of every position in each set (Eq. 16 at path points), and |rhs of Eq. 16|.
+    singular_values : ndarray (B, S, 8)
+        Of the G-manifold fit (padded with zeros below eight positions, as ``fit_manifold`` does).
+    valid : ndarray of bool (B, S, 4)
+        Which slots hold a real RR dyad.
+    q : ndarray (B, S, 4, 8)
+        Unit G-manifold coefficients, problem coordinates, q1 > 0.
+    fixed_pivot, moving_pivot : ndarray of complex (B, S, 4)
+        Fixed pivot (fixed frame) and moving pivot (moving frame at the coupler point).
+    length : ndarray (B, S, 4)
+    prismatic : ndarray of int (B, S)
+        Solutions with q1 = 0 that were left out.
+    family : ndarray of bool (B, S)
+        Sets whose poses leave a family of dyads (no dyads chosen).
+    """
+
+    z: np.ndarray
+    angles: np.ndarray
+    senses: tuple
+    orientations: np.ndarray
+    modulus: np.ndarray
+    singular_values: np.ndarray
+    valid: np.ndarray
+    q: np.ndarray
+    fixed_pivot: np.ndarray
+    moving_pivot: np.ndarray
+    length: np.ndarray
+    prismatic: np.ndarray
+    family: np.ndarray
+
+    @property
+    def size(self) -> int:
+        return len(self.z)
+
+    def dyads(self, i: int) -> list[tuple[int, "Dyad"]]:
+        """Problem ``i``'s dyads as (orientation set, :class:`~linkage_lab.dyads.Dyad`), in slot order."""
+        from .dyads import Dyad
+
+        out = []
+        for s in range(self.valid.shape[1]):
+            for k in np.flatnonzero(self.valid[i, s]):
+                out.append((s, Dyad("RR", self.q[i, s, k], complex(self.fixed_pivot[i, s, k]),
+                                    complex(self.moving_pivot[i, s, k]), float(self.length[i, s, k]))))
+        return out
+
+    def evaluate(self) -> "BatchEvaluation":
+        """Pair the dyads into four-bars and score every circuit, as ``synthesize`` does.
+
+        All circuits of all problems are traced and scored in one stacked
+        computation (:func:`~linkage_lab.fourbar.trace_circuits`,
+        :func:`~linkage_lab.metrics.circuit_errors_many`).
+        """
+        return _evaluate(self)
+
+
+@dataclass
+class BatchEvaluation:
+    """Best linkage of each problem, by the score of ``synthesize``.
+
+    Attributes
+    ----------
+    mean_path_error, max_angle_error, score : ndarray (B,)
+        Of each problem's best linkage (NaN where no linkage assembles; max angle NaN with no poses).
+    linkages : list of list
+        Per problem, (dyad a, dyad b, circuit, CircuitErrors, score) of every linkage, best first;
+        dyads are indices into :meth:`BatchResult.dyads`.
+    """
+
+    mean_path_error: np.ndarray
+    max_angle_error: np.ndarray
+    score: np.ndarray
+    linkages: list
+
+
+# -- stacked linear algebra ---------------------------------------------------------------
+def _lstsq(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Least-squares solutions of stacked full-column-rank systems M x = b, through QR."""
+    Q, R = np.linalg.qr(M)
+    return np.linalg.solve(R, np.einsum("...ji,...j->...i", Q.conj(), b)[..., None])[..., 0]
+
+
+def _sorted_eigh(D: np.ndarray):
+    w, V = np.linalg.eigh(D)
+    order = np.argsort(-np.abs(w), axis=-1)
+    return np.take_along_axis(w, order, -1), np.take_along_axis(V, order[..., None, :], -1)
+
+
+def _line_points(line: np.ndarray, Q: np.ndarray, tol: float):
+    """Up to two real points of the conic Q on each line (stacked): (..., 2, 3) and validity (..., 2)."""
+    # an orthonormal basis of the plane orthogonal to ``line`` (points s b0 + t b1 on the line)
+    _, _, Vt = np.linalg.svd(line[..., None, :])
+    basis = np.swapaxes(Vt[..., 1:, :], -1, -2)  # (..., 3, 2)
+    M = np.swapaxes(basis, -1, -2) @ Q @ basis
+    f, g = np.linalg.eigh(M)
+    fs = np.abs(f).max(axis=-1)
+    f0, f1 = f[..., 0], f[..., 1]
+    tangent = (np.abs(f0) <= tol * fs) | (np.abs(f1) <= tol * fs)
+    cross = ~tangent & (f0 * f1 < 0)
+    a, b = np.sqrt(np.abs(f1)), np.sqrt(np.abs(f0))
+    g0, g1 = g[..., :, 0], g[..., :, 1]
+    k = np.where(np.abs(f0) <= np.abs(f1), 0, 1)
+    gt = np.where((k == 0)[..., None], g0, g1)
+    p1 = np.where(tangent[..., None], gt, a[..., None] * g0 + b[..., None] * g1)
+    p2 = a[..., None] * g0 - b[..., None] * g1
+    pts = np.stack([basis @ p1[..., None], basis @ p2[..., None]], axis=-3)[..., 0]
+    ok = np.stack([tangent | cross, cross], axis=-1) & (fs > 0)[..., None]
+    return pts, ok
+
+
+def _conic_points(D: np.ndarray, Q: np.ndarray, tol: float):
+    """Stacked ``gmanifold._conic_points``: points (..., 4, 3) of the line pair D on Q, validity (..., 4)."""
+    w, V = _sorted_eigh(D)
+    scale = np.abs(w[..., 0])
+    double = np.abs(w[..., 1]) <= tol * scale
+    two = ~double & (w[..., 0] * w[..., 1] < 0)
+    single = ~double & ~two
+    a, b = np.sqrt(np.abs(w[..., 0]))[..., None], np.sqrt(np.abs(w[..., 1]))[..., None]
+    V0, V1, V2 = V[..., :, 0], V[..., :, 1], V[..., :, 2]
+    line1 = np.where(double[..., None], V0, a * V0 + b * V1)
+    line2 = a * V0 - b * V1
+    p1, ok1 = _line_points(line1, Q, tol)
+    p2, ok2 = _line_points(np.where(two[..., None], line2, V0), Q, tol)
+    pts = np.concatenate([p1, p2], axis=-2)
+    ok = np.concatenate([ok1 & (double | two)[..., None], ok2 & two[..., None]], axis=-1)
+    # two complex lines meeting in one real point
+    on_q = np.abs(np.einsum("...i,...ij,...j->...", V2, Q, V2)) <= 1e-8 * np.abs(Q).max(axis=(-1, -2))
+    pts[..., 0, :] = np.where(single[..., None], V2, pts[..., 0, :])
+    ok[..., 0] = np.where(single, on_q, ok[..., 0])
+    ok &= (scale > 0)[..., None]
+    return pts, ok
+
+
+def _pencil_roots(Q1: np.ndarray, Q2: np.ndarray):
+    """The three members α Q1 + β Q2 (max(|α|, |β|) = 1) with det = 0, and whether each is real."""
+    mus = np.array([-1.0, 0.0, 1.0, 2.0])
+    dets = np.linalg.det(Q1[..., None, :, :] + mus[:, None, None] * Q2[..., None, :, :])  # (..., 4)
+    c = dets @ np.linalg.inv(np.vander(mus, 4, increasing=True)).T  # det(Q1 + μ Q2) = c0 + c1 μ + c2 μ² + c3 μ³
+    in_mu = np.abs(c[..., 3]) >= np.abs(c[..., 0])
+    lead = np.where(in_mu, c[..., 3], c[..., 0])
+    lead = np.where(lead == 0, 1.0, lead)
+    # monic cubic in μ (or in ν = 1/μ): x³ + p2 x² + p1 x + p0
+    p2 = np.where(in_mu, c[..., 2], c[..., 1]) / lead
+    p1 = np.where(in_mu, c[..., 1], c[..., 2]) / lead
+    p0 = np.where(in_mu, c[..., 0], c[..., 3]) / lead
+    comp = np.zeros(c.shape[:-1] + (3, 3))
+    comp[..., 0, :] = np.stack([-p2, -p1, -p0], axis=-1)
+    comp[..., 1, 0] = comp[..., 2, 1] = 1.0
+    roots = np.linalg.eigvals(comp)  # (..., 3)
+    real = np.abs(roots.imag) <= 1e-8 * np.maximum(1.0, np.abs(roots))
+    r = roots.real
+    big = np.abs(r) > 1
+    safe = np.where(big, r, 1.0)
+    # in μ: (1, μ) or (1/μ, 1); in ν: (ν, 1) or (1, 1/ν)
+    im = in_mu[..., None]
+    alpha = np.where(im, np.where(big, 1 / safe, 1.0), np.where(big, 1.0, r))
+    beta = np.where(im, np.where(big, 1.0, r), np.where(big, 1 / safe, 1.0))
+    return alpha, beta, real
+
+
+def _polish(x: np.ndarray, Q1: np.ndarray, Q2: np.ndarray, ok: np.ndarray, steps: int = 4) -> np.ndarray:
+    """Stacked Gauss-Newton on x^T Q1 x = x^T Q2 x = 0, |x| = 1; x (..., k, 3)."""
+    x = x / np.where(ok, np.linalg.norm(x, axis=-1), 1.0)[..., None]
+    active = ok.copy()
+    eye = np.eye(3)
+    for _ in range(steps):
+        a = np.einsum("...ij,...kj->...ki", Q1, x)
+        b = np.einsum("...ij,...kj->...ki", Q2, x)
+        F = np.stack([(a * x).sum(-1), (b * x).sum(-1), np.zeros(x.shape[:-1])], axis=-1)
+        J = np.stack([2 * a, 2 * b, x], axis=-2)
+        singular = np.linalg.det(J) == 0
+        active &= ~singular
+        J = np.where(active[..., None, None], J, eye)
+        dx = np.linalg.solve(J, np.where(active[..., None], -F, 0.0)[..., None])[..., 0]
+        x = x + dx
+        x = x / np.where(ok, np.linalg.norm(x, axis=-1), 1.0)[..., None]
+    return x
+
+
+def _intersect(pencil: np.ndarray, tol: float = 1e-9):
+    """Stacked ``gmanifold.intersect_pencil``: unit q (..., 4, 8) and validity (..., 4)."""
+    P = pencil
+    Q1 = np.swapaxes(P, -1, -2) @ G1 @ P
+    Q2 = np.swapaxes(P, -1, -2) @ G2 @ P
+    n1 = np.abs(Q1).max(axis=(-1, -2))
+    n2 = np.abs(Q2).max(axis=(-1, -2))
+    good = (n1 > 0) & (n2 > 0)
+    Q1 = Q1 / np.where(good, n1, 1.0)[..., None, None]
+    Q2 = Q2 / np.where(good, n2, 1.0)[..., None, None]
+    alpha, beta, real = _pencil_roots(Q1, Q2)
+    D = alpha[..., None, None] * Q1[..., None, :, :] + beta[..., None, None] * Q2[..., None, :, :]  # (..., 3, 3, 3)
+    other = np.where((np.abs(alpha) >= np.abs(beta))[..., None, None], Q2[..., None, :, :], Q1[..., None, :, :])
+    pts, ok = _conic_points(D, other, tol)  # (..., 3 roots, 4, 3)
+    ok &= real[..., None]
+    best = np.argmax(ok.sum(-1), axis=-1)  # the degenerate member with the most real points sees them all
+    pts = np.take_along_axis(pts, best[..., None, None, None], -3)[..., 0, :, :]
+    ok = np.take_along_axis(ok, best[..., None, None], -2)[..., 0, :] & good[..., None]
+    lam = _polish(pts, Q1, Q2, ok)
+    r1 = np.abs(np.einsum("...ki,...ij,...kj->...k", lam, Q1, lam))
+    r2 = np.abs(np.einsum("...ki,...ij,...kj->...k", lam, Q2, lam))
+    ok &= (r1 <= 1e-6) & (r2 <= 1e-6)
+    q = np.einsum("...ij,...kj->...ki", P, lam)
+    q = q / np.where(ok, np.linalg.norm(q, axis=-1), 1.0)[..., None]
+    keep = np.zeros_like(ok)
+    for j in range(4):  # merge repeated roots, keeping the first
+        dup = np.zeros(ok.shape[:-1], dtype=bool)
+        for i in range(j):
+            dup |= keep[..., i] & (np.abs(np.abs((q[..., i, :] * q[..., j, :]).sum(-1)) - 1) < 1e-9)
+        keep[..., j] = ok[..., j] & ~dup
+    return q, keep
+
+
+# -- the solve -------------------------------------------------------------------------------
+def _check_shape(angles: np.ndarray) -> tuple[int, int]:
+    pose = ~np.isnan(angles[0])
+    if not np.array_equal(~np.isnan(angles), np.broadcast_to(pose, angles.shape)):
+        raise ProblemError("angles", "mark different positions as poses across the batch",
+                           "stack problems of one shape (stack_problems checks this)")
+    m, N = int(pose.sum()), angles.shape[1]
+    n = N - m
+    if N < 5 or (n > 0 and m < 3):
+        raise ProblemError("batch", f"has {m} poses and {n} path points",
+                           "solve_batch needs m + n >= 5 with n = 0 or m >= 3 (no mixed constraints); "
+                           "use synthesize() for the other cells of Table 1")
+    return m, n
+
+
+def _orientation_set(zl: np.ndarray, angles: np.ndarray, pose: np.ndarray, omega: float):
+    """Task curve, MSP and Eq. 16 for a stack of problems in local coordinates: (zeta, modulus) (B, N)."""
+    N = zl.shape[1]
+    chords = np.abs(np.diff(zl, axis=1))
+    total = chords.sum(axis=1) + np.abs(zl[:, -1] - zl[:, 0])
+    t = np.concatenate([np.zeros((len(zl), 1)), np.cumsum(chords, axis=1)], axis=1) / total[:, None]
+    k = harmonic_set(N)
+    design = np.exp(1j * omega * t[..., None] * k)  # (B, N, K)
+    T = _lstsq(design, zl)
+    P = np.einsum("bnk,bk->bn", design, T)
+    e = np.exp(1j * omega * t)
+    E = np.exp(1j * np.nan_to_num(angles[:, pose]))
+    M = np.stack([np.ones_like(e[:, pose]), e[:, pose], P[:, pose]], axis=-1)  # unknowns z1 z2, z1 z3, z1
+    w = _lstsq(M, E)
+    z1 = w[:, 2]
+    ok = np.abs(z1) >= 1e-12
+    z1s = np.where(ok, z1, 1.0)
+    z2, z3 = w[:, 0] / z1s, w[:, 1] / z1s
+    rhs = z1s[:, None] * (z2[:, None] + z3[:, None] * e + P)
+    zeta = np.where(pose, np.nan_to_num(angles), np.angle(rhs))
+    return zeta, np.abs(rhs), ok
+
+
+def _solve_chunk(z: np.ndarray, angles: np.ndarray, senses) -> dict:
+    B, N = z.shape
+    pose = ~np.isnan(angles[0])
+    center = z.mean(axis=1)
+    scale = np.sqrt(np.mean(np.abs(z - center[:, None]) ** 2, axis=1))
+    scale = np.where(scale > 0, scale, 1.0)
+    zl = (z - center[:, None]) / scale[:, None]
+    zetas, moduli, oks = [], [], []
+    for sense in senses:
+        if sense is None:
+            zetas.append(angles.copy()); moduli.append(np.ones((B, N))); oks.append(np.ones(B, bool))
+        else:
+            zeta, mod, ok = _orientation_set(zl, angles, pose, SENSE_OMEGA[sense])
+            zetas.append(zeta); moduli.append(mod); oks.append(ok)
+    zeta = np.stack(zetas, axis=1)  # (B, S, N)
+    S = zeta.shape[1]
+    A = manifold_rows(to_quaternion(np.broadcast_to(zl.real[:, None], zeta.shape),
+                                    np.broadcast_to(zl.imag[:, None], zeta.shape), zeta)) * _COLUMN_SCALE
+    A = A / np.linalg.norm(A, axis=-1, keepdims=True)
+    if N < 8:
+        A = np.concatenate([A, np.zeros((B, S, 8 - N, 8))], axis=2)
+    _, s, Vt = np.linalg.svd(A)
+    pencil, _ = np.linalg.qr(np.swapaxes(Vt[..., -3:, :], -1, -2) * _COLUMN_SCALE[:, None])
+    free = (s <= 1e-9 * np.maximum(s[..., :1], 1e-300)).sum(-1)
+    family = free > 3
+    q, ok = _intersect(pencil)
+    ok &= ~family[..., None] & np.stack(oks, axis=1)[..., None]
+    # read RR dyads off q (dyads.dyad_from_q), then back to the problem's coordinates (Frame.dyad_out)
+    q0 = q[..., 0]
+    rr = np.abs(q0) > 1e-9
+    prismatic = (ok & ~rr).sum(-1)
+    p = q / np.where(rr, q0, 1.0)[..., None]
+    u, v, a, b = p[..., 2], -p[..., 1], p[..., 4], -p[..., 3]
+    l2 = u * u + v * v + a * a + b * b - 4 * p[..., 7]
+    length = np.sqrt(np.where(l2 > 0, l2, 0.0))
+    valid = ok & rr & (l2 > 0) & (length >= 1e-6)
+    sc, ce = scale[:, None, None], center[:, None, None]
+    fixed = (a + 1j * b) * sc + ce
+    moving = (u + 1j * v) * sc
+    length = length * sc
+    qo = np.stack([np.ones_like(u), -moving.imag, moving.real, -fixed.imag, fixed.real,
+                   fixed.real * moving.imag - fixed.imag * moving.real,
+                   (fixed.real * moving.real + fixed.imag * moving.imag) / 2,
+                   (np.abs(moving) ** 2 + np.abs(fixed) ** 2 - length**2) / 4], axis=-1)
+    qo = qo / np.linalg.norm(qo, axis=-1, keepdims=True)
+    return {"orientations": zeta, "modulus": np.stack(moduli, axis=1), "singular_values": s, "valid": valid,
+            "q": qo, "fixed_pivot": fixed, "moving_pivot": moving, "length": length,
+            "prismatic": prismatic, "family": family}
+
+
+def solve_batch(z, angles, senses=("ccw", "cw"), chunk: int = CHUNK) -> BatchResult:
+    """Dyads of B problems of one shape, by stacked linear algebra.
+
+    Parameters
+    ----------
+    z : array of complex (B, N)
+        Positions, in path order.
+    angles : array (B, N)
+        Pose angles, NaN at path points; the same positions must be poses in every problem.
+    senses : tuple of str
+        Crank senses tried at path points (ignored with no path points).
+    chunk : int
+        Problems per stacked pass.
+
+    Returns
+    -------
+    BatchResult
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+    >>> rng = np.random.default_rng(5)
+    >>> same = [sample_problem(random_grashof_fourbar(rng), 5, 7, rng, pose_indices=[0, 3, 5, 8, 11])
+    ...         for _ in range(50)]
+    >>> r = solve_batch(*stack_problems(same))
+    >>> r.valid.shape, r.orientations.shape
+    ((50, 2, 4), (50, 2, 12))
+    """
+    z = np.atleast_2d(np.asarray(z, dtype=complex))
+    angles = np.atleast_2d(np.asarray(angles, dtype=float))
+    if z.shape != angles.shape:
+        raise ProblemError("angles", f"have shape {angles.shape}, positions {z.shape}", "give one angle per position")
+    if len(z) == 0:
+        raise ProblemError("batch", "is empty", "give at least one problem")
+    m, n = _check_shape(angles)
+    senses = tuple(senses) if n > 0 else (None,)
+    parts = [_solve_chunk(z[i:i + chunk], angles[i:i + chunk], senses) for i in range(0, len(z), chunk)]
+    stacked = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    return BatchResult(z=z, angles=angles, senses=senses, **stacked)
+
+
+# -- pairing and scoring --------------------------------------------------------------------------
+def _evaluate(result: BatchResult) -> BatchEvaluation:
+    from .fourbar import FourBar, trace_circuits
+    from .metrics import circuit_errors_many
+
+    B = result.size
+    m = int((~np.isnan(result.angles[0])).sum())
+    candidates = []  # (problem, a, b, fourbar)
+    for i in range(B):
+        dyads = result.dyads(i)
+        for a in range(len(dyads)):
+            for b in range(a + 1, len(dyads)):
+                (sa, da), (sb, db) = dyads[a], dyads[b]
+                if sa != sb and m == 0:
+                    continue
+                if abs(abs(da.q @ db.q) - 1) < 1e-6:
+                    continue
+                fb = FourBar(da, db)
+                ia, ib = a, b
+                if fb.grashof() == "rocker-crank":
+                    fb, ia, ib = FourBar(db, da), b, a
+                candidates.append((i, ia, ib, fb))
+    traced = trace_circuits([c[3] for c in candidates])
+    per_problem = [[] for _ in range(B)]
+    # one stacked error computation per distinct set of positions is not possible (each problem has its
+    # own positions), so circuits are scored problem by problem in stacks of that problem's circuits
+    by_problem: dict[int, list] = {}
+    for (i, ia, ib, fb), circuits in zip(candidates, traced):
+        for ci, c in enumerate(circuits):
+            by_problem.setdefault(i, []).append((ia, ib, ci, c))
+    for i, items in by_problem.items():
+        errs = circuit_errors_many([c for *_, c in items], result.z[i], result.angles[i])
+        size = float(np.sqrt(np.mean(np.abs(result.z[i] - result.z[i].mean()) ** 2))) or 1.0
+        for (ia, ib, ci, _), e in zip(items, errs):
+            score = e.mean_path_error / size + (e.max_angle_error or 0.0)
+            per_problem[i].append((ia, ib, ci, e, float(score)))
+    mean = np.full(B, np.nan)
+    angle = np.full(B, np.nan)
+    score = np.full(B, np.nan)
+    for i, items in enumerate(per_problem):
+        items.sort(key=lambda t: t[4])
+        if items:
+            mean[i] = items[0][3].mean_path_error
+            mx = items[0][3].max_angle_error
+            angle[i] = np.nan if mx is None else mx
+            score[i] = items[0][4]
+    return BatchEvaluation(mean, angle, score, per_problem)
