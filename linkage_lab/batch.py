@@ -451,19 +451,18 @@ def _evaluate(result: BatchResult) -> BatchEvaluation:
                     fb, ia, ib = FourBar(db, da), b, a
                 candidates.append((i, ia, ib, fb))
     traced = trace_circuits([c[3] for c in candidates])
+    rows = [(i, ia, ib, ci, c) for (i, ia, ib, _), circuits in zip(candidates, traced)
+            for ci, c in enumerate(circuits)]
+    owner = np.array([r[0] for r in rows], dtype=int)
+    # every circuit of every problem in one stacked computation, each against its own problem's positions
+    errs = circuit_errors_many([r[4] for r in rows], result.z[owner].reshape(len(rows), -1),
+                               result.angles[owner].reshape(len(rows), -1))
+    center = result.z.mean(axis=1)
+    size = np.sqrt(np.mean(np.abs(result.z - center[:, None]) ** 2, axis=1))
+    size = np.where(size > 0, size, 1.0)
     per_problem = [[] for _ in range(B)]
-    # one stacked error computation per distinct set of positions is not possible (each problem has its
-    # own positions), so circuits are scored problem by problem in stacks of that problem's circuits
-    by_problem: dict[int, list] = {}
-    for (i, ia, ib, fb), circuits in zip(candidates, traced):
-        for ci, c in enumerate(circuits):
-            by_problem.setdefault(i, []).append((ia, ib, ci, c))
-    for i, items in by_problem.items():
-        errs = circuit_errors_many([c for *_, c in items], result.z[i], result.angles[i])
-        size = float(np.sqrt(np.mean(np.abs(result.z[i] - result.z[i].mean()) ** 2))) or 1.0
-        for (ia, ib, ci, _), e in zip(items, errs):
-            score = e.mean_path_error / size + (e.max_angle_error or 0.0)
-            per_problem[i].append((ia, ib, ci, e, float(score)))
+    for (i, ia, ib, ci, _), e in zip(rows, errs):
+        per_problem[i].append((ia, ib, ci, e, float(e.mean_path_error / size[i] + (e.max_angle_error or 0.0))))
     mean = np.full(B, np.nan)
     angle = np.full(B, np.nan)
     score = np.full(B, np.nan)

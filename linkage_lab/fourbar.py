@@ -360,7 +360,7 @@ def trace_circuits(fourbars, grid: int = 720) -> list[list[Circuit]]:
 
 
 def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 24) -> np.ndarray:
-    """Index of the sample X + jY (curves, count) nearest to each of ``z``: (curves, len(z)).
+    """Index of the sample X + jY (curves, count) nearest to each point of ``z`` (curves, N): (curves, N).
 
     The same as ``argmin |point[:, None, :] - z[None, :, None]|`` (first index on
     ties), found without computing every distance: the samples are grouped in
@@ -368,32 +368,33 @@ def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 2
     comes closer than the best upper bound are searched.
     """
     C, count = X.shape
-    zx, zy = z.real, z.imag
+    N = z.shape[-1]
+    zx, zy = np.ascontiguousarray(z.real), np.ascontiguousarray(z.imag)
     if count % block:
-        dx = X[:, None, :] - zx[None, :, None]
-        dy = Y[:, None, :] - zy[None, :, None]
+        dx = X[:, None, :] - zx[:, :, None]
+        dy = Y[:, None, :] - zy[:, :, None]
         return np.argmin(dx * dx + dy * dy, axis=2)
     nb = count // block
     Xb, Yb = X.reshape(C, nb, block), Y.reshape(C, nb, block)
     cx, cy = Xb[:, :, block // 2], Yb[:, :, block // 2]  # each block's middle sample
     ex, ey = Xb - cx[..., None], Yb - cy[..., None]
     r = np.sqrt((ex * ex + ey * ey).max(axis=2))
-    ex, ey = cx[:, None, :] - zx[None, :, None], cy[:, None, :] - zy[None, :, None]
+    ex, ey = cx[:, None, :] - zx[:, :, None], cy[:, None, :] - zy[:, :, None]
     D = np.sqrt(ex * ex + ey * ey)  # (C, N, nb)
     upper = (D + r[:, None, :]).min(axis=2)
     slack = 1e-9 * (1.0 + D.max(initial=0.0))  # round-off: only ever adds candidates
     ci, ni, bi = np.nonzero(D - r[:, None, :] <= upper[..., None] + slack)
-    dx = Xb[ci, bi] - zx[ni, None]
-    dy = Yb[ci, bi] - zy[ni, None]
+    dx = Xb[ci, bi] - zx[ci, ni, None]
+    dy = Yb[ci, bi] - zy[ci, ni, None]
     d = dx * dx + dy * dy  # (candidates, block)
     k = np.argmin(d, axis=1)
     dmin = d[np.arange(len(k)), k]
-    group = ci * len(z) + ni  # sorted, and every (curve, point) has a candidate
+    group = ci * N + ni  # sorted, and every (curve, point) has a candidate
     starts = np.flatnonzero(np.r_[True, group[1:] != group[:-1]])
     best = np.minimum.reduceat(dmin, starts)
     sizes = np.diff(np.r_[starts, len(group)])
     index = np.where(dmin == np.repeat(best, sizes), bi * block + k, count)
-    return np.minimum.reduceat(index, starts).reshape(C, len(z))
+    return np.minimum.reduceat(index, starts).reshape(C, N)
 
 
 _GRIDS: dict = {}
@@ -480,17 +481,19 @@ class CircuitBatch:
     def nearest(self, z, count: int = 720, newton_steps: int = 6) -> np.ndarray:
         """Loop parameters (circuits, points) of the coupler point nearest to each of ``z``.
 
-        The same search as :meth:`Circuit.nearest`, on all circuits at once.
+        The same search as :meth:`Circuit.nearest`, on all circuits at once; ``z``
+        is one set of points (N,) for every circuit, or one per circuit (circuits, N).
         """
         z = np.atleast_1d(np.asarray(z, dtype=complex))
         C = len(self.circuits)
         if C == 0:
-            return np.zeros((0, z.size))
+            return np.zeros((0, z.shape[-1]))
+        z = np.broadcast_to(z, (C, z.shape[-1]))  # one set of points for all, or one per circuit
         s = np.arange(count) / count
         si = s[_nearest_samples(*self._sample_points(count), z)]
         h = 0.05 / count
         lo, hi = si - 1.0 / count, si + 1.0 / count
-        zz = z[None, :]
+        zz = z
         for _ in range(newton_steps):
             p, _ = self.at(np.stack([si, si + h, si - h]))
             p0, pp, pm = p

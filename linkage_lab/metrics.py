@@ -80,8 +80,10 @@ def circuit_errors(circuit: Circuit, z, angles) -> CircuitErrors:
     return circuit_errors_many([circuit], z, angles)[0]
 
 
-def circuit_errors_many(circuits, z, angles) -> list[CircuitErrors]:
+def circuit_errors_many(circuits, z, angles, chunk: int = 128) -> list[CircuitErrors]:
     """:func:`circuit_errors` of many circuits at once (one stacked computation).
+
+    ``z`` and ``angles`` are one problem's (N,), or one row per circuit (circuits, N).
 
     Examples
     --------
@@ -92,10 +94,18 @@ def circuit_errors_many(circuits, z, angles) -> list[CircuitErrors]:
     """
     z = np.asarray(z, dtype=complex)
     angles = np.asarray(angles, dtype=float)
+    circuits = list(circuits)
+    if len(circuits) > chunk:  # stacks of ``chunk`` circuits keep every temporary within a few MiB
+        out = []
+        for i in range(0, len(circuits), chunk):
+            rows = slice(i, i + chunk)
+            out += circuit_errors_many(circuits[rows], z if z.ndim == 1 else z[rows],
+                                       angles if angles.ndim == 1 else angles[rows], chunk)
+        return out
     batch = CircuitBatch(circuits)
     s = batch.nearest(z)
     point, zeta = batch.at(s)
-    path = np.abs(point - z[None, :])
+    path = np.abs(point - z)
     diff = np.where(np.isnan(angles), np.nan, wrap_angle(np.nan_to_num(angles) - zeta))
     out = [CircuitErrors(path[i], diff[i], s[i], point[i], zeta[i]) for i in range(len(batch))]
     # the summaries of every circuit in two reductions, stored where the properties cache them

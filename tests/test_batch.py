@@ -1,0 +1,95 @@
+"""The batch API against synthesize() problem by problem, and against simulated mechanisms."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from linkage_lab.batch import solve_batch, stack_problems
+from linkage_lab.errors import ProblemError
+from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+from linkage_lab.problem import MixedConstraints, Problem
+from linkage_lab.synthesis import synthesize
+
+SHAPES = {(5, 0): list(range(5)), (5, 7): [0, 3, 5, 8, 11], (6, 3): [0, 1, 3, 4, 6, 8], (8, 0): list(range(8))}
+
+
+def problems(m, n, count, seed, noise=0.0):
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(count):
+        fb = random_grashof_fourbar(rng)
+        p = sample_problem(fb, m, n, rng, pose_indices=SHAPES[(m, n)])
+        if noise:
+            p = replace(p, positions=tuple(replace(q, x=q.x + rng.normal(0, noise), y=q.y + rng.normal(0, noise))
+                                           for q in p.positions))
+        out.append((fb, p))
+    return out
+
+
+@pytest.mark.parametrize("shape", sorted(SHAPES))
+@pytest.mark.parametrize("noise", [0.0, 0.02])
+def test_batch_gives_the_dyads_of_synthesize_problem_by_problem(shape, noise):
+    cases = problems(*shape, 12, seed=sum(shape) + int(noise * 100), noise=noise)
+    result = solve_batch(*stack_problems([p for _, p in cases]))
+    for i, (_, p) in enumerate(cases):
+        ref = synthesize(p)
+        mine = result.dyads(i)
+        assert len(mine) == len(ref.dyads)
+        for d, k in zip(ref.dyads, ref.dyad_sets):
+            same_set = [e for s, e in mine if s == k]
+            j = int(np.argmax([abs(d.q @ e.q) for e in same_set]))
+            e = same_set[j]
+            assert abs(abs(d.q @ e.q) - 1) < 1e-8
+            assert abs(e.fixed_pivot - d.fixed_pivot) < 1e-6 and abs(e.length - d.length) < 1e-6
+        np.testing.assert_allclose(result.orientations[i], [s.orientations for s in ref.orientation_sets], atol=1e-8)
+
+
+@pytest.mark.parametrize("shape", [(5, 0), (5, 7)])
+def test_batch_evaluation_gives_the_best_linkage_of_synthesize(shape):
+    cases = problems(*shape, 6, seed=11, noise=0.02)
+    ev = solve_batch(*stack_problems([p for _, p in cases])).evaluate()
+    for i, (_, p) in enumerate(cases):
+        best = synthesize(p).best
+        if best is None:
+            assert np.isnan(ev.score[i])
+            continue
+        assert ev.mean_path_error[i] == pytest.approx(best.mean_path_error, abs=1e-9)
+        assert ev.max_angle_error[i] == pytest.approx(best.max_angle_error, abs=1e-9)
+        assert len(ev.linkages[i]) == len(synthesize(p).linkages)
+
+
+def test_exact_poses_of_simulated_mechanisms_give_back_both_dyads():
+    cases = problems(5, 0, 200, seed=2019)
+    result = solve_batch(*stack_problems([p for _, p in cases]))
+    for i, (fb, p) in enumerate(cases):
+        fixed = result.fixed_pivot[i][result.valid[i]]
+        length = result.length[i][result.valid[i]]
+        for dyad in (fb.input, fb.output):
+            k = int(np.argmin(np.abs(fixed - dyad.fixed_pivot)))
+            assert abs(fixed[k] - dyad.fixed_pivot) < 1e-8
+            assert abs(length[k] - dyad.length) < 1e-8
+
+
+def test_chunks_do_not_change_the_answer():
+    z, a = stack_problems([p for _, p in problems(5, 7, 9, seed=3)])
+    whole, parts = solve_batch(z, a), solve_batch(z, a, chunk=4)
+    np.testing.assert_array_equal(whole.valid, parts.valid)
+    np.testing.assert_allclose(whole.q, parts.q, atol=1e-12)
+
+
+def test_refuses_what_it_cannot_solve():
+    _, p = problems(5, 0, 1, seed=1)[0]
+    z, a = stack_problems([p])
+    with pytest.raises(ProblemError, match="m \\+ n >= 5"):
+        solve_batch(z[:, :4], a[:, :4])
+    a2 = a.copy()
+    a2[0, 0] = np.nan
+    a3 = np.vstack([a, a2])
+    with pytest.raises(ProblemError, match="poses"):
+        solve_batch(np.vstack([z, z]), a3)
+    with pytest.raises(ProblemError, match="constraints"):
+        stack_problems([replace(p, mixed_constraints=MixedConstraints(fixed_pivot=(0.0, 0.0)))])
+    q = Problem(p.positions[:4])
+    with pytest.raises(ProblemError, match="shape"):
+        stack_problems([p, q])
