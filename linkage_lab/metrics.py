@@ -9,11 +9,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
-from .fourbar import Circuit
+from .fourbar import Circuit, CircuitBatch
 
 
 def wrap_angle(a):
@@ -39,17 +40,21 @@ class CircuitErrors:
         Wrapped orientation difference at each pose (NaN at path points).
     parameters : ndarray
         Loop parameter of the configuration nearest to each position.
+    points, angles : ndarray or None
+        Coupler point and angle of those configurations.
     """
 
     path_errors: np.ndarray
     angle_errors: np.ndarray
     parameters: np.ndarray
+    points: np.ndarray | None = field(default=None, repr=False, compare=False)
+    angles: np.ndarray | None = field(default=None, repr=False, compare=False)
 
-    @property
+    @cached_property
     def mean_path_error(self) -> float:
         return float(np.mean(self.path_errors))
 
-    @property
+    @cached_property
     def max_angle_error(self) -> float | None:
         """Largest |angle error| over the poses; None when there are no poses."""
         a = self.angle_errors[~np.isnan(self.angle_errors)]
@@ -72,16 +77,65 @@ def circuit_errors(circuit: Circuit, z, angles) -> CircuitErrors:
     >>> round(min(e.mean_path_error for e in errs), 9), round(min(e.max_angle_error for e in errs), 9)
     (0.0, 0.0)
     """
+    return circuit_errors_many([circuit], z, angles)[0]
+
+
+def circuit_errors_many(circuits, z, angles, chunk: int = 128) -> list[CircuitErrors]:
+    """:func:`circuit_errors` of many circuits at once (one stacked computation).
+
+    ``z`` and ``angles`` are one problem's (N,), or one row per circuit (circuits, N).
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> errs = circuit_errors_many(example1_mechanism().circuits(), [1 - 1j], [0.0])
+    >>> round(min(e.mean_path_error for e in errs), 9)
+    0.0
+    """
     z = np.asarray(z, dtype=complex)
     angles = np.asarray(angles, dtype=float)
-    s = circuit.nearest(z)
+    circuits = list(circuits)
+    if len(circuits) > chunk:  # stacks of ``chunk`` circuits keep every temporary within a few MiB
+        out = []
+        for i in range(0, len(circuits), chunk):
+            rows = slice(i, i + chunk)
+            out += circuit_errors_many(circuits[rows], z if z.ndim == 1 else z[rows],
+                                       angles if angles.ndim == 1 else angles[rows], chunk)
+        return out
+    batch = CircuitBatch(circuits)
+    s = batch.nearest(z)
+    point, zeta = batch.at(s)
+    path = np.abs(point - z)
+    diff = np.where(np.isnan(angles), np.nan, wrap_angle(np.nan_to_num(angles) - zeta))
+    out = [CircuitErrors(path[i], diff[i], s[i], point[i], zeta[i]) for i in range(len(batch))]
+    # the summaries of every circuit in two reductions, stored where the properties cache them
+    means = path.mean(axis=1).tolist() if path.size else [float("nan")] * len(out)
+    valid = ~np.isnan(diff)
+    maxima = [float(v) if ok else None for v, ok in
+              zip(np.where(valid, np.abs(diff), -np.inf).max(axis=1, initial=-np.inf).tolist(), valid.any(axis=1))]
+    for e, mean, mx in zip(out, means, maxima):
+        e.__dict__["mean_path_error"], e.__dict__["max_angle_error"] = mean, mx
+    # A pose met exactly in position but not in angle may sit where the coupler curve runs
+    # over itself (a slider's pin runs out and back): take the branch that matches its angle.
     pose = ~np.isnan(angles)
     if pose.any():
-        s = s.copy()
-        s[pose] = _matching_branch(circuit, z[pose], angles[pose])
+        zz = np.broadcast_to(z, path.shape)
+        pp = np.broadcast_to(pose, path.shape)
+        tie = pp & (path <= 1e-9 * (1 + np.abs(zz))) & (np.abs(np.nan_to_num(diff)) > 1e-9)
+        for i in np.flatnonzero(tie.any(axis=1)):
+            out[i] = _single_circuit_errors(circuits[i], zz[i], angles if angles.ndim == 1 else angles[i])
+    return out
+
+
+def _single_circuit_errors(circuit: Circuit, z: np.ndarray, angles: np.ndarray) -> CircuitErrors:
+    """Errors of one circuit with each pose taken on the branch matching its angle."""
+    s = circuit.nearest(z)
+    pose = ~np.isnan(angles)
+    s = s.copy()
+    s[pose] = _matching_branch(circuit, z[pose], angles[pose])
     point, zeta = circuit.at(s)
     diff = np.where(np.isnan(angles), np.nan, wrap_angle(np.nan_to_num(angles) - zeta))
-    return CircuitErrors(np.abs(point - z), diff, s)
+    return CircuitErrors(np.abs(point - z), diff, s, point, zeta)
 
 
 def _matching_branch(circuit: Circuit, z: np.ndarray, angles: np.ndarray, count: int = 720) -> np.ndarray:
