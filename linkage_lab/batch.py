@@ -65,7 +65,9 @@ def stack_problems(problems) -> tuple[np.ndarray, np.ndarray]:
     >>> z.shape, np.isnan(a[0]).tolist()
     ((2, 2), [False, True])
     """
-    problems = list(problems)
+    from .problem import validate_problem
+
+    problems = [validate_problem(p) for p in problems]  # NaN, repeats, ... named as the loader names them
     if not problems:
         return np.zeros((0, 0), complex), np.zeros((0, 0))
     mask = problems[0].pose_mask
@@ -314,6 +316,30 @@ def _check_shape(angles: np.ndarray) -> tuple[int, int]:
     return m, n
 
 
+def _check_values(z: np.ndarray, angles: np.ndarray) -> None:
+    """The checks of ``problem.validate_problem`` on raw stacked arrays, naming the entry."""
+    from .problem import COORD_MAX, REPEAT, SAME_POINT, _rms_radius
+
+    bad = ~np.isfinite(z) | (np.abs(z.real) > COORD_MAX) | (np.abs(z.imag) > COORD_MAX)
+    if bad.any():
+        i, j = np.argwhere(bad)[0]
+        raise ProblemError(f"z[{i}, {j}]", f"is {z[i, j]}", f"give finite positions within ±{COORD_MAX:g}")
+    bad = np.isinf(angles)
+    if bad.any():
+        i, j = np.argwhere(bad)[0]
+        raise ProblemError(f"angles[{i}, {j}]", f"is {angles[i, j]}", "give a finite angle, or NaN at a path point")
+    for i in range(len(z)):
+        size, magnitude = _rms_radius(z[i]), float(np.max(np.abs(z[i])))
+        if size <= SAME_POINT * magnitude or size < 1 / COORD_MAX:
+            raise ProblemError(f"z[{i}]", "has all its positions at one point", "give positions spread along the path")
+        step = np.abs(np.diff(z[i], append=z[i][:1]))
+        hit = np.flatnonzero(step <= max(REPEAT * size, SAME_POINT * magnitude))
+        if hit.size:
+            j = int(hit[0])
+            raise ProblemError(f"z[{i}, {(j + 1) % z.shape[1]}]", f"repeats z[{i}, {j}]",
+                               "remove the duplicate: positions are ordered along the path, each listed once")
+
+
 def _orientation_set(zl: np.ndarray, angles: np.ndarray, pose: np.ndarray, omega: float):
     """Task curve, MSP and Eq. 16 for a stack of problems in local coordinates: (zeta, modulus) (B, N)."""
     N = zl.shape[1]
@@ -421,7 +447,10 @@ def solve_batch(z, angles, senses=("ccw", "cw"), chunk: int = CHUNK) -> BatchRes
         raise ProblemError("angles", f"have shape {angles.shape}, positions {z.shape}", "give one angle per position")
     if len(z) == 0:
         raise ProblemError("batch", "is empty", "give at least one problem")
+    _check_values(z, angles)
     m, n = _check_shape(angles)
+    if isinstance(senses, str) or not senses or any(x not in SENSE_OMEGA for x in senses):
+        raise ProblemError("senses", f"is {senses!r}", "give a tuple of crank senses out of 'ccw' and 'cw'")
     senses = tuple(senses) if n > 0 else (None,)
     parts = [_solve_chunk(z[i:i + chunk], angles[i:i + chunk], senses) for i in range(0, len(z), chunk)]
     stacked = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}

@@ -521,3 +521,24 @@ def test_errors_survive_pickling():
 def test_unknown_crank_senses_are_refused(senses):
     with pytest.raises(ProblemError, match="senses is .*: give a tuple of crank senses out of 'ccw' and 'cw'"):
         synthesize(GOOD, senses=senses)
+
+
+@pytest.mark.parametrize("change, words", [
+    (lambda z, a: z.__setitem__((1, 2), np.nan), "z[1, 2] is (nan+0j): give finite positions"),
+    (lambda z, a: a.__setitem__((0, 1), np.inf), "angles[0, 1] is inf: give a finite angle, or NaN at a path point"),
+    (lambda z, a: z.__setitem__((1, 3), z[1, 2]), "z[1, 3] repeats z[1, 2]"),
+    (lambda z, a: z.__setitem__(1, 2 + 1j), "z[1] has all its positions at one point"),
+])
+def test_batch_api_validates_its_arrays(change, words):
+    from linkage_lab.batch import solve_batch, stack_problems
+
+    rng = np.random.default_rng(4)
+    problems = [sample_problem(random_grashof_fourbar(rng), 5, 0, rng, pose_indices=range(5)) for _ in range(3)]
+    z, a = stack_problems(problems)
+    change(z, a)
+    with pytest.raises(ProblemError) as exc:
+        solve_batch(z, a)
+    assert words in str(exc.value)
+    bad = hand_built(positions=with_position(1, Position(3.85, float("nan"))))
+    with pytest.raises(ProblemError, match="positions\\[1\\].y is nan"):
+        stack_problems([bad])
