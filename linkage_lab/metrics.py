@@ -141,24 +141,26 @@ def _single_circuit_errors(circuit: Circuit, z: np.ndarray, angles: np.ndarray) 
 
 
 def _matching_branch(circuit: Circuit, z: np.ndarray, angles: np.ndarray, count: int = 720) -> np.ndarray:
-    """Loop parameter of the configuration nearest to each pose, on the branch that matches its angle.
+    """Loop parameter of the configuration nearest to each pose; on an exact tie, the one matching its angle.
 
     A coupler curve may run over itself: a slider's pin, or any point of a
     Cardan motion, runs out and back along one segment, so a pose is passed
     twice, at the same point with two different angles. "The nearest
-    configuration" is then a tie; of the local minima of the distance that are
-    within one sample spacing of the nearest one, the one whose coupler angle is
-    closest to the pose's is taken. With a single branch near the pose this is
-    the nearest configuration, found as :meth:`Circuit.nearest` finds it.
+    configuration" is then a tie. Every local minimum of the sampled distance
+    within one sample spacing of the nearest sample is refined by Newton's
+    method; the nearest refined one is taken, and among those as near as it
+    (to 1e-9 of the positions' spread) the one whose coupler angle is closest
+    to the pose's.
     """
     S, P, Z = circuit.sample(count)
     spacing = float(np.max(np.abs(np.diff(P, append=P[:1]))))
     d = np.abs(P[None, :] - z[:, None])
     local_min = (d <= np.roll(d, 1, axis=1)) & (d <= np.roll(d, -1, axis=1))
     near = local_min & (d <= d.min(axis=1, keepdims=True) + spacing)
-    miss = np.where(near, np.abs(wrap_angle(angles[:, None] - Z[None, :])), np.inf)
-    k = np.where(near.any(axis=1), np.argmin(miss, axis=1), np.argmin(d, axis=1))
-    si = S[k]
+    near[np.arange(len(z)), np.argmin(d, axis=1)] = True
+    rows, cols = np.nonzero(near)  # candidates: (pose, sample)
+    zc = z[rows]
+    si = S[cols]
     h = 0.05 / count
     lo, hi = si - 1.0 / count, si + 1.0 / count
     for _ in range(6):  # Newton on |P(s) - z|^2, as in Circuit.nearest
@@ -167,8 +169,18 @@ def _matching_branch(circuit: Circuit, z: np.ndarray, angles: np.ndarray, count:
         pm, _ = circuit.at(si - h)
         d1 = (pp - pm) / (2 * h)
         d2 = (pp - 2 * p0 + pm) / h**2
-        g = np.real(np.conj(p0 - z) * d1)
-        H = np.abs(d1) ** 2 + np.real(np.conj(p0 - z) * d2)
+        g = np.real(np.conj(p0 - zc) * d1)
+        H = np.abs(d1) ** 2 + np.real(np.conj(p0 - zc) * d2)
         step = np.where(H > 0, -g / np.where(H > 0, H, 1), 0.0)
         si = np.clip(si + step, lo, hi)
-    return np.mod(si, 1.0)
+    point, zeta = circuit.at(si)
+    dist = np.abs(point - zc)
+    miss = np.abs(wrap_angle(angles[rows] - zeta))
+    spread = float(np.sqrt(np.mean(np.abs(z - z.mean()) ** 2))) if len(z) > 1 else 0.0
+    out = np.empty(len(z))
+    for i in range(len(z)):
+        c = np.flatnonzero(rows == i)
+        best = dist[c].min()
+        tied = c[dist[c] <= best + 1e-9 * max(spread, abs(z[i]) * 1e-3, 1e-300)]
+        out[i] = si[tied[np.argmin(miss[tied])]]
+    return np.mod(out, 1.0)

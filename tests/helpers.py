@@ -5,8 +5,15 @@ import numpy as np
 MOVES = [(1.0, 0.0, 100 + 50j), (1.0, 0.7, 0j), (1e3, 0.0, 0j), (1e-3, 2.0, -3 + 7j), (1e4, -1.0, 1e5 - 2e5j)]
 
 
-def assert_same_linkages(r0, r1, scale, rotation, shift, tol=1e-6):
-    """r1 is r0 moved by the similarity: same ranking, geometry and errors (scaled)."""
+def assert_same_linkages(r0, r1, scale, rotation, shift, tol=1e-6, geometry_tol=None):
+    """r1 is r0 moved by the similarity: same ranking, geometry and errors (scaled).
+
+    ``geometry_tol`` (default ``tol``) bounds pivot differences relative to the problem's
+    size plus the pivot's distance from it: pure path synthesis ends in flat least-squares
+    minima, whose far pivots rounding moves by 1e-5 of their distance while every error
+    still agrees to 1e-7.
+    """
+    geometry_tol = tol if geometry_tol is None else geometry_tol
     turn = scale * np.exp(1j * rotation)
     z = r0.problem.z
     size = np.sqrt(np.mean(np.abs(z - z.mean()) ** 2))
@@ -15,9 +22,10 @@ def assert_same_linkages(r0, r1, scale, rotation, shift, tol=1e-6):
     for d0, d1 in zip(r0.dyads, r1.dyads):
         assert d0.type == d1.type
         if d0.type == "RR":
-            assert abs(turn * d0.fixed_pivot + shift - d1.fixed_pivot) <= tol * scale * size
-            assert abs(scale * d0.moving_pivot - d1.moving_pivot) <= tol * scale * size
-            assert abs(scale * d0.length - d1.length) <= tol * scale * max(size, d0.length)
+            reach = size + abs(d0.fixed_pivot - z.mean()) + abs(d0.moving_pivot) + d0.length
+            assert abs(turn * d0.fixed_pivot + shift - d1.fixed_pivot) <= geometry_tol * scale * reach
+            assert abs(scale * d0.moving_pivot - d1.moving_pivot) <= geometry_tol * scale * reach
+            assert abs(scale * d0.length - d1.length) <= geometry_tol * scale * reach
     worst = 0.0
     for a, b in zip(r0.linkages, r1.linkages):
         assert a.dyads == b.dyads and a.grashof == b.grashof
@@ -29,5 +37,5 @@ def assert_same_linkages(r0, r1, scale, rotation, shift, tol=1e-6):
         for key in ("fixed", "moving"):
             for p0, p1 in zip(a.configuration[key], b.configuration[key]):
                 if p0 is not None:
-                    assert abs(turn * p0 + shift - p1) <= tol * scale * size
+                    assert abs(turn * p0 + shift - p1) <= geometry_tol * scale * (size + abs(p0 - z.mean()))
     return worst

@@ -542,3 +542,15 @@ def test_batch_api_validates_its_arrays(change, words):
     bad = hand_built(positions=with_position(1, Position(3.85, float("nan"))))
     with pytest.raises(ProblemError, match="positions\\[1\\].y is nan"):
         stack_problems([bad])
+
+
+@pytest.mark.xfail(strict=True, reason="known: Circuit.nearest refines only the best of 720 samples; where the "
+                   "curve passes a position twice, a coarse sample can pick the farther pass (here 0.0115 for 0.0062)")
+def test_nearest_configuration_is_the_global_one():
+    rng = np.random.default_rng(1570437)
+    p = sample_problem(random_grashof_fourbar(rng), 3, 5, rng)
+    result = synthesize(p)
+    for l in result.linkages[:4]:
+        _, dense, _ = l.fourbar.circuits()[l.circuit].sample(20000)
+        truth = np.abs(dense[None, :] - p.z[:, None]).min(axis=1)
+        assert np.all(l.errors.path_errors <= truth + 1e-6)
