@@ -202,10 +202,12 @@ class Problem:
         """Number of path points."""
         return len(self.positions) - self.m
 
-    @property
+    @functools.cached_property
     def z(self) -> np.ndarray:
-        """All positions as complex numbers, in order."""
-        return np.array([p.z for p in self.positions], dtype=complex)
+        """All positions as complex numbers, in order (computed once; read-only)."""
+        z = np.array([complex(p.x, p.y) for p in self.positions], dtype=complex)
+        z.setflags(write=False)
+        return z
 
     @property
     def pose_mask(self) -> np.ndarray:
