@@ -1,4 +1,4 @@
-"""Command line: ``linkage-lab solve FILE [--json] [--refine] [--plot OUT.png]``."""
+"""Command line: ``linkage-lab solve FILE [--json] [--refine] [--plot OUT.png] [--out RESULT.json]``."""
 
 from __future__ import annotations
 
