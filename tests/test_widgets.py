@@ -1,0 +1,338 @@
+"""The design studio, driven through its methods and simulated canvas events (no browser).
+
+Every edit is checked against an independent truth: the same edit made by hand
+on the problem's JSON data, synthesized with :func:`synthesize`; the numbers
+the studio shows (its result, its panel text and the drawn artists) must be
+those of that synthesis.
+"""
+
+import copy
+import json
+import math
+
+import matplotlib
+import numpy as np
+import pytest
+
+matplotlib.use("Agg")
+
+pytest.importorskip("ipywidgets")
+
+from matplotlib.backend_bases import MouseEvent  # noqa: E402
+
+from linkage_lab import load_problem  # noqa: E402
+from linkage_lab.synthesis import classify, synthesize  # noqa: E402
+from linkage_lab.errors import UnderconstrainedError  # noqa: E402
+from linkage_lab.widgets import Studio, insertion_index  # noqa: E402
+
+
+def data(examples_dir, name):
+    raw = json.loads((examples_dir / name).read_text())
+    raw.pop("description", None)
+    return raw
+
+
+def mouse(studio, kind, x, y):
+    """Send a matplotlib mouse event at data point (x, y) through the canvas callbacks."""
+    px, py = studio.ax.transData.transform((x, y))
+    event = MouseEvent(kind, studio.figure.canvas, px, py, button=1)
+    studio.figure.canvas.callbacks.process(kind, event)
+
+
+def drag(studio, start, end, steps=3):
+    mouse(studio, "button_press_event", *start)
+    for k in range(1, steps + 1):
+        f = k / steps
+        mouse(studio, "motion_notify_event", start[0] + f * (end[0] - start[0]), start[1] + f * (end[1] - start[1]))
+    mouse(studio, "button_release_event", *end)
+
+
+def click(studio, x, y):
+    mouse(studio, "button_press_event", x, y)
+    mouse(studio, "button_release_event", x, y)
+
+
+def assert_shows(studio, problem_data, k=0):
+    """The studio's result, panel and drawing are those of synthesize(problem_data)."""
+    expected = synthesize(load_problem(problem_data))
+    got = studio.result
+    assert got is not None and studio.message is None
+    assert len(got.linkages) == len(expected.linkages) > 0
+    for a, b in zip(got.linkages, expected.linkages):
+        assert a.dyads == b.dyads and a.circuit == b.circuit
+        assert a.mean_path_error == pytest.approx(b.mean_path_error, rel=1e-6, abs=1e-9)
+        if b.max_angle_error is None:
+            assert a.max_angle_error is None
+        else:
+            assert a.max_angle_error == pytest.approx(b.max_angle_error, rel=1e-6, abs=1e-9)
+    want = expected.linkages[k]
+    assert studio.linkage_index == k
+    html = studio.solution_html()
+    assert f"{want.mean_path_error:.4f}" in html
+    if want.max_angle_error is not None:
+        assert f"{want.max_angle_error:.4f}" in html
+    # the drawn coupler curve of the chosen circuit is the expected linkage's curve
+    _, pts, _ = want.fourbar.circuits()[want.circuit].sample(360)
+    x, y = studio.artists["curves"][want.circuit].get_data()
+    assert np.allclose(x[:-1], pts.real, atol=1e-6) and np.allclose(y[:-1], pts.imag, atol=1e-6)
+    # the drawn fixed pivots are the linkage's, assembled nearest to position 1
+    gx, gy = studio.artists["ground"].get_data()
+    fixed = [f for f in want.configuration["fixed"] if f is not None]
+    assert np.allclose(gx, [f.real for f in fixed], atol=1e-6) and np.allclose(gy, [f.imag for f in fixed], atol=1e-6)
+    assert not studio.artists["refusal"].get_visible()
+    return expected
+
+
+@pytest.fixture
+def ex1(examples_dir):
+    return data(examples_dir, "example1.json")
+
+
+def test_default_studio_is_example1(ex1):
+    studio = Studio(ui=False)
+    assert_shows(studio, ex1)
+    # positions drawn as dots and poses as squares
+    pose = [p for p in ex1["positions"] if "angle" in p]
+    px, py = studio.artists["poses"].get_data()
+    assert np.allclose(px, [p["x"] for p in pose]) and np.allclose(py, [p["y"] for p in pose])
+    assert len(studio.artists["points"].get_data()[0]) == 12 - len(pose)
+
+
+def test_drag_a_position_on_the_canvas(ex1):
+    studio = Studio(ex1, ui=False)
+    start = (ex1["positions"][3]["x"], ex1["positions"][3]["y"])
+    end = (-2.3, -2.2)
+    drag(studio, start, end)
+    got = studio.problem.positions[3]
+    assert (got.x, got.y) == pytest.approx(end, abs=1e-9)
+    edited = copy.deepcopy(ex1)
+    edited["positions"][3].update(x=got.x, y=got.y)
+    before = synthesize(load_problem(ex1)).best.mean_path_error
+    expected = assert_shows(studio, edited)
+    assert expected.best.mean_path_error != pytest.approx(before, rel=1e-6)
+
+
+def test_turn_a_pose_by_its_handle(ex1):
+    studio = Studio(ex1, ui=False)
+    p = ex1["positions"][2]
+    tip = complex(p["x"], p["y"]) + studio.frame_size * np.exp(1j * p["angle"])
+    target = complex(p["x"], p["y"]) + 0.5 * np.exp(1j * 1.0)
+    drag(studio, (tip.real, tip.imag), (target.real, target.imag))
+    got = studio.problem.positions[2]
+    assert (got.x, got.y) == (p["x"], p["y"])
+    assert got.angle == pytest.approx(1.0, abs=1e-9)
+    edited = copy.deepcopy(ex1)
+    edited["positions"][2]["angle"] = got.angle
+    assert_shows(studio, edited)
+
+
+def test_live_drag_is_rate_limited_and_release_resynthesizes(ex1):
+    studio = Studio(ex1, ui=False, live_interval=1e6)
+    count = studio.updates
+    p = ex1["positions"][0]
+    mouse(studio, "button_press_event", p["x"], p["y"])
+    mouse(studio, "motion_notify_event", 0.2, -1.3)
+    assert studio.updates == count  # moved, not yet re-synthesized
+    x, y = studio.artists["points"].get_data()
+    assert (x[0], y[0]) == pytest.approx((0.2, -1.3))
+    mouse(studio, "button_release_event", 0.2, -1.3)
+    assert studio.updates == count + 1
+    edited = copy.deepcopy(ex1)
+    edited["positions"][0].update(x=studio.problem.positions[0].x, y=studio.problem.positions[0].y)
+    assert_shows(studio, edited)
+
+
+def test_angle_slider_turns_the_selected_pose(ex1):
+    studio = Studio(ex1, ui=True)
+    assert studio.selected == 2  # the first pose
+    studio.angle_slider.value = 0.25
+    edited = copy.deepcopy(ex1)
+    edited["positions"][2]["angle"] = 0.25
+    assert studio.problem.positions[2].angle == 0.25
+    assert_shows(studio, edited)
+
+
+def test_insertion_index_prefers_the_shortest_detour():
+    z = [0, 2, 2 + 2j, 2j]
+    assert insertion_index(z, 1 - 0.1j) == 1
+    assert insertion_index(z, 2.1 + 1j) == 2
+    assert insertion_index(z, -0.1 + 1j) == 4  # on the closing chord
+
+
+def test_add_and_remove_positions_by_clicking(ex1):
+    studio = Studio(ex1, ui=False)
+    a, b = ex1["positions"][3], ex1["positions"][4]
+    mid = ((a["x"] + b["x"]) / 2 - 0.05, (a["y"] + b["y"]) / 2)
+    studio.tool = "add"
+    click(studio, *mid)
+    got = studio.problem.positions[4]
+    assert (got.x, got.y, got.angle) == (pytest.approx(mid[0]), pytest.approx(mid[1]), None)
+    edited = copy.deepcopy(ex1)
+    edited["positions"].insert(4, {"x": got.x, "y": got.y})
+    assert_shows(studio, edited)
+
+    studio.tool = "remove"
+    click(studio, ex1["positions"][0]["x"], ex1["positions"][0]["y"])
+    del edited["positions"][0]
+    assert len(studio.problem.positions) == 12
+    assert_shows(studio, edited)
+
+
+def test_toggle_point_and_pose(ex1):
+    studio = Studio(ex1, ui=False)
+    before = synthesize(load_problem(ex1))
+    eq16 = before.orientation_sets[before.best.orientation_set].orientations[0]
+    studio.tool = "point/pose"
+    click(studio, ex1["positions"][0]["x"], ex1["positions"][0]["y"])
+    edited = copy.deepcopy(ex1)
+    edited["positions"][0]["angle"] = float(eq16)
+    assert studio.problem.positions[0].angle == pytest.approx(eq16, abs=1e-12)
+    assert studio.problem.m == 6
+    assert_shows(studio, edited)
+    # and a pose back to a point
+    click(studio, ex1["positions"][8]["x"], ex1["positions"][8]["y"])
+    del edited["positions"][8]["angle"]
+    assert studio.problem.positions[8].angle is None
+    assert_shows(studio, edited)
+
+
+def test_refused_then_fixed_pivot_by_click(examples_dir):
+    ex3 = data(examples_dir, "example3.json")
+    bare = copy.deepcopy(ex3)
+    del bare["mixed_constraints"]
+    studio = Studio(bare, ui=True)
+    with pytest.raises(UnderconstrainedError) as refusal:
+        classify(load_problem(bare))
+    assert studio.result is None and studio.message == str(refusal.value)
+    assert "add 1 mixed constraint" in studio.message
+    assert "Refused" in studio.solution.value and "add 1 mixed constraint" in studio.solution.value
+    assert studio.artists["refusal"].get_visible()
+    assert studio.artists["refusal"].get_text() == studio.message
+    assert all(len(c.get_data()[0]) == 0 for c in studio.artists["curves"])
+    assert studio.linkage_picker.options == ()
+    studio.tool_buttons.value = "fixed pivot"
+    click(studio, 1.0, 3.0)
+    fp = studio.problem.mixed_constraints.fixed_pivot
+    assert fp == pytest.approx((1.0, 3.0), abs=1e-9)
+    edited = copy.deepcopy(bare)
+    edited["mixed_constraints"] = {"fixed_pivot": list(fp)}
+    expected = assert_shows(studio, edited)
+    # the paper's Example 3 itself: the input fixed pivot where it was clicked
+    paper = synthesize(load_problem(ex3))
+    assert expected.best.mean_path_error == pytest.approx(paper.best.mean_path_error, rel=1e-6)
+    assert studio.artists["mic"].get_data()[0] == pytest.approx([1.0])
+    # moving the MIC star by dragging
+    studio.tool = "move"
+    drag(studio, (1.0, 3.0), (1.2, 2.8))
+    assert studio.problem.mixed_constraints.fixed_pivot == pytest.approx((1.2, 2.8), abs=1e-9)
+    edited["mixed_constraints"]["fixed_pivot"] = list(studio.problem.mixed_constraints.fixed_pivot)
+    assert_shows(studio, edited)
+
+
+def test_line_constraint_with_two_clicks(examples_dir):
+    ex4 = data(examples_dir, "example4.json")
+    bare = copy.deepcopy(ex4)
+    del bare["motion_constraints"]
+    studio = Studio(bare, ui=False)
+    assert studio.result is None and "motion constraint" in studio.message
+    studio.tool = "line"
+    # two points of the paper's line through (-4, 1) and (1, 4), inside the view
+    a, b = (-4 + 5 * 0.45, 1 + 3 * 0.45), (-4 + 5 * 0.55, 1 + 3 * 0.55)
+    click(studio, *a)
+    assert studio.result is None and len(studio.artists["line_start"].get_data()[0]) == 1
+    click(studio, *b)
+    (c,) = studio.problem.motion_constraints
+    assert c.type == "fixed_pivot_on_line"
+    assert np.allclose(c.through, [a, b], atol=1e-9)
+    edited = copy.deepcopy(bare)
+    edited["motion_constraints"] = [{"type": "fixed_pivot_on_line", "through": [list(p) for p in c.through]}]
+    expected = assert_shows(studio, edited)
+    paper = synthesize(load_problem(ex4))  # the same line through other points
+    assert expected.best.mean_path_error == pytest.approx(paper.best.mean_path_error, rel=1e-6)
+    studio.clear_motion_constraints()
+    assert studio.result is None and studio.artists["refusal"].get_visible()
+
+
+def test_pick_a_dyad_pair_and_play(ex1):
+    studio = Studio(ex1, ui=True)
+    expected = synthesize(load_problem(ex1))
+    labels = [label for label, _ in studio.linkage_picker.options]
+    assert len(labels) == len(expected.linkages)
+    studio.linkage_picker.value = 3
+    want = expected.linkages[3]
+    assert studio.linkage.dyads == want.dyads and studio.linkage.circuit == want.circuit
+    assert f"dyads {want.dyads[0]} + {want.dyads[1]}" in studio.solution.value
+    assert f"{want.mean_path_error:.4f}" in studio.solution.value
+    rows = studio.dyad_table.value.split("<tr")[2:]
+    marked = [i for i, r in enumerate(rows) if "background" in r]
+    assert marked == sorted(want.dyads)
+    gx, gy = studio.artists["ground"].get_data()
+    fixed = [f for f in want.configuration["fixed"] if f is not None]
+    assert np.allclose(gx, [f.real for f in fixed]) and np.allclose(gy, [f.imag for f in fixed])
+    # play: the input link's moving pivot runs round its circle at the loop parameter
+    circuit = want.fourbar.circuits()[want.circuit]
+    for step in (30, 60):
+        studio.phase_slider.value = step
+        s = want.errors.parameters[0] + step / 120
+        phi, sign = circuit.parameters(np.array([s]))
+        conf = want.fourbar.pivots(phi, sign)
+        lx, ly = studio.artists["links"].get_data()
+        a = conf["moving"][0][0]
+        assert (lx[1], ly[1]) == pytest.approx((a.real, a.imag), abs=1e-9)
+        assert abs(complex(lx[1], ly[1]) - want.fourbar.input.fixed_pivot) == pytest.approx(want.fourbar.input.length)
+        px, py = studio.artists["coupler_edge"].get_data()
+        p = conf["point"][0]
+        assert (px[2], py[2]) == pytest.approx((p.real, p.imag), abs=1e-9)
+    # the pick survives an edit while that dyad pair and circuit still exist
+    studio.move_position(0, ex1["positions"][0]["x"] + 1e-4, ex1["positions"][0]["y"])
+    assert (studio.linkage.dyads, studio.linkage.circuit) == (want.dyads, want.circuit)
+
+
+def test_save_and_load_json(ex1, examples_dir, tmp_path):
+    studio = Studio(ex1, ui=True)
+    studio.move_position(1, -0.5, -1.4)
+    studio.set_fixed_pivot(-3.0, 0.0)
+    target = tmp_path / "edited.json"
+    studio.path_text.value = str(target)
+    save_button = studio.save_button
+    save_button.click()
+    saved = json.loads(target.read_text())
+    assert saved["positions"][1] == {"x": -0.5, "y": -1.4}
+    assert saved["mixed_constraints"] == {"fixed_pivot": [-3.0, 0.0]}
+    assert load_problem(target) == studio.problem
+    assert "saved" in studio.status.value
+    # load another problem through the panel
+    studio.path_text.value = str(examples_dir / "example2.json")
+    load_button = studio.load_button
+    load_button.click()
+    assert studio.problem.name == "Example 2"
+    assert_shows(studio, data(examples_dir, "example2.json"))
+    # and back from the saved file, through the method
+    studio.load(target)
+    assert studio.problem == load_problem(target)
+    saved.pop("name")
+    assert_shows(studio, {"name": "Example 1", **saved})
+    # a missing file is reported in the panel, the studio stays as it was
+    studio.path_text.value = str(tmp_path / "missing.json")
+    load_button.click()
+    assert "cannot be read" in studio.status.value and studio.problem == load_problem(target)
+
+
+def test_widget_box_holds_the_controls(ex1):
+    pytest.importorskip("ipympl")
+    studio = Studio(ex1, ui=True)
+    box = studio.widget
+    assert "linkage-studio" in box._dom_classes
+    assert studio.tool_buttons.options == ("move", "add", "remove", "point/pose", "fixed pivot", "line")
+    assert math.isclose(studio.angle_slider.value, ex1["positions"][2]["angle"] - 2 * math.pi)
+
+
+def test_savefig_draws_the_blitted_artists(ex1, tmp_path):
+    studio = Studio(ex1, ui=False)
+    studio.savefig(tmp_path / "s.png", dpi=40)
+    from matplotlib.image import imread
+
+    img = imread(tmp_path / "s.png")
+    blue = (np.abs(img[..., 0] - 0.12) < 0.08) & (np.abs(img[..., 2] - 0.71) < 0.08)
+    assert blue.sum() > 50  # the coupler curves (C0 blue) are in the saved picture
+    assert all(a.get_animated() for a in studio.artists["curves"])
