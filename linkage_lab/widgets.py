@@ -414,7 +414,8 @@ class Studio:
     def fit_view(self, draw: bool = True) -> None:
         """Fit the view to the positions, constraints and shown linkage; it stays put while editing.
 
-        The linkage's pivots widen the view by at most twice the positions' spread.
+        Constraints and the linkage's pivots widen the view by at most half the
+        positions' spread on each side; the canvas toolbar pans and zooms further.
         """
         z = np.array([complex(p[0], p[1]) for p in self.positions] or [0j])
         lo, hi = complex(z.real.min(), z.imag.min()), complex(z.real.max(), z.imag.max())
@@ -430,11 +431,12 @@ class Studio:
             extra += [complex(v) for v in (*conf["fixed"], *conf["moving"]) if v is not None]
         if extra:
             e = np.array(extra, dtype=complex)
-            lo = complex(max(min(lo.real, e.real.min()), lo.real - base), max(min(lo.imag, e.imag.min()), lo.imag - base))
-            hi = complex(min(max(hi.real, e.real.max()), hi.real + base), min(max(hi.imag, e.imag.max()), hi.imag + base))
+            r = 0.5 * base
+            lo = complex(max(min(lo.real, e.real.min()), lo.real - r), max(min(lo.imag, e.imag.min()), lo.imag - r))
+            hi = complex(min(max(hi.real, e.real.max()), hi.real + r), min(max(hi.imag, e.imag.max()), hi.imag + r))
         span = max(hi.real - lo.real, hi.imag - lo.imag, 1e-6)
         mid = (lo + hi) / 2
-        half = 0.75 * span
+        half = 0.5 * span + 0.1 * base
         self.ax.set_xlim(mid.real - half, mid.real + half)
         self.ax.set_ylim(mid.imag - half, mid.imag + half)
         self.frame_size = 0.06 * base
@@ -748,7 +750,7 @@ class Studio:
                                                       "click a position to switch point / pose",
                                                       "click to set the input fixed pivot (MIC)",
                                                       "two clicks: fixed pivots on that line (MOC)"],
-                                            style={"button_width": "78px"})
+                                            style={"button_width": "88px"})
         self.tool_buttons.observe(self._on_tool, names="value")
         self.linkage_picker = w.Dropdown(options=[], description="linkage", layout=w.Layout(width="100%"))
         self.linkage_picker.observe(self._on_pick, names="value")
@@ -757,7 +759,8 @@ class Studio:
         w.jslink((self.play, "value"), (self.phase_slider, "value"))
         self.phase_slider.observe(self._on_phase, names="value")
         self.angle_slider = w.FloatSlider(value=0.0, min=-math.pi, max=math.pi, step=0.01, description="pose angle",
-                                          readout_format=".2f", continuous_update=True)
+                                          readout_format=".2f", continuous_update=True,
+                                          style={"description_width": "initial"})
         self.angle_slider.observe(self._on_angle, names="value")
         self.solution = w.HTML()
         self.dyad_table = w.HTML()
@@ -778,7 +781,7 @@ class Studio:
         panel = w.VBox([self.linkage_picker, w.HBox([self.play, self.phase_slider]), self.angle_slider,
                         self.solution, self.dyad_table, w.HBox([clear_mic, clear_moc, fit]),
                         self.path_text, w.HBox([load_b, save_b]), self.status],
-                       layout=w.Layout(width="420px"))
+                       layout=w.Layout(width="440px"))
         left = [canvas] if isinstance(canvas, w.DOMWidget) else []
         self._ui = w.VBox([self.tool_buttons, w.HBox(left + [panel])])
         self._ui.add_class("linkage-studio")

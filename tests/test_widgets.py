@@ -211,22 +211,22 @@ def test_refused_then_fixed_pivot_by_click(examples_dir):
     assert all(len(c.get_data()[0]) == 0 for c in studio.artists["curves"])
     assert studio.linkage_picker.options == ()
     studio.tool_buttons.value = "fixed pivot"
-    click(studio, 1.0, 3.0)
+    click(studio, 1.0, 2.2)
     fp = studio.problem.mixed_constraints.fixed_pivot
-    assert fp == pytest.approx((1.0, 3.0), abs=1e-9)
+    assert fp == pytest.approx((1.0, 2.2), abs=1e-9)
     edited = copy.deepcopy(bare)
     edited["mixed_constraints"] = {"fixed_pivot": list(fp)}
-    expected = assert_shows(studio, edited)
-    # the paper's Example 3 itself: the input fixed pivot where it was clicked
-    paper = synthesize(load_problem(ex3))
-    assert expected.best.mean_path_error == pytest.approx(paper.best.mean_path_error, rel=1e-6)
+    assert_shows(studio, edited)
     assert studio.artists["mic"].get_data()[0] == pytest.approx([1.0])
     # moving the MIC star by dragging
     studio.tool = "move"
-    drag(studio, (1.0, 3.0), (1.2, 2.8))
-    assert studio.problem.mixed_constraints.fixed_pivot == pytest.approx((1.2, 2.8), abs=1e-9)
+    drag(studio, (1.0, 2.2), (1.2, 2.0))
+    assert studio.problem.mixed_constraints.fixed_pivot == pytest.approx((1.2, 2.0), abs=1e-9)
     edited["mixed_constraints"]["fixed_pivot"] = list(studio.problem.mixed_constraints.fixed_pivot)
     assert_shows(studio, edited)
+    # the paper's Example 3: the fixed pivot at (1, 3)
+    studio.set_fixed_pivot(1.0, 3.0)
+    assert_shows(studio, ex3)
 
 
 def test_line_constraint_with_two_clicks(examples_dir):

@@ -1,0 +1,86 @@
+"""Update latency of the design studio: re-synthesis and redraw of a 12-position problem.
+
+Run ``python benchmarks/studio_latency.py [--repeats N]``. It loads the paper's
+Example 1 (5 poses, 7 path points) into a :class:`linkage_lab.widgets.Studio`
+on matplotlib's Agg canvas, moves one position by a small step many times (each
+step a new problem, as a drag makes) and prints the median time of one update:
+synthesis, redraw (artists updated with ``set_data`` and blitted onto the kept
+background) and their sum, the latency target being 50 ms. It also prints the
+time ipympl would add to ship the frame (PNG encoding of the changed pixels),
+which is not part of the studio's update.
+
+``measure_update_latency()`` returns the median update time in seconds, for
+other benchmark scripts.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import statistics
+import time
+
+import numpy as np
+
+
+def _studio(ui: bool):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from linkage_lab.widgets import EXAMPLE1, Studio
+
+    try:
+        return Studio(EXAMPLE1, ui=ui)
+    except ImportError:
+        return Studio(EXAMPLE1, ui=False)
+
+
+def measure(repeats: int = 40, ui: bool = True) -> dict:
+    """Median seconds of the studio's update over ``repeats`` moves of position 4.
+
+    Returns a dict with ``synthesis``, ``draw``, ``update`` (their sum, as one
+    call of ``move_position`` takes), ``png`` (encoding the frame as ipympl
+    sends it) and ``positions``.
+    """
+    studio = _studio(ui)
+    x0, y0 = studio.positions[3][:2]
+    synth, draw, update, png = [], [], [], []
+    from PIL import Image
+
+    for k in range(repeats):
+        step = 0.002 * (k % 10 + 1)
+        t0 = time.perf_counter()
+        studio.move_position(3, x0 + step, y0 - step)
+        update.append(time.perf_counter() - t0)
+        synth.append(studio.timing["synthesis"])
+        draw.append(studio.timing["draw"])
+        t1 = time.perf_counter()
+        buf = np.asarray(studio.figure.canvas.buffer_rgba())
+        Image.fromarray(buf).save(io.BytesIO(), format="png", compress_level=0)
+        png.append(time.perf_counter() - t1)
+    return {"synthesis": statistics.median(synth), "draw": statistics.median(draw),
+            "update": statistics.median(update), "png": statistics.median(png),
+            "positions": len(studio.positions), "repeats": repeats}
+
+
+def measure_update_latency(repeats: int = 40) -> float:
+    """Median seconds of one studio update (re-synthesis + redraw) of a 12-position problem."""
+    return measure(repeats)["update"]
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=40)
+    args = parser.parse_args(argv)
+    m = measure(args.repeats)
+    ms = {k: 1e3 * v for k, v in m.items() if k in ("synthesis", "draw", "update", "png")}
+    print(f"studio update latency, {m['positions']} positions, median of {m['repeats']}:")
+    print(f"  synthesis  {ms['synthesis']:7.1f} ms")
+    print(f"  redraw     {ms['draw']:7.1f} ms  (artists + blit)")
+    print(f"  update     {ms['update']:7.1f} ms  (target <= 50 ms: {'met' if ms['update'] <= 50 else 'NOT met'})")
+    print(f"  + ipympl frame encoding {ms['png']:.1f} ms (PNG, not part of the update)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

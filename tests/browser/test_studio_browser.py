@@ -1,0 +1,114 @@
+"""The studio notebook in a real JupyterLab and Chromium: drag a pose, move a control, see it change.
+
+The test serves a copy of the notebooks with one cell added at the end, which
+prints where the positions are on the canvas (as fractions of the canvas, from
+:meth:`Studio.handle_fractions`), so the mouse can be put on a pose.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import re
+import time
+from pathlib import Path
+
+import pytest
+
+
+RUN_TIMEOUT = 120_000  # ms: the first kernel start and run of all cells
+
+
+def _add_probe_cell(path):
+    nb = json.loads(path.read_text())
+    nb["cells"].append({"cell_type": "code", "execution_count": None, "metadata": {}, "outputs": [],
+                        "source": ["import json\n", "print('HANDLES=' + json.dumps(studio.handle_fractions()))"]})
+    path.write_text(json.dumps(nb))
+
+
+def _panel(page) -> str:
+    return page.locator(".lls-errors").first.inner_text() + "\n" + page.locator(".lls-dyads").first.inner_text()
+
+
+def _canvas_digest(canvas) -> str:
+    return hashlib.sha1(canvas.evaluate("c => c.toDataURL()").encode()).hexdigest()
+
+
+def _shot(page, name):
+    """Screenshots for a person to look at, when $STUDIO_SCREENSHOTS names a folder."""
+    folder = os.environ.get("STUDIO_SCREENSHOTS")
+    if folder:
+        Path(folder).mkdir(parents=True, exist_ok=True)
+        page.locator(".linkage-studio").first.screenshot(path=str(Path(folder) / f"{name}.png"))
+
+
+def _wait_change(page, read, before, what, timeout=30.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        now = read()
+        if now != before:
+            return now
+        page.wait_for_timeout(200)
+    pytest.fail(f"{what} did not change within {timeout:.0f} s")
+
+
+def test_drag_pose_and_move_slider(lab_server, browser_context):
+    url, token, served = lab_server
+    _add_probe_cell(served / "notebooks" / "studio.ipynb")
+    page = browser_context.new_page()
+    errors = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(f"{url}/lab/tree/notebooks/studio.ipynb?token={token}", wait_until="domcontentloaded")
+    page.wait_for_function("() => window.jupyterapp && document.querySelector('.jp-Notebook .jp-Cell')",
+                           timeout=RUN_TIMEOUT)
+    # wait for the kernel, then run every cell
+    page.wait_for_function(
+        "() => { const w = window.jupyterapp.shell.currentWidget;"
+        " return w && w.sessionContext && w.sessionContext.session && w.sessionContext.session.kernel"
+        " && w.sessionContext.session.kernel.connectionStatus === 'connected'; }", timeout=RUN_TIMEOUT)
+    page.evaluate("() => window.jupyterapp.commands.execute('notebook:run-all-cells')")
+    probe = page.locator(".jp-OutputArea-output", has_text="HANDLES=")
+    probe.wait_for(timeout=RUN_TIMEOUT)
+    handles = json.loads(re.search(r"HANDLES=(\{.*\})", probe.inner_text()).group(1))
+
+    figure = page.locator(".jupyter-matplotlib-figure").first
+    figure.wait_for(timeout=RUN_TIMEOUT)
+    canvas = figure.locator("canvas").first
+    canvas.scroll_into_view_if_needed()
+    page.locator(".lls-errors").first.wait_for(timeout=RUN_TIMEOUT)
+    page.wait_for_timeout(1000)
+    panel0, image0 = _panel(page), _canvas_digest(canvas)
+    assert "mean path error" in panel0 and "RR" in panel0
+    _shot(page, "0-loaded")
+
+    # drag the first pose (position 3) 40 px to the right and 25 px down
+    box = canvas.bounding_box()
+    fx, fy = handles["positions"][2]
+    x0, y0 = box["x"] + fx * box["width"], box["y"] + fy * box["height"]
+    page.mouse.move(x0, y0)
+    page.mouse.down()
+    for k in range(1, 6):
+        page.mouse.move(x0 + 8 * k, y0 + 5 * k)
+        page.wait_for_timeout(60)
+    page.wait_for_timeout(300)
+    page.mouse.move(x0 + 41, y0 + 25)
+    page.mouse.up()
+    panel1 = _wait_change(page, lambda: _panel(page), panel0, "the errors and dyad table after dragging a pose")
+    image1 = _wait_change(page, lambda: _canvas_digest(canvas), image0, "the canvas after dragging a pose")
+    _shot(page, "1-dragged")
+
+    # move a control: the selected pose's angle slider, by keyboard
+    slider = page.locator(".widget-slider", has_text="angle").locator(".noUi-handle").first
+    slider.scroll_into_view_if_needed()
+    slider.focus()
+    for _ in range(5):
+        slider.press("ArrowRight")
+        page.wait_for_timeout(100)
+    panel2 = _wait_change(page, lambda: _panel(page), panel1, "the errors and dyad table after moving the angle slider")
+    _wait_change(page, lambda: _canvas_digest(canvas), image1, "the canvas after moving the angle slider")
+    assert "mean path error" in panel2
+    page.wait_for_timeout(500)
+    _shot(page, "2-slider")
+    assert not errors, errors
+    page.close()
