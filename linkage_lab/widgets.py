@@ -440,6 +440,7 @@ class Studio:
         self.ax.set_xlim(mid.real - half, mid.real + half)
         self.ax.set_ylim(mid.imag - half, mid.imag + half)
         self.frame_size = 0.06 * base
+        self.ax.apply_aspect()
         if draw:
             self._draw_all()
             self.redraw()
@@ -636,6 +637,7 @@ class Studio:
     # -- canvas events ---------------------------------------------------------------
     def canvas_fraction(self, x: float, y: float) -> tuple[float, float]:
         """Where the data point (x, y) is on the canvas, as fractions of its width and height from the top left."""
+        self.ax.apply_aspect()  # the axes box of equal aspect, even before the first draw
         dx, dy = self.ax.transData.transform((x, y))
         bbox = self.figure.bbox
         return float(dx / bbox.width), float(1 - dy / bbox.height)

@@ -126,3 +126,48 @@ def browser_context(tmp_path_factory, playwright_api, lab_server):
         yield context
     finally:
         context.close()
+
+
+def _wait_http(url: str, proc, log_path: Path, what: str) -> None:
+    deadline = time.monotonic() + SERVER_TIMEOUT
+    while True:
+        try:
+            with urllib.request.urlopen(url, timeout=2):
+                return
+        except urllib.error.HTTPError:
+            return  # it answers
+        except (urllib.error.URLError, ConnectionError, OSError):
+            if proc.poll() is not None or time.monotonic() > deadline:
+                proc.kill()
+                pytest.fail(f"{what} did not start:\n{log_path.read_text()[-3000:]}")
+            time.sleep(0.5)
+
+
+@pytest.fixture(scope="session")
+def voila_server(tmp_path_factory, playwright_api):
+    """``voila notebooks/studio.ipynb`` on 127.0.0.1, on a copy of the notebooks: its base URL."""
+    base = tmp_path_factory.mktemp("voila")
+    served = base / "served"
+    shutil.copytree(ROOT / "notebooks", served / "notebooks", ignore=shutil.ignore_patterns(".ipynb_checkpoints"))
+    shutil.copytree(ROOT / "data", served / "data")
+    env = dict(os.environ)
+    for var in ("JUPYTER_CONFIG_DIR", "JUPYTER_RUNTIME_DIR", "IPYTHONDIR", "MPLCONFIGDIR"):
+        (base / var.lower()).mkdir()
+        env[var] = str(base / var.lower())
+    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    port = _free_port()
+    cmd = [sys.executable, "-m", "voila", "notebooks/studio.ipynb", "--no-browser", f"--port={port}",
+           "--Voila.ip=127.0.0.1", "--Voila.port_retries=0"]
+    log_path = base / "voila.log"
+    with open(log_path, "wb") as log:
+        proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, cwd=served)
+        try:
+            _wait_http(f"http://127.0.0.1:{port}/voila/static/extension.js", proc, log_path, "Voila")
+            yield f"http://127.0.0.1:{port}/"
+        finally:
+            proc.terminate()
+            try:
+                proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()

@@ -112,3 +112,20 @@ def test_drag_pose_and_move_slider(lab_server, browser_context):
     _shot(page, "2-slider")
     assert not errors, errors
     page.close()
+
+
+def test_voila_app_shows_the_studio(voila_server, browser_context):
+    """``voila notebooks/studio.ipynb``: the studio runs as an app and answers the canvas."""
+    page = browser_context.new_page()
+    page.goto(voila_server, wait_until="commit")
+    figure = page.locator(".jupyter-matplotlib-figure").first
+    figure.wait_for(timeout=RUN_TIMEOUT)
+    page.locator(".lls-errors").first.wait_for(timeout=RUN_TIMEOUT)
+    panel = _panel(page)
+    # the paper's Example 1, as the notebook's own assert cell computed it
+    assert re.search(r"\b0\.039\d\b", panel), panel
+    # a control answers: pick the second linkage
+    picker = page.locator(".widget-dropdown select").first
+    picker.select_option(index=1)
+    _wait_change(page, lambda: _panel(page), panel, "the Voila app's panel after picking another linkage")
+    page.close()
