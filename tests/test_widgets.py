@@ -318,13 +318,26 @@ def test_save_and_load_json(ex1, examples_dir, tmp_path):
     assert "cannot be read" in studio.status.value and studio.problem == load_problem(target)
 
 
-def test_widget_box_holds_the_controls(ex1):
+@pytest.mark.filterwarnings("ignore:Passing unrecognized arguments:DeprecationWarning")
+def test_widget_box_holds_the_ipympl_canvas(ex1):
     pytest.importorskip("ipympl")
-    studio = Studio(ex1, ui=True)
-    box = studio.widget
-    assert "linkage-studio" in box._dom_classes
-    assert studio.tool_buttons.options == ("move", "add", "remove", "point/pose", "fixed pivot", "line")
-    assert math.isclose(studio.angle_slider.value, ex1["positions"][2]["angle"] - 2 * math.pi)
+    import ipywidgets
+    import matplotlib.pyplot as plt
+
+    matplotlib.use("module://ipympl.backend_nbagg")
+    try:
+        studio = Studio(ex1, ui=True)
+        canvas = studio.figure.canvas
+        assert isinstance(canvas, ipywidgets.DOMWidget)
+        box = studio.widget
+        assert "linkage-studio" in box._dom_classes
+        assert canvas in box.children[1].children
+        assert studio.tool_buttons.options == ("move", "add", "remove", "point/pose", "fixed pivot", "line")
+        assert math.isclose(studio.angle_slider.value, ex1["positions"][2]["angle"] - 2 * math.pi)
+        assert_shows(studio, ex1)
+    finally:
+        plt.close("all")
+        matplotlib.use("Agg")
 
 
 def test_savefig_draws_the_blitted_artists(ex1, tmp_path):
