@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import io
+import os
 import statistics
 import time
 
@@ -39,19 +40,21 @@ def measure(repeats: int = 40, ui: bool = True) -> dict:
     """Median seconds of the studio's update over ``repeats`` moves of position 4.
 
     Returns a dict with ``synthesis``, ``draw``, ``update`` (their sum, as one
-    call of ``move_position`` takes), ``png`` (encoding the frame as ipympl
-    sends it) and ``positions``.
+    call of ``move_position`` takes), ``cpu`` (the update's CPU time, which a
+    busy machine inflates less than the wall time), ``png`` (encoding the frame
+    as ipympl sends it) and ``positions``.
     """
     studio = _studio(ui)
     x0, y0 = studio.positions[3][:2]
-    synth, draw, update, png = [], [], [], []
+    synth, draw, update, png, cpu = [], [], [], [], []
     from PIL import Image
 
     for k in range(repeats):
         step = 0.002 * (k % 10 + 1)
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         studio.move_position(3, x0 + step, y0 - step)
         update.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
         synth.append(studio.timing["synthesis"])
         draw.append(studio.timing["draw"])
         t1 = time.perf_counter()
@@ -59,7 +62,7 @@ def measure(repeats: int = 40, ui: bool = True) -> dict:
         Image.fromarray(buf).save(io.BytesIO(), format="png", compress_level=0)
         png.append(time.perf_counter() - t1)
     return {"synthesis": statistics.median(synth), "draw": statistics.median(draw),
-            "update": statistics.median(update), "png": statistics.median(png),
+            "update": statistics.median(update), "png": statistics.median(png), "cpu": statistics.median(cpu),
             "positions": len(studio.positions), "repeats": repeats}
 
 
@@ -73,11 +76,12 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=40)
     args = parser.parse_args(argv)
     m = measure(args.repeats)
-    ms = {k: 1e3 * v for k, v in m.items() if k in ("synthesis", "draw", "update", "png")}
+    ms = {k: 1e3 * v for k, v in m.items() if k in ("synthesis", "draw", "update", "png", "cpu")}
     print(f"studio update latency, {m['positions']} positions, median of {m['repeats']}:")
     print(f"  synthesis  {ms['synthesis']:7.1f} ms")
     print(f"  redraw     {ms['draw']:7.1f} ms  (artists + blit)")
     print(f"  update     {ms['update']:7.1f} ms  (target <= 50 ms: {'met' if ms['update'] <= 50 else 'NOT met'})")
+    print(f"  update CPU time {ms['cpu']:.1f} ms (load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
     print(f"  + ipympl frame encoding {ms['png']:.1f} ms (PNG, not part of the update)")
     return 0
 

@@ -372,7 +372,7 @@ class Studio:
             self.figure = Figure(figsize=figsize, dpi=dpi)
             FigureCanvasAgg(self.figure)
         fig = self.figure
-        ax = self.ax = fig.add_axes([0.09, 0.08, 0.89, 0.86])
+        ax = self.ax = fig.add_axes([0.09, 0.08, 0.89, 0.9])
         ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel("x", labelpad=1)
         ax.set_ylabel("y", labelpad=1)
@@ -403,6 +403,7 @@ class Studio:
                                fontsize=9, color="C3", bbox=dict(boxstyle="round", fc="w", ec="C3"), zorder=10)
         a["refusal"].set_visible(False)
         a["title"] = ax.set_title("", fontsize=9)
+        a["title"].set_visible(False)  # the panel shows it; savefig() adds it to the picture
         for artist in self._animated():
             artist.set_animated(True)
         self._background = None
@@ -487,9 +488,11 @@ class Studio:
         animated = self._animated()
         for artist in animated:
             artist.set_animated(False)
+        self.artists["title"].set_visible(True)
         try:
             self.figure.savefig(path, **kw)
         finally:
+            self.artists["title"].set_visible(False)
             for artist in animated:
                 artist.set_animated(True)
 
@@ -521,17 +524,20 @@ class Studio:
             [(z[i], orient[i]) for i in range(len(z)) if not pose[i]]
         a["computed_x"].set_data(*_segments((w, w + e * np.exp(1j * t)) for w, t in computed))
         a["computed_y"].set_data(*_segments((w, w + 0.6 * e * np.exp(1j * (t + np.pi / 2))) for w, t in computed))
-        labels = a["labels"]
-        while len(labels) < len(z):
-            labels.append(ax.annotate("", (0, 0), textcoords="offset points", xytext=(4, 4), fontsize=8,
-                                      animated=True))
-        for k, t in enumerate(labels):
+        labels = a["labels"]  # numbers as mathtext markers: a tenth of the cost of Text to draw
+        if len(labels) < len(z):
+            from matplotlib.transforms import ScaledTranslation
+
+            offset = ax.transData + ScaledTranslation(7 / 72, 6 / 72, self.figure.dpi_scale_trans)
+            while len(labels) < len(z):
+                k = len(labels) + 1
+                labels.append(ax.plot([], [], linestyle="none", marker=f"${k}$", ms=5.5 if k < 10 else 8.0, color="k",
+                                      mew=0, transform=offset, animated=True)[0])
+        for k, mark in enumerate(labels):
             if k < len(z):
-                t.xy = (z[k].real, z[k].imag)
-                t.set_text(str(k + 1))
-                t.set_visible(True)
+                mark.set_data([z[k].real], [z[k].imag])
             else:
-                t.set_visible(False)
+                mark.set_data([], [])
         if self.selected is not None and self.selected < len(z):
             a["selected"].set_data([z[self.selected].real], [z[self.selected].imag])
         else:
