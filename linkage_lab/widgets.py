@@ -293,7 +293,7 @@ class Studio:
         self._picked = True
         self.phase = None
         self._sync_controls()
-        self._draw_linkage()
+        self._draw_all()  # the path points' orientations are those of the linkage's orientation set
         self._draw_idle()
 
     def set_phase(self, s: float | None) -> None:
@@ -328,7 +328,8 @@ class Studio:
             self.result = synthesize(self.problem)
             self.message = None
             if not self.result.linkages:
-                self.message = "no linkage: " + "; ".join(self.result.notes[-1:])
+                last = self.result.notes[-1] if self.result.notes else ""
+                self.message = last if last.startswith("no linkage") else "no linkage"
         except LinkageLabError as exc:
             self.result, self.message = None, str(exc)
         except (ValueError, ArithmeticError, np.linalg.LinAlgError) as exc:  # degenerate positions while dragging

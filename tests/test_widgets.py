@@ -172,6 +172,9 @@ def test_add_and_remove_positions_by_clicking(ex1):
     assert_shows(studio, edited)
 
     studio.tool = "remove"
+    count = studio.updates
+    click(studio, 3.5, 2.5)  # nowhere near a position: nothing happens
+    assert studio.updates == count and len(studio.problem.positions) == 13
     click(studio, ex1["positions"][0]["x"], ex1["positions"][0]["y"])
     del edited["positions"][0]
     assert len(studio.problem.positions) == 12
