@@ -58,7 +58,7 @@ import numpy as np
 from .errors import LinkageLabError
 from .metrics import wrap_angle
 from .problem import MixedConstraints, MotionConstraint, Position, Problem, load_problem, save_problem
-from .report import line_points, moving_line_in_fixed_frame
+from .report import dyad_to_dict, line_points, moving_line_in_fixed_frame
 from .synthesis import synthesize
 
 TOOLS = ("move", "add", "remove", "point/pose", "fixed pivot", "line")
@@ -899,7 +899,10 @@ class Studio:
         """The dyads (fixed frame, configuration of position 1), the shown pair marked, as HTML."""
         if self.result is None:
             return "<table class='lls-dyads'></table>"
-        data = self.result.to_dict()["dyads"]
+        result = self.result
+        z0 = result.problem.z[0] if len(result.problem.z) else 0j
+        data = [dict(dyad_to_dict(d, z0, float(result.orientation_sets[k].orientations[0])), orientation_set=k)
+                for d, k in zip(result.dyads, result.dyad_sets)]  # as in to_dict(), without the rest
         lk = self.linkage
         chosen = set(lk.dyads) if lk is not None else set()
         fmt = lambda v: "-" if v is None else f"{v[0]:.3f}, {v[1]:.3f}"

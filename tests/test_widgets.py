@@ -269,6 +269,11 @@ def test_pick_a_dyad_pair_and_play(ex1):
     rows = studio.dyad_table.value.split("<tr")[2:]
     marked = [i for i, r in enumerate(rows) if "background" in r]
     assert marked == sorted(want.dyads)
+    # the table's pivots are those of the JSON result (README "Result format")
+    for i, d in enumerate(expected.to_dict()["dyads"]):
+        if d["type"] == "RR":
+            assert f"{d['fixed_pivot'][0]:.3f}, {d['fixed_pivot'][1]:.3f}" in rows[i]
+            assert f"{d['moving_pivot'][0]:.3f}, {d['moving_pivot'][1]:.3f}" in rows[i]
     gx, gy = studio.artists["ground"].get_data()
     fixed = [f for f in want.configuration["fixed"] if f is not None]
     assert np.allclose(gx, [f.real for f in fixed]) and np.allclose(gy, [f.imag for f in fixed])

@@ -43,6 +43,20 @@ def _shot(page, name):
         page.locator(".linkage-studio").first.screenshot(path=str(Path(folder) / f"{name}.png"))
 
 
+def _settled(page, read, quiet=1.5, timeout=30.0):
+    """What ``read`` returns once it has stopped changing for ``quiet`` seconds."""
+    deadline = time.monotonic() + timeout
+    last, since = read(), time.monotonic()
+    while time.monotonic() < deadline:
+        page.wait_for_timeout(250)
+        now = read()
+        if now != last:
+            last, since = now, time.monotonic()
+        elif time.monotonic() - since >= quiet:
+            return now
+    pytest.fail(f"the studio kept changing for {timeout:.0f} s")
+
+
 def _wait_change(page, read, before, what, timeout=30.0):
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -53,7 +67,7 @@ def _wait_change(page, read, before, what, timeout=30.0):
     pytest.fail(f"{what} did not change within {timeout:.0f} s")
 
 
-def test_drag_pose_and_move_slider(lab_server, browser_context):
+def test_drag_pose_move_slider_and_play(lab_server, browser_context):
     url, token, served = lab_server
     _add_probe_cell(served / "notebooks" / "studio.ipynb")
     page = browser_context.new_page()
@@ -94,8 +108,10 @@ def test_drag_pose_and_move_slider(lab_server, browser_context):
     page.wait_for_timeout(300)
     page.mouse.move(x0 + 41, y0 + 25)
     page.mouse.up()
-    panel1 = _wait_change(page, lambda: _panel(page), panel0, "the errors and dyad table after dragging a pose")
-    image1 = _wait_change(page, lambda: _canvas_digest(canvas), image0, "the canvas after dragging a pose")
+    _wait_change(page, lambda: _panel(page), panel0, "the errors and dyad table after dragging a pose")
+    panel1 = _settled(page, lambda: _panel(page))
+    image1 = _settled(page, lambda: _canvas_digest(canvas))
+    assert panel1 != panel0 and image1 != image0, "the drag's final update undid the change"
     _shot(page, "1-dragged")
 
     # move a control: the selected pose's angle slider, by keyboard
@@ -110,6 +126,16 @@ def test_drag_pose_and_move_slider(lab_server, browser_context):
     assert "mean path error" in panel2
     page.wait_for_timeout(500)
     _shot(page, "2-slider")
+
+    # play the linkage through its motion: the picture keeps changing, the solution does not
+    panel2 = _settled(page, lambda: _panel(page))
+    image2 = _canvas_digest(canvas)
+    play = page.locator(".widget-play button").first
+    play.click()
+    image3 = _wait_change(page, lambda: _canvas_digest(canvas), image2, "the canvas while playing")
+    _wait_change(page, lambda: _canvas_digest(canvas), image3, "the canvas while playing, a later frame")
+    page.locator(".widget-play button").nth(1).click()  # stop
+    assert _panel(page) == panel2
     assert not errors, errors
     page.close()
 
