@@ -157,7 +157,7 @@ class Studio:
                  live_interval: float = 0.03, pick_radius: float = 10.0):
         self.live_interval = float(live_interval)
         self.pick_radius = float(pick_radius)
-        self.tool = "move"
+        self._tool = "move"
         self.selected: int | None = None
         self.result = None
         self.message: str | None = None
@@ -178,6 +178,20 @@ class Studio:
         self.fit_view(draw=False)
         self.update()
         self.fit_view()
+
+    @property
+    def tool(self) -> str:
+        """What a click on the canvas does: one of :data:`TOOLS`."""
+        return self._tool
+
+    @tool.setter
+    def tool(self, name: str) -> None:
+        if name not in TOOLS:
+            raise ValueError(f"tool {name!r} is not one of {', '.join(TOOLS)}")
+        self._tool = name
+        self._line_start = None
+        if self._ui is not None and self.tool_buttons.value != name:
+            self.tool_buttons.value = name
 
     # -- the problem ---------------------------------------------------------------
     @staticmethod
@@ -753,7 +767,7 @@ class Studio:
     # -- controls --------------------------------------------------------------------
     def _build_ui(self) -> None:
         w = _require_widgets()
-        self.tool_buttons = w.ToggleButtons(options=list(TOOLS), value=self.tool, description="",
+        self.tool_buttons = w.ToggleButtons(options=list(TOOLS), value=self._tool, description="",
                                             tooltips=["drag a position, a pose's round handle or the fixed-pivot star",
                                                       "click to add a path point", "click a position to remove it",
                                                       "click a position to switch point / pose",
@@ -817,7 +831,6 @@ class Studio:
 
     def _on_tool(self, change) -> None:
         self.tool = change["new"]
-        self._line_start = None
         self._draw_constraints()
         self._draw_idle()
 

@@ -341,6 +341,12 @@ def test_widget_box_holds_the_ipympl_canvas(ex1):
         assert "linkage-studio" in box._dom_classes
         assert canvas in box.children[1].children
         assert studio.tool_buttons.options == ("move", "add", "remove", "point/pose", "fixed pivot", "line")
+        studio.tool = "line"
+        assert studio.tool_buttons.value == "line"
+        studio.tool_buttons.value = "add"
+        assert studio.tool == "add"
+        with pytest.raises(ValueError, match="not one of"):
+            studio.tool = "erase"
         assert math.isclose(studio.angle_slider.value, ex1["positions"][2]["angle"] - 2 * math.pi)
         assert_shows(studio, ex1)
     finally:
