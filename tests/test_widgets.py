@@ -252,6 +252,12 @@ def test_line_constraint_with_two_clicks(examples_dir):
     expected = assert_shows(studio, edited)
     paper = synthesize(load_problem(ex4))  # the same line through other points
     assert expected.best.mean_path_error == pytest.approx(paper.best.mean_path_error, rel=1e-6)
+    # bad input is refused with its own message: six conditions leave no dyad to fit
+    for k in range(5):
+        studio.add_line_constraint((k, 0.0), (k + 1.0, 1.0))
+    assert studio.result is None
+    assert studio.message == "motion_constraints impose 6 conditions: use at most 5: more leave no dyad to fit"
+    assert studio.artists["refusal"].get_text() == studio.message
     studio.clear_motion_constraints()
     assert studio.result is None and studio.artists["refusal"].get_visible()
 
