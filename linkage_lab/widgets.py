@@ -849,7 +849,9 @@ class Studio:
         if self._syncing or self.selected is None:
             return
         p = self.positions[self.selected]
-        if p[2] is not None and abs(wrap_angle(change["new"] - p[2])) > 1e-12:
+        # the browser snaps the slider to its step and sends that back: a change within
+        # half a step is that echo, not the user's, and must not alter the pose
+        if p[2] is not None and abs(float(wrap_angle(change["new"] - p[2]))) > self.angle_slider.step / 2 + 1e-12:
             self.turn_pose(self.selected, change["new"])
 
     def _sync_controls(self) -> None:

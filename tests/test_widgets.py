@@ -145,6 +145,10 @@ def test_live_drag_is_rate_limited_and_release_resynthesizes(ex1):
 def test_angle_slider_turns_the_selected_pose(ex1):
     studio = Studio(ex1, ui=True)
     assert studio.selected == 2  # the first pose
+    # the browser echoes the value snapped to the slider's step: the pose must not move
+    count = studio.updates
+    studio.angle_slider.value = round(studio.angle_slider.value, 2)
+    assert studio.updates == count and studio.problem.positions[2].angle == ex1["positions"][2]["angle"]
     studio.angle_slider.value = 0.25
     edited = copy.deepcopy(ex1)
     edited["positions"][2]["angle"] = 0.25

@@ -2,7 +2,8 @@
 
 The test serves a copy of the notebooks with one cell added at the end, which
 prints where the positions are on the canvas (as fractions of the canvas, from
-:meth:`Studio.handle_fractions`), so the mouse can be put on a pose.
+:meth:`Studio.handle_fractions`), so the mouse can be put on a pose, and the
+errors that :func:`synthesize` gives for the notebook's problem.
 """
 
 from __future__ import annotations
@@ -23,7 +24,9 @@ RUN_TIMEOUT = 120_000  # ms: the first kernel start and run of all cells
 def _add_probe_cell(path):
     nb = json.loads(path.read_text())
     nb["cells"].append({"cell_type": "code", "execution_count": None, "metadata": {}, "outputs": [],
-                        "source": ["import json\n", "print('HANDLES=' + json.dumps(studio.handle_fractions()))"]})
+                        "source": ["import json\n", "print('HANDLES=' + json.dumps(studio.handle_fractions()))\n",
+                                   "_ref = synthesize(load_problem('../data/examples/example1.json')).best\n",
+                                   "print(f'REF={_ref.mean_path_error:.4f} {_ref.max_angle_error:.4f}')"]})
     path.write_text(json.dumps(nb))
 
 
@@ -85,6 +88,7 @@ def test_drag_pose_move_slider_and_play(lab_server, browser_context):
     probe = page.locator(".jp-OutputArea-output", has_text="HANDLES=")
     probe.wait_for(timeout=RUN_TIMEOUT)
     handles = json.loads(re.search(r"HANDLES=(\{.*\})", probe.inner_text()).group(1))
+    reference = re.search(r"REF=(\S+) (\S+)", probe.inner_text()).groups()
 
     figure = page.locator(".jupyter-matplotlib-figure").first
     figure.wait_for(timeout=RUN_TIMEOUT)
@@ -94,6 +98,10 @@ def test_drag_pose_move_slider_and_play(lab_server, browser_context):
     page.wait_for_timeout(1000)
     panel0, image0 = _panel(page), _canvas_digest(canvas)
     assert "mean path error" in panel0 and "RR" in panel0
+    # what the page shows is what synthesize gives for the notebook's problem, untouched by showing it
+    panel0 = _settled(page, lambda: _panel(page))
+    assert all(v in panel0 for v in reference), (reference, panel0)
+    image0 = _canvas_digest(canvas)
     _shot(page, "0-loaded")
 
     # drag the first pose (position 3) 40 px to the right and 25 px down
