@@ -129,3 +129,344 @@ def plot_result(result, linkage: int = 0, ax=None, show_task_curve: bool = True)
                  + ("" if err is None else f", max angle error {err:.4f} rad"), fontsize=9)
     ax.legend(loc="best", fontsize=7)
     return fig
+
+
+# -- drawings of the notebook course --------------------------------------------------
+def use_course_style(dpi: int = 80):
+    """Small, readable figures for the notebooks: ``dpi`` dots per inch, 5.5 x 4.5 in, grid on.
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> use_course_style(72)["figure.dpi"]
+    72.0
+    """
+    plt = _plt()
+    plt.rcParams.update({"figure.dpi": dpi, "figure.figsize": (5.5, 4.5), "axes.grid": True,
+                         "grid.alpha": 0.3, "legend.fontsize": 8, "axes.titlesize": 10})
+    return plt.rcParams
+
+
+def draw_frame(ax, point: complex, angle: float, size: float, style: str = "-", label: str | None = None):
+    """One pose as a frame: x axis red, y axis green, from ``point`` turned by ``angle``."""
+    for a, colour in ((angle, "C3"), (angle + np.pi / 2, "C2")):
+        e = size * np.exp(1j * a)
+        ax.plot([point.real, point.real + e.real], [point.imag, point.imag + e.imag], style, color=colour, lw=1.5,
+                label=label if a == angle else None)
+    return ax
+
+
+def draw_line(ax, through, color="C4", label=None, extend: float = 0.3):
+    """A straight line through two points (a motion constraint), a little beyond them."""
+    (x1, y1), (x2, y2) = through
+    a, b = complex(x1, y1), complex(x2, y2)
+    s = np.array([-extend, 1 + extend])
+    p = a + s * (b - a)
+    ax.plot(p.real, p.imag, "-.", color=color, lw=1.2, label=label)
+    return ax
+
+
+def plot_spectrum(k, P, ax=None, p_max: int = 12, label=None):
+    """|P_k| against k on a log scale (how fast a coupler curve's harmonics decay)."""
+    if ax is None:
+        _, ax = _plt().subplots(figsize=(5.5, 3.2))
+    keep = np.abs(np.asarray(k)) <= p_max
+    mag = np.abs(np.asarray(P))[keep]
+    ax.semilogy(np.asarray(k)[keep], np.maximum(mag, 1e-17), "o-", ms=4, label=label)
+    ax.set_xlabel("harmonic k")
+    ax.set_ylabel("|P_k|")
+    if label:
+        ax.legend()
+    return ax
+
+
+def plot_harmonic_fit(fit: dict, ax=None):
+    """A task-curve fit of :func:`linkage_lab.explore.harmonic_fit`: points, true arc, fitted curve."""
+    ax = _axes(ax)
+    curve = fit["curve"]
+    full = curve(np.linspace(0, 1, 400))
+    ax.plot(fit["true"].real, fit["true"].imag, "-", color="0.6", lw=4, alpha=0.5, label="true coupler curve")
+    ax.plot(full.real, full.imag, ":", color="C1", lw=1, label="task curve over [t_max, 1]")
+    ax.plot(fit["fitted"].real, fit["fitted"].imag, "-", color="C0", lw=1.5, label="task curve over [0, t_max]")
+    z = fit["z"]
+    ax.plot(z.real, z.imag, "ko", ms=4, label="positions")
+    ax.set_title(f"p = {len(curve.harmonics) // 2}, t_max = {fit['t_max']:.2f}: max deviation "
+                 f"{fit['max_deviation']:.3f}")
+    ax.legend(loc="best")
+    return ax
+
+
+def plot_relation_check(check: dict, axes=None):
+    """Chapter 2: the linkage, and coupler angle ζ(t) simulated vs. from Eq. 16, with |Eq. 16|."""
+    plt = _plt()
+    if axes is None:
+        fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    ax0, ax1 = axes
+    fb = check["fourbar"]
+    _axes(ax0)
+    draw_circuits(fb, ax0, highlight=0)
+    c = fb.circuits()[0]
+    draw_linkage(fb, 0.4, c.sign, ax0)
+    P = check["P"]
+    pz = check["poses"]
+    ax0.plot(P[pz].real, P[pz].imag, "s", color="C3", label="poses used for Eq. 17")
+    ax0.legend(loc="best")
+    ax0.set_title("the simulated linkage")
+    t = check["t"]
+    ax1.plot(t, np.unwrap(check["zeta"]), "-", color="0.6", lw=4, alpha=0.6, label="ζ simulated")
+    ax1.plot(t, np.unwrap(check["zeta_eq16"]), "--", color="C0", label="ζ from Eq. 16")
+    ax1.plot(t, check["modulus"], ":", color="C1", label="|right side of Eq. 16|")
+    ax1.set_xlabel("t (crank turns)")
+    ax1.set_ylabel("angle (rad) / modulus")
+    ax1.legend(loc="best")
+    ax1.set_title(f"max error {check['eq16_error']:.1e}")
+    return axes
+
+
+def plot_singular_values(fits, labels=None, ax=None):
+    """Singular values of G-manifold fits on a log scale, one series per fit."""
+    if ax is None:
+        _, ax = _plt().subplots(figsize=(5.5, 3.2))
+    for i, fit in enumerate(fits):
+        s = np.asarray(fit.singular_values)
+        ax.semilogy(np.arange(1, len(s) + 1), np.maximum(s, 1e-17), "o-", ms=4,
+                    label=None if labels is None else labels[i])
+    ax.set_xlabel("index")
+    ax.set_ylabel("singular value of A")
+    if labels is not None:
+        ax.legend()
+    return ax
+
+
+def draw_dyads(dyads, point: complex, angle: float, ax=None, labels: bool = True, color="C1"):
+    """Dyads placed with the coupler frame at (point, angle): fixed pivot, link, moving pivot.
+
+    RR dyads are drawn as a link from a triangle (fixed pivot) to a circle;
+    a PR dyad as its sliding point and line, an RP dyad as its fixed point.
+    """
+    ax = _axes(ax)
+    rot = np.exp(1j * angle)
+    for i, d in enumerate(dyads):
+        tag = f"{i}" if labels else None
+        if d.type == "RR":
+            m = point + rot * d.moving_pivot
+            ax.plot([d.fixed_pivot.real, m.real], [d.fixed_pivot.imag, m.imag], "-", color=color, lw=1)
+            ax.plot([m.real, point.real], [m.imag, point.imag], ":", color=color, lw=0.8)
+            ax.plot(d.fixed_pivot.real, d.fixed_pivot.imag, "^", color=color, ms=7)
+            ax.plot(m.real, m.imag, "o", color=color, ms=5, mfc="white")
+            where = d.fixed_pivot
+        elif d.type == "PR":
+            m = point + rot * d.moving_pivot
+            L1, L2, _ = d.line
+            e = complex(-L2, L1)
+            seg = m + np.array([-1, 1]) * e
+            ax.plot(seg.real, seg.imag, "-", color=color, lw=2, alpha=0.5)
+            ax.plot(m.real, m.imag, "s", color=color, ms=6, mfc="white")
+            where = m
+        else:
+            ax.plot(d.fixed_pivot.real, d.fixed_pivot.imag, "D", color=color, ms=6)
+            where = d.fixed_pivot
+        if tag is not None:
+            ax.annotate(f"{d.type} {tag}", (where.real, where.imag), textcoords="offset points", xytext=(5, -10),
+                        fontsize=8, color=color)
+    return ax
+
+
+def plot_motion_fit(summary: dict, axes=None):
+    """Chapter 4: poses, source and found dyads, and the singular values of the fit."""
+    plt = _plt()
+    if axes is None:
+        fig, axes = plt.subplots(1, 2, figsize=(10, 4), gridspec_kw={"width_ratios": [1.4, 1]})
+    ax0, ax1 = axes
+    problem = summary["problem"]
+    p0 = problem.positions[0]
+    draw_dyads(summary["true"], p0.z, p0.angle, ax0, labels=False, color="0.6")
+    draw_dyads(summary["dyads"], p0.z, p0.angle, ax0, color="C0")
+    draw_positions(problem, ax0)
+    ax0.plot([], [], "^", color="0.6", label="source dyads")
+    ax0.plot([], [], "^", color="C0", label="found dyads")
+    ax0.legend(loc="best")
+    ax0.set_title(problem.name)
+    plot_singular_values([summary["fit"]], ax=ax1)
+    ax1.set_title("three smallest span the pencil")
+    return axes
+
+
+def plot_table1(grid: dict, ax=None):
+    """Table 1 as a coloured grid: each cell's entry, solved (green) or refused (red)."""
+    plt = _plt()
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6.5, 5))
+    ms = sorted({m for m, _ in grid})
+    ns = sorted({n for _, n in grid})
+    for (m, n), c in grid.items():
+        ok = c["status"] == "solved"
+        ax.add_patch(plt.Rectangle((n - 0.5, m - 0.5), 1, 1, color="#b7e4b0" if ok else "#f4b6b6"))
+        extra = f"\n{c['mean_path_error']:.1e}" if ok else ""
+        ax.text(n, m, c["entry"] + extra, ha="center", va="center", fontsize=8)
+    ax.set_xlim(min(ns) - 0.5, max(ns) + 0.5)
+    ax.set_ylim(max(ms) + 0.5, min(ms) - 0.5)
+    ax.set_xticks(ns)
+    ax.set_yticks(ms)
+    ax.set_xlabel("path points n")
+    ax.set_ylabel("poses m")
+    ax.grid(False)
+    ax.set_title("Table 1, each cell solved (green: mean path error) or refused (red)")
+    return ax
+
+
+def plot_discriminant(fourbar, ax=None):
+    """E² + F² - G² over the input angle: where it is negative the linkage cannot be assembled."""
+    if ax is None:
+        _, ax = _plt().subplots(figsize=(5.5, 3))
+    phi = np.linspace(0, 2 * np.pi, 721)
+    d = fourbar.discriminant(phi)
+    ax.plot(phi, d, "-", color="C0", label="E² + F² - G²")
+    ax.fill_between(phi, d, 0, where=d < 0, color="C3", alpha=0.3, label="no assembly")
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set_xlabel("input angle φ (rad)")
+    ax.set_ylabel("discriminant")
+    ax.set_title(fourbar.grashof())
+    ax.legend(loc="best")
+    return ax
+
+
+def draw_fourbar(fourbar, ax=None, positions=None, title=None, phi=None, sign=None):
+    """A four-bar with every circuit in its own colour, one configuration per circuit drawn."""
+    ax = _axes(ax)
+    for i, c in enumerate(fourbar.circuits()):
+        colour = f"C{i}"
+        _, pts, _ = c.sample(400)
+        pts = np.append(pts, pts[0])
+        ax.plot(pts.real, pts.imag, "-" if i == 0 else "--", color=colour, lw=1.5, label=f"circuit {i}")
+        ph, sg = c.parameters(np.array([0.1]))
+        draw_linkage(fourbar, float(ph[0]) if phi is None else phi, int(sg[0]) if sign is None else sign, ax,
+                     color=colour)
+    if positions is not None:
+        draw_positions(positions, ax)
+    if title is not None:
+        ax.set_title(title)
+    ax.legend(loc="best")
+    return ax
+
+
+def animate_linkage(fourbar, circuit: int = 0, frames: int = 48, problem=None, figsize=(4.5, 3.6), dpi: int = 60):
+    """The linkage moving through one circuit as HTML (``FuncAnimation.to_jshtml``, no ffmpeg).
+
+    Returns the HTML string; the figure is closed. Its random 32-hex id changes
+    every run (sanitize it for nbval).
+    """
+    plt = _plt()
+    from matplotlib.animation import FuncAnimation
+
+    c = fourbar.circuits()[circuit]
+    s = np.arange(frames) / frames
+    phi, sign = c.parameters(s)
+    _, trace, _ = c.sample(400)
+    fig, ax = plt.subplots(figsize=figsize, dpi=dpi)
+    _axes(ax)
+    conf = fourbar.pivots(phi, sign)
+    pts = [conf["fixed"][0], conf["fixed"][1], conf["moving"][0], conf["moving"][1], conf["point"]]
+    allp = np.concatenate([np.atleast_1d(p) for p in pts if p is not None] + [trace])
+    pad = 0.1 * max(np.ptp(allp.real), np.ptp(allp.imag))
+    ax.set_xlim(allp.real.min() - pad, allp.real.max() + pad)
+    ax.set_ylim(allp.imag.min() - pad, allp.imag.max() + pad)
+    ax.plot(np.append(trace, trace[0]).real, np.append(trace, trace[0]).imag, "--", color="0.6", lw=1)
+    if problem is not None:
+        draw_positions(problem, ax, label=False)
+    (links,) = ax.plot([], [], "-o", color="C0", lw=2.5, ms=4)
+    (coupler,) = ax.plot([], [], "-", color="C0", lw=1)
+    ax.set_title(f"{fourbar.grashof()}, circuit {circuit}")
+
+    def frame(i):
+        f1, f2 = conf["fixed"]
+        m1 = conf["moving"][0][i]
+        m2 = None if conf["moving"][1] is None else conf["moving"][1][i]
+        P = conf["point"][i]
+        chain = [f1, m1] + ([m2, f2] if (m2 is not None and f2 is not None) else [])
+        chain = np.array(chain)
+        links.set_data(chain.real, chain.imag)
+        tri = np.array([m1, P] + ([m2, m1] if m2 is not None else []))
+        coupler.set_data(tri.real, tri.imag)
+        return links, coupler
+
+    anim = FuncAnimation(fig, frame, frames=frames, interval=60, blit=True)
+    html = anim.to_jshtml(default_mode="loop")
+    plt.close(fig)
+    return html
+
+
+def plot_fourbar_parameters(fourbar, phi: float, sign: int, ax=None):
+    """Fig. 2: a four-bar labelled with A0 = x0 + j y0, l2, θ1, the coupler r, α, the frame at P."""
+    ax = _axes(ax)
+    conf = fourbar.pivots(np.array([phi]), np.array([sign]))
+    A0, B0 = conf["fixed"]
+    A, B = conf["moving"][0][0], conf["moving"][1][0]
+    P, zeta = conf["point"][0], float(conf["angle"][0])
+    draw_linkage(fourbar, phi, sign, ax)
+    ax.plot([A0.real, B0.real], [A0.imag, B0.imag], ":", color="k", lw=1)
+    for name, p, off in (("A0 = (x0, y0)", A0, (-30, -14)), ("B0", B0, (6, -12)), ("A", A, (-12, 6)),
+                         ("B", B, (6, 6)), ("P", P, (6, -12))):
+        ax.annotate(name, (p.real, p.imag), textcoords="offset points", xytext=off, fontsize=9)
+    mid = lambda a, b: (a + b) / 2
+    for name, a, b in (("l1", A0, B0), ("l2", A0, A), ("l3", A, B), ("l4", B0, B), ("r", A, P)):
+        m = mid(a, b)
+        ax.annotate(name, (m.real, m.imag), textcoords="offset points", xytext=(4, 4), fontsize=9, color="C1")
+    ax.plot([A.real, P.real], [A.imag, P.imag], "-", color="C1", lw=1)
+    size = 0.25 * abs(B - A)
+    draw_frame(ax, P, zeta, size, label="moving frame at P (ζ)")
+    th1 = np.angle(B0 - A0)
+    arc = A0 + 0.6 * size * np.exp(1j * np.linspace(0, th1, 20))
+    ax.plot(arc.real, arc.imag, "-", color="C2", lw=1)
+    ax.annotate("θ1", (arc[10].real, arc[10].imag), textcoords="offset points", xytext=(4, 0), fontsize=9, color="C2")
+    ax.legend(loc="best")
+    ax.set_title("Fig. 2: design parameters of a four-bar")
+    return ax
+
+
+def plot_pipeline(result, axes=None):
+    """Fig. 1 redrawn from a result: (a) the positions, (b) the task curve, (c) the orientations, (d) the linkage."""
+    plt = _plt()
+    if axes is None:
+        fig, axes = plt.subplots(2, 2, figsize=(10, 8))
+    axes = np.ravel(axes)
+    problem = result.problem
+    oset = result.orientation_sets[result.best_set]
+    curve = None if oset.curve is None else result.frame.point_out(oset.curve.sample(300))
+    draw_positions(problem, _axes(axes[0]))
+    axes[0].set_title(f"(a) {problem.m} poses and {problem.n} path points")
+    draw_positions(problem, _axes(axes[1]), label=False)
+    if curve is not None:
+        axes[1].plot(curve.real, curve.imag, "-", color="C0", label="Fourier task curve (Eq. 18)")
+    axes[1].set_title("(b) task curve through all positions")
+    draw_positions(problem, _axes(axes[2]), orientations=oset.orientations, label=False)
+    axes[2].plot([], [], ":", color="C3", label="orientation from Eq. 16")
+    axes[2].set_title("(c) every path point made a pose (Eq. 16)")
+    plot_result(result, ax=axes[3])
+    axes[3].set_title(f"(d) four-bar: {result.best.grashof}")
+    for ax in axes[:3]:
+        ax.legend(loc="best")
+    return axes
+
+
+def plot_paper_comparison(result, paper: dict, ax=None):
+    """Our dyads (blue) and the paper's printed dyads (grey) at the configuration of position 1."""
+    ax = _axes(ax)
+    P = complex(*paper["coupler_point"])
+    for i, (f, m) in enumerate(paper["dyads"]):
+        f, m = complex(*f), complex(*m)
+        ax.plot([f.real, m.real, P.real], [f.imag, m.imag, P.imag], "-", color="0.6", lw=3, alpha=0.6,
+                label="paper's dyads" if i == 0 else None)
+        ax.plot(f.real, f.imag, "^", color="0.5", ms=10)
+    data = result.to_dict()
+    for i, d in enumerate(data["dyads"]):
+        if d["type"] != "RR":
+            continue
+        f, m = complex(*d["fixed_pivot"]), complex(*d["moving_pivot"])
+        ax.plot([f.real, m.real, P.real], [f.imag, m.imag, P.imag], "-", color="C0", lw=1,
+                label="our dyads" if i == 0 else None)
+        ax.plot(f.real, f.imag, "^", color="C0", ms=6)
+        ax.annotate(str(i), (f.real, f.imag), textcoords="offset points", xytext=(4, 4), fontsize=8, color="C0")
+    draw_positions(result.problem, ax, label=False)
+    ax.legend(loc="best")
+    return ax
