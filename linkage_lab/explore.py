@@ -208,20 +208,20 @@ def relation_check(fourbar: FourBar | None = None, count: int = 96, harmonics: i
 
 
 def relation_widget():
-    """Sliders changing the rocker pivot and coupler point of Example 1's linkage (chapter 2).
+    """Sliders changing the crank length and coupler point of Example 1's linkage (chapter 2).
 
     Each change re-simulates the linkage and re-runs :func:`relation_check`;
     ``.summary`` holds the last check.
     """
     w = _widgets()
-    bx = w.FloatSlider(value=2.0, min=0.5, max=3.5, step=0.1, description="B0 x")
+    l2 = w.FloatSlider(value=1.0, min=0.5, max=2.5, step=0.1, description="crank x")
     px = w.FloatSlider(value=1.0, min=-1.0, max=3.0, step=0.1, description="P x")
     py = w.FloatSlider(value=-1.0, min=-3.0, max=1.0, step=0.1, description="P y")
 
-    def compute(bx, px, py):
-        fb = fourbar_from_points((-3, 0), (-2, 1), (bx, 1.0), (-1, 4), (px, py))
+    def compute(l2, px, py):
+        fb = fourbar_from_points((-3, 0), (-3 + l2, l2), (2, 1), (-1, 4), (px, py))
         if not fb.circuits() or fb.circuits()[0].arc is not None:
-            raise ValueError(f"with B0 x = {bx:.1f} the crank does not turn fully ({fb.grashof()})")
+            raise ValueError(f"with the crank {l2:.1f} times as long the crank does not turn fully ({fb.grashof()})")
         return relation_check(fb)
 
     def draw(s, plt):
@@ -229,7 +229,7 @@ def relation_widget():
 
         plot_relation_check(s)
 
-    return _live({"bx": bx, "px": px, "py": py}, compute, draw,
+    return _live({"l2": l2, "px": px, "py": py}, compute, draw,
                  lambda s: f"r = {s['r']:.4f}, max |e^(j zeta) - Eq. 16| = {s['eq16_error']:.1e}, "
                            f"|MSP fitted - design| = {s['msp_error']:.1e}")
 
@@ -646,6 +646,24 @@ def check_answer(name: str, answer, expected, tol: float = 1e-3, hint: str = "")
     if not ok:
         raise AssertionError(f"{name}: {answer} is not right" + (f" ({hint})" if hint else ""))
     return f"{name}: correct"
+
+
+def fmt(value, digits: int = 4) -> str:
+    """A number (real or complex) rounded for printing, with no "-0.0000" that noise could flip.
+
+    Examples
+    --------
+    >>> fmt(3 - 1e-17j), fmt(-1e-9), fmt(0.23077 + 0.15385j)
+    ('3.0000+0.0000j', '0.0000', '0.2308+0.1538j')
+    """
+    def real(x):
+        text = f"{x:.{digits}f}"
+        return text[1:] if text.startswith("-") and float(text) == 0 else text
+
+    if isinstance(value, (complex, np.complexfloating)):
+        im = real(value.imag)
+        return f"{real(value.real)}{'' if im.startswith('-') else '+'}{im}j"
+    return real(float(value))
 
 
 # -- the live-widget helper -------------------------------------------------------------

@@ -138,13 +138,13 @@ def use_course_style(dpi: int = 80):
     Examples
     --------
     >>> import matplotlib; matplotlib.use("Agg")
-    >>> use_course_style(72)["figure.dpi"]
+    >>> use_course_style(72)
+    >>> import matplotlib.pyplot as plt; plt.rcParams["figure.dpi"]
     72.0
     """
     plt = _plt()
     plt.rcParams.update({"figure.dpi": dpi, "figure.figsize": (5.5, 4.5), "axes.grid": True,
                          "grid.alpha": 0.3, "legend.fontsize": 8, "axes.titlesize": 10})
-    return plt.rcParams
 
 
 def draw_frame(ax, point: complex, angle: float, size: float, style: str = "-", label: str | None = None):
