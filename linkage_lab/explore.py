@@ -615,7 +615,44 @@ def all_poses_problem(problem: Problem) -> Problem:
                    name=f"{problem.name}, all positions as poses")
 
 
+def paper_linkage(paper: dict, angle0: float = 0.0) -> FourBar:
+    """The four-bar the paper shows for an example: its two ``shown`` dyads of Tables 4, 6, 8, 10.
+
+    The tables give fixed and moving pivots with the coupler point at position 1;
+    ``angle0`` is the moving frame's angle there (the pose angle of position 1,
+    or the orientation given to it).
+
+    Examples
+    --------
+    >>> import json
+    >>> tables = json.load(open("data/examples/paper_tables.json"))
+    >>> paper_linkage(tables["example2"], 0.161).grashof()
+    'crank-rocker'
+    """
+    (f1, m1), (f2, m2) = (paper["dyads"][k - 1] for k in paper["shown"])
+    return fourbar_from_points(f1, m1, f2, m2, paper["coupler_point"], angle0)
+
+
 # -- exercises ---------------------------------------------------------------------------
+def best_crank_linkage(result):
+    """Index and linkage of the best-ranked linkage whose input turns fully (a motor can drive it).
+
+    Returns (None, None) when no candidate has a full-turn input.
+
+    Examples
+    --------
+    >>> from linkage_lab import load_problem
+    >>> from linkage_lab.synthesis import synthesize
+    >>> i, lk = best_crank_linkage(synthesize(load_problem("data/examples/example2.json")))
+    >>> i, lk.grashof
+    (0, 'crank-rocker')
+    """
+    for i, lk in enumerate(result.linkages):
+        if lk.fourbar.input_turns_fully():
+            return i, lk
+    return None, None
+
+
 def check_answer(name: str, answer, expected, tol: float = 1e-3, hint: str = "") -> str:
     """Check an exercise answer against the value computed by the package.
 
