@@ -4,7 +4,10 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: lab test install clean
+NBVAL := --nbval --nbval-current-env --nbval-sanitize-with notebooks/nbval-sanitize.cfg
+NOTEBOOKS := $(wildcard notebooks/*.ipynb)
+
+.PHONY: lab test install clean docs notebooks
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -17,8 +20,20 @@ install: $(STAMP)
 lab: $(STAMP)
 	$(BIN)/jupyter lab notebooks/
 
+# unit tests and doctests, then every notebook in nbval's strict mode (stored outputs compared)
 test: $(STAMP)
 	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -p no:cacheprovider $(NBVAL) notebooks/
+
+# re-execute the course notebooks in place from a fresh kernel (inline backend, as nbval runs them)
+notebooks: $(STAMP)
+	cd notebooks && ../$(BIN)/jupyter nbconvert --to notebook --execute --inplace \
+		--ExecutePreprocessor.store_widget_state=True [0-9]*.ipynb
+
+# the notebooks with their stored outputs as a static HTML site (no execution)
+docs: $(STAMP)
+	$(BIN)/jupyter nbconvert --to html --output-dir docs/_build $(NOTEBOOKS)
+	$(BIN)/python docs/make_index.py docs/_build $(NOTEBOOKS)
 
 clean:
-	rm -rf $(VENV) .pytest_cache
+	rm -rf $(VENV) .pytest_cache docs/_build

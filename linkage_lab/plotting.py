@@ -213,8 +213,10 @@ def plot_relation_check(check: dict, axes=None):
     ax0.legend(loc="best")
     ax0.set_title("the simulated linkage")
     t = check["t"]
-    ax1.plot(t, np.unwrap(check["zeta"]), "-", color="0.6", lw=4, alpha=0.6, label="ζ simulated")
-    ax1.plot(t, np.unwrap(check["zeta_eq16"]), "--", color="C0", label="ζ from Eq. 16")
+    sim = np.unwrap(check["zeta"])
+    eq16 = sim + (np.pi - np.mod(np.pi - (check["zeta_eq16"] - sim), 2 * np.pi))  # same branch as sim
+    ax1.plot(t, sim, "-", color="0.6", lw=4, alpha=0.6, label="ζ simulated")
+    ax1.plot(t, eq16, "--", color="C0", label="ζ from Eq. 16")
     ax1.plot(t, check["modulus"], ":", color="C1", label="|right side of Eq. 16|")
     ax1.set_xlabel("t (crank turns)")
     ax1.set_ylabel("angle (rad) / modulus")
