@@ -472,3 +472,25 @@ def plot_paper_comparison(result, paper: dict, ax=None):
     draw_positions(result.problem, ax, label=False)
     ax.legend(loc="best")
     return ax
+
+
+def zoom(ax, z, margin: float = 0.4):
+    """Limit ``ax`` to the positions ``z`` (complex) plus ``margin`` of their spread, equal aspect kept.
+
+    For linkages whose pivots lie far away: the coupler curve near the task stays readable.
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> ax = zoom(plt.subplots()[1], np.array([0, 2 + 1j]), margin=0.5)
+    >>> [float(v) for v in ax.get_xlim()]
+    [-1.0, 3.0]
+    """
+    z = np.asarray(z, dtype=complex)
+    c = (z.real.min() + z.real.max()) / 2 + 1j * (z.imag.min() + z.imag.max()) / 2
+    half = (0.5 + margin) * max(np.ptp(z.real), np.ptp(z.imag), 1e-9)
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlim(c.real - half, c.real + half)
+    ax.set_ylim(c.imag - half, c.imag + half)
+    return ax
