@@ -27,7 +27,7 @@ test: $(STAMP)
 
 # re-execute the course notebooks in place from a fresh kernel (inline backend, as nbval runs them)
 notebooks: $(STAMP)
-	cd notebooks && ../$(BIN)/jupyter nbconvert --to notebook --execute --inplace \
+	cd notebooks && $(abspath $(BIN))/jupyter nbconvert --to notebook --execute --inplace \
 		--ExecutePreprocessor.store_widget_state=True [0-9]*.ipynb
 
 # the notebooks with their stored outputs as a static HTML site (no execution)

@@ -11,13 +11,21 @@ function                  what it measures                               chapter
 ========================  ============================================  =========
 ``coupler_spectrum``      |P_k| of a real coupler curve (Eq. 3)          1
 ``harmonic_fit``          task-curve fit with p harmonics (Eqs. 18-23)   1
+``harmonic_relations``    Eqs. 4-6 and 10-12, harmonic by harmonic       2
 ``relation_check``        Eq. 16 and Eqs. 13-15 on a simulated linkage   2
 ``table1_cell``           one cell of Table 1 solved or refused          3
 ``pencil_quartic``        Eq. 42 on the pencil as one quartic            4
 ``perturbed_motion``      singular values and dyads of noisy poses       4
 ``all_poses_problem``     Fig. 6: every position given as a pose         6
+``compare_with_paper``    our dyads beside Tables 4, 6, 8, 10            6
+``paper_linkage``         the linkage a paper figure shows               6
+``best_crank_linkage``    the best candidate a motor can drive           7
 ``check_answer``          exercise answers, checked with a hint          0-7
 ========================  ============================================  =========
+
+Widgets (chapters 1-4): ``harmonics_widget``, ``relation_widget``,
+``table1_widget``, ``motion_widget``; each returns a box whose ``.summary``
+holds the numbers of its last run and ``.controls`` its sliders.
 """
 
 from __future__ import annotations
