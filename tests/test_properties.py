@@ -115,7 +115,10 @@ def test_answers_move_with_the_coordinates(seed, cell, move):
     # the known slack of the nearest-configuration search (test_nearest_configuration_is_the_global_one)
     # turns with the sampling grid; examples it touches say nothing about the coordinates
     assume(nearest_is_global(r0) and nearest_is_global(r1))
-    assert_same_linkages(r0, r1, scale, rotation, shift * scale * rms_radius(p.z), geometry_tol=1e-3 if m == 0 else 1e-6)
+    # pure path synthesis ends in flat least-squares minima (orientation.path_msp): rounding moves
+    # them by 1e-5 of a far pivot's distance and the errors by up to 1e-5; every other cell to 1e-6
+    assert_same_linkages(r0, r1, scale, rotation, shift * scale * rms_radius(p.z),
+                         tol=1e-4 if m == 0 else 1e-6, geometry_tol=1e-3 if m == 0 else 1e-6)
     assert r0.notes == r1.notes
 
 
