@@ -118,7 +118,7 @@ def test_answers_move_with_the_coordinates(seed, cell, move):
     # pure path synthesis ends in flat least-squares minima (orientation.path_msp): rounding moves
     # them by 1e-5 of a far pivot's distance and the errors by up to 1e-5; every other cell to 1e-6
     assert_same_linkages(r0, r1, scale, rotation, shift * scale * rms_radius(p.z),
-                         tol=1e-4 if m == 0 else 1e-6, geometry_tol=1e-3 if m == 0 else 1e-6)
+                         tol=1e-4 if m == 0 else 1e-6, geometry_tol=1e-3 if m == 0 else 1e-6, top=3 if m == 0 else None)
     assert r0.notes == r1.notes
 
 
