@@ -27,6 +27,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .defects import Defects, linkage_defects
 from .dyads import Dyad, dyad_from_q, meets_constraint, motion_constraint_rows, q_from_dyad
 from .errors import ProblemError, UnderconstrainedError
 from .fourbar import FourBar
@@ -257,6 +258,8 @@ class Linkage:
     grashof: str
     configuration: dict
     score: float
+    defects: Defects | None = None
+    refined: bool = False
 
     @property
     def mean_path_error(self) -> float:
@@ -381,6 +384,11 @@ def _pair(i: Dyad, j: Dyad) -> FourBar | None:
     return fb
 
 
+def rank_key(linkage: Linkage) -> tuple:
+    """Defect-free linkages first (see :mod:`linkage_lab.defects`), then by score."""
+    return (linkage.defects is not None and not linkage.defects.defect_free, linkage.score)
+
+
 def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> SynthesisResult:
     """Solve an m-pose, n-path-point problem (Algorithm 1).
 
@@ -449,12 +457,13 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> 
             notes.append(f"dyads {a} and {b} are both prismatic: no crank-driven four-bar")
             continue
         ia, ib = (a, b) if fb.input is dyads[a] else (b, a)
-        for ci, circuit in enumerate(fb.circuits()):
-            err = circuit_errors(circuit, z, angles)
+        errs = [circuit_errors(circuit, z, angles) for circuit in fb.circuits()]
+        for ci, (circuit, err) in enumerate(zip(fb.circuits(), errs)):
             conf = fb.pivots(*[v[0] for v in circuit.parameters(np.array([err.parameters[0]]))])
             score = err.mean_path_error / size + (err.max_angle_error or 0.0)
-            linkages.append(Linkage((ia, ib), dyad_sets[ia], fb, ci, err, fb.grashof(), conf, float(score)))
-    linkages.sort(key=lambda l: l.score)
+            linkages.append(Linkage((ia, ib), dyad_sets[ia], fb, ci, err, fb.grashof(), conf, float(score),
+                                    linkage_defects(fb, ci, errs, size)))
+    linkages.sort(key=rank_key)
     if not linkages:
         notes.append(f"no linkage: {_plural(len(dyads), 'real dyad')} found, and no two of them assemble "
                      "into a four-bar; add positions or change the constraints")
