@@ -318,12 +318,12 @@ class SynthesisResult:
         return result_to_dict(self)
 
 
-def _poses(problem: Problem, sense: str | None, mic: MixedConstraints, notes: list[str]):
+def _poses(problem: Problem, sense: str | None, mic: MixedConstraints, notes: list[str], t=None):
     """Orientation sets: (sense, curve, msp, orientations, modulus, fit poses) for one sense."""
     z = problem.z
     if problem.n == 0:
         return [(None, None, None, problem.angles, np.ones(len(z)), z, problem.angles)]
-    curve = fit_task_curve(z, SENSES[sense])
+    curve = fit_task_curve(z, SENSES[sense], t=t)
     if problem.m == 0:
         msps = path_msp(curve, mic)
     else:
@@ -389,7 +389,7 @@ def rank_key(linkage: Linkage) -> tuple:
     return (linkage.defects is not None and not linkage.defects.defect_free, linkage.score)
 
 
-def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> SynthesisResult:
+def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), parameters=None) -> SynthesisResult:
     """Solve an m-pose, n-path-point problem (Algorithm 1).
 
     Parameters
@@ -397,9 +397,13 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> 
     problem : Problem
         From :func:`linkage_lab.load_problem` or :meth:`Problem.from_dict`.
     refine : bool
-        Nonlinear refinement of each candidate (not available yet).
+        Re-parametrize from the best linkage's crank angles and refine the best
+        candidates by nonlinear least squares (:mod:`linkage_lab.refine`).
     senses : tuple of str
         Crank senses to try along the input order: "ccw" (ω = 2π) and/or "cw".
+    parameters : dict, optional
+        Task-curve parameters t_i of the positions for a sense (``{"ccw": t}``);
+        chord length by default.
 
     Returns
     -------
@@ -416,7 +420,10 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> 
     >>> result = synthesize(load_problem("data/examples/example2.json"))  # doctest: +SKIP
     """
     if refine:
-        raise NotImplementedError("refine=True is not available yet: use refine=False")
+        from .refine import refine_problem
+
+        return refine_problem(problem, lambda p, s, t: synthesize(p, senses=s, parameters=t),
+                              synthesize(problem, senses=senses, parameters=parameters))
     if not isinstance(problem, Problem):
         raise ProblemError("problem", f"is a {type(problem).__name__}", "pass a Problem (use load_problem)")
     case = classify(problem)
@@ -433,7 +440,7 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> 
     sense_list = senses if problem.n > 0 else (None,)
     for sense in sense_list:
         try:
-            prepared = _poses(local, sense, local.mixed_constraints, notes)
+            prepared = _poses(local, sense, local.mixed_constraints, notes, (parameters or {}).get(sense))
         except UnderconstrainedError as exc:
             notes.append(f"{sense}: {exc}")
             continue

@@ -1,0 +1,421 @@
+"""Accuracy beyond the paper: re-parametrization and nonlinear least-squares refinement.
+
+The paper's method gives each position a parameter t_i by a rule (chord length
+here) and fits the task curve at those t_i (Eq. 19). For a four-bar that meets
+the positions exactly, t_i is the input crank's angle at position i as a
+fraction of a turn, φ_i = φ_1 + ω t_i; chord length can be far from it (up to
+0.08 of a turn on Example 1), and that is most of the method's error. Two
+steps close the gap:
+
+1. **Re-parametrization** (:func:`crank_parameters`, :func:`reparametrize`):
+   read t_i off the best linkage's crank angles at the configurations nearest
+   to the positions (unwrapped along the input order), fit the task curve at
+   those t_i and solve again; repeat while the best linkage improves; keep the
+   best solve.
+2. **Refinement** (:func:`refine_linkage`): least squares over the four-bar's
+   parameters against every constraint, from each algebraic candidate. The
+   unknowns are the pivots, both link lengths and one input angle φ_i per
+   position; φ_i = φ_1 ± (δ_2 + ... + δ_i) with δ_k >= 0, so the positions are
+   met in input order within one turn, on one assembly sign (one circuit of a
+   crank). The residuals are the coupler point minus each position and the
+   wrapped angle difference at each pose (path residuals relative to the
+   positions' RMS radius, angles in radians: the weighting of the ranking
+   score), and a penalty wherever the linkage cannot be assembled at or between
+   the φ_i (which keeps the motion off the input's dead centres). MIC stay
+   exact: a given fixed pivot, crank (length and direction at position 1) or
+   coupler (the input moving pivot in the moving frame, -1/z1) is not an
+   unknown. MOC stay exact: a pivot on a line moves only along it, a pivot at a
+   point stays there.
+
+The refined linkage is scored and checked for defects by the same code as the
+algebraic ones (:func:`linkage_lab.metrics.circuit_errors`,
+:func:`linkage_lab.defects.linkage_defects`) and replaces its start only where
+it ranks better.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from .defects import linkage_defects
+from .dyads import Dyad, q_from_dyad
+from .fourbar import FourBar
+from .metrics import circuit_errors, wrap_angle
+from .problem import MotionConstraint, Problem
+
+TWO_PI = 2 * np.pi
+ASSEMBLY_WEIGHT = 10.0  # penalty on |G| / sqrt(E² + F²) > 1 (no assembly)
+SIZE_LIMIT = 3.0  # a refined linkage may grow to this many times max(its start, the positions' extent)
+
+
+# -- re-parametrization -------------------------------------------------------------
+def crank_parameters(linkage) -> tuple[str, np.ndarray] | None:
+    """The sense and parameters t_i of the positions from a linkage's input crank angles.
+
+    The input angle at the configuration nearest to each position, unwrapped along
+    the input order, as a fraction of a turn from position 1. None when the angles
+    are not monotone within one turn (a rocking input, or an order defect).
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> from linkage_lab.metrics import circuit_errors
+    >>> from types import SimpleNamespace
+    >>> fb = example1_mechanism()
+    >>> point, zeta = fb.coupler_pose(np.array([3.0, 2.5, 1.0]), 1)
+    >>> link = SimpleNamespace(fourbar=fb, circuit=0, errors=circuit_errors(fb.circuits()[0], point, zeta))
+    >>> sense, t = crank_parameters(link)
+    >>> sense, (t * TWO_PI).round(6).tolist()
+    ('cw', [0.0, 0.5, 2.0])
+    """
+    circuit = linkage.fourbar.circuits()[linkage.circuit]
+    phi, _ = circuit.parameters(linkage.errors.parameters)
+    phi = np.unwrap(phi)
+    step = np.diff(phi)
+    if np.all(step > 0):
+        sense, t = "ccw", (phi - phi[0]) / TWO_PI
+    elif np.all(step < 0):
+        sense, t = "cw", (phi[0] - phi) / TWO_PI
+    else:
+        return None
+    if t[-1] >= 1.0:
+        return None
+    return sense, t
+
+
+def reparametrize(problem: Problem, result, solve, rounds: int = 4):
+    """Solve again with t_i from the best linkage's crank angles while the best linkage improves.
+
+    Parameters
+    ----------
+    problem : Problem
+    result : SynthesisResult
+        The algebraic solve to start from.
+    solve : callable
+        ``solve(problem, senses, parameters)`` returning a SynthesisResult
+        (:func:`linkage_lab.synthesis.synthesize` without refinement).
+    rounds : int
+        At most this many re-solves.
+
+    Returns
+    -------
+    SynthesisResult
+        The best of the solves (by the ranking of :func:`linkage_lab.synthesis.rank_key`).
+    """
+    from .synthesis import rank_key
+
+    if problem.n == 0:
+        return result  # poses only: no task curve, nothing to re-parametrize
+    best = result
+    current = result
+    for _ in range(rounds):
+        start = next((p for p in (crank_parameters(l) for l in current.linkages) if p is not None), None)
+        if start is None:
+            break
+        sense, t = start
+        try:
+            new = solve(problem, (sense,), {sense: t})
+        except Exception:  # a solve that cannot be done at these parameters: keep what we have
+            break
+        if not new.linkages or rank_key(new.best) >= rank_key(best.best):
+            break
+        best = current = new
+    if best is not result:
+        best.notes.append("re-parametrized: the positions' parameters t_i were taken from the crank angles "
+                          "of the best linkage and the problem solved again")
+    return best
+
+
+# -- refinement ----------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Affine:
+    """A point that may move in an affine subspace: base + sum_k y_k basis_k."""
+
+    base: complex
+    basis: tuple[complex, ...]
+
+    @classmethod
+    def free(cls, p: complex) -> "_Affine":
+        return cls(complex(p), (1.0 + 0j, 1j))
+
+    def fixed_at(self, p: complex) -> "_Affine":
+        return _Affine(complex(p), ())
+
+    def on_line(self, line) -> "_Affine":
+        L1, L2, L3 = line
+        n = complex(L1, L2)
+        if not self.basis:
+            return self
+        if len(self.basis) == 2:
+            foot = self.base - (L1 * self.base.real + L2 * self.base.imag + L3) * n
+            return _Affine(foot, (1j * n,))
+        d = self.basis[0]  # already on a line: the intersection of the two
+        denom = L1 * d.real + L2 * d.imag
+        if abs(denom) < 1e-12:
+            return self
+        y = -(L1 * self.base.real + L2 * self.base.imag + L3) / denom
+        return _Affine(self.base + y * d, ())
+
+    def value(self, y) -> complex:
+        return self.base + sum(c * b for c, b in zip(y, self.basis))
+
+
+def _constrained(point: complex, constraints, kind: str) -> _Affine:
+    """The affine set a pivot may move in under the MOC of one kind ("fixed" or "moving")."""
+    a = _Affine.free(point)
+    for c in constraints:
+        if not c.type.startswith(kind):
+            continue
+        a = a.fixed_at(complex(*c.point)) if c.type.endswith("_at") else a.on_line(c.line())
+    return a
+
+
+class _Model:
+    """The unknowns of a RR-RR four-bar meeting N positions, packed in one vector."""
+
+    def __init__(self, problem: Problem, fourbar: FourBar, phi: np.ndarray, sign: int, sense: int):
+        mic = problem.mixed_constraints
+        mocs: tuple[MotionConstraint, ...] = problem.motion_constraints
+        i, o = fourbar.input, fourbar.output
+        self.sign, self.sense, self.N = sign, sense, len(phi)
+        self.A0 = _Affine(-mic.z2, ()) if mic.z2 is not None else _constrained(i.fixed_pivot, mocs, "fixed")
+        self.am = _Affine(-1 / mic.z1, ()) if mic.z1 is not None else _constrained(i.moving_pivot, mocs, "moving")
+        self.B0 = _constrained(o.fixed_pivot, mocs, "fixed")
+        self.bm = _constrained(o.moving_pivot, mocs, "moving")
+        self.crank = None if mic.z3 is None else (abs(mic.z3), float(np.angle(-mic.z3)))
+        self.x0 = self.pack(i.fixed_pivot, i.length, i.moving_pivot, o.fixed_pivot, o.moving_pivot, o.length, phi)
+
+    @staticmethod
+    def _coords(a: _Affine, p: complex) -> list[float]:
+        if not a.basis:
+            return []
+        M = np.array([[b.real for b in a.basis], [b.imag for b in a.basis]])
+        y, *_ = np.linalg.lstsq(M, np.array([(p - a.base).real, (p - a.base).imag]), rcond=None)
+        return list(y)
+
+    def pack(self, A0, la, am, B0, bm, lb, phi) -> np.ndarray:
+        x = self._coords(self.A0, A0) + self._coords(self.am, am) + self._coords(self.B0, B0) + self._coords(self.bm, bm)
+        if self.crank is None:
+            x += [la, phi[0]]
+        x.append(lb)
+        steps = np.maximum(self.sense * np.diff(phi), 0.0)
+        return np.array(x + list(steps), dtype=float)
+
+    def unpack(self, x):
+        k = 0
+        out = []
+        for a in (self.A0, self.am, self.B0, self.bm):
+            n = len(a.basis)
+            out.append(a.value(x[k:k + n]))
+            k += n
+        A0, am, B0, bm = out
+        if self.crank is None:
+            la, phi1 = x[k], x[k + 1]
+            k += 2
+        else:
+            la, phi1 = self.crank
+        lb = x[k]
+        steps = x[k + 1:]
+        phi = phi1 + self.sense * np.concatenate([[0.0], np.cumsum(steps)])
+        return A0, la, am, B0, bm, lb, phi
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        n = len(self.x0)
+        lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
+        lo[n - self.N:] = 0.0  # the link length lb and the steps are non-negative
+        k = n - self.N
+        if self.crank is None:
+            lo[k - 2] = 0.0
+        return lo, hi
+
+    def fourbar(self, x) -> FourBar:
+        A0, la, am, B0, bm, lb, _ = self.unpack(x)
+        d1 = Dyad("RR", None, complex(A0), complex(am), float(la))
+        d2 = Dyad("RR", None, complex(B0), complex(bm), float(lb))
+        return FourBar(replace(d1, q=_unit(q_from_dyad(d1))), replace(d2, q=_unit(q_from_dyad(d2))))
+
+
+def _unit(q):
+    return q / np.linalg.norm(q)
+
+
+def _pose(A0, la, am, B0, bm, lb, phi, sign):
+    """Coupler point, angle ζ and assembly measure |G| / sqrt(E² + F²) at input angles φ."""
+    A = A0 + la * np.exp(1j * phi)
+    c = bm - am
+    w = A - B0
+    K = np.conj(w) * c
+    E, F = 2 * K.real, -2 * K.imag
+    G = lb * lb - np.abs(w) ** 2 - abs(c) ** 2
+    R = np.hypot(E, F)
+    ratio = G / np.where(R > 0, R, 1e-300)
+    zeta = np.arctan2(F, E) + sign * np.arccos(np.clip(ratio, -1.0, 1.0))
+    return A - am * np.exp(1j * zeta), zeta, np.abs(ratio)
+
+
+def _mic_input(problem: Problem, fourbar: FourBar) -> bool:
+    """Whether the MIC belong to the output dyad rather than the input (nearer to what they fix)."""
+    mic = problem.mixed_constraints
+    i, o = fourbar.input, fourbar.output
+    if mic.z2 is not None:
+        return abs(o.fixed_pivot + mic.z2) < abs(i.fixed_pivot + mic.z2)
+    if mic.z1 is not None:
+        return abs(o.moving_pivot + 1 / mic.z1) < abs(i.moving_pivot + 1 / mic.z1)
+    if mic.z3 is not None:
+        return abs(o.length - abs(mic.z3)) < abs(i.length - abs(mic.z3))
+    return False
+
+
+def _start(problem: Problem, linkage):
+    """The four-bar to refine (input = the MIC's dyad), input angles and assembly sign at the positions."""
+    fb = linkage.fourbar
+    if fb.output.type != "RR":
+        return None
+    circuit = fb.circuits()[linkage.circuit]
+    phi, signs = circuit.parameters(linkage.errors.parameters)
+    if not _mic_input(problem, fb):
+        return fb, np.unwrap(phi), int(np.sign(np.sum(signs)) or 1)
+    # drive by the other dyad: its angles, and the assembly sign that gives the same configurations
+    conf = fb.pivots(phi, signs)
+    swapped = FourBar(fb.output, fb.input)
+    psi = np.angle(conf["moving"][1] - fb.output.fixed_pivot)
+    miss = [np.abs(swapped.coupler_pose(psi, s)[0] - conf["point"]) for s in (1, -1)]
+    sign = 1 if np.sum(miss[0] < miss[1]) >= len(psi) / 2 else -1
+    return swapped, np.unwrap(psi), sign
+
+
+def refine_linkage(problem: Problem, linkage, size: float, max_nfev: int = 200):
+    """Least-squares refinement of one RR-RR linkage (see the module text).
+
+    Parameters
+    ----------
+    problem : Problem
+    linkage : Linkage
+        The start: its four-bar, circuit and the configurations nearest to the positions.
+    size : float
+        The positions' RMS radius (path residuals are relative to it).
+
+    Returns
+    -------
+    tuple (FourBar, int, list of CircuitErrors) or None
+        The refined four-bar, the circuit it meets the positions on and its errors
+        on every circuit; None for a prismatic output or a refinement that failed.
+
+    Examples
+    --------
+    Five exact positions of Example 1's mechanism, from a disturbed start:
+
+    >>> from types import SimpleNamespace
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> from linkage_lab.problem import Position
+    >>> fb = example1_mechanism()
+    >>> point, zeta = fb.coupler_pose(np.linspace(0.2, 2.6, 8), 1)
+    >>> p = Problem(tuple(Position(z.real, z.imag, a if k % 3 == 0 else None)
+    ...                   for k, (z, a) in enumerate(zip(point, zeta))))
+    >>> d = fb.output
+    >>> start = FourBar(fb.input, replace(d, fixed_pivot=d.fixed_pivot + 0.05, length=d.length * 1.02))
+    >>> c = start.circuits()[0]
+    >>> link = SimpleNamespace(fourbar=start, circuit=0, errors=circuit_errors(c, p.z, p.angles))
+    >>> new, circuit, errs = refine_linkage(p, link, 1.0)
+    >>> bool(errs[circuit].mean_path_error < 1e-8 and errs[circuit].max_angle_error < 1e-8)
+    True
+    """
+    start = _start(problem, linkage)
+    if start is None:
+        return None
+    fb, phi, sign = start
+    sense = 1 if phi[-1] >= phi[0] else -1
+    model = _Model(problem, fb, phi, sign, sense)
+    z = problem.z
+    pose = problem.pose_mask
+    angles = problem.angles[pose]
+    u = np.array([0.25, 0.5, 0.75])
+
+    def residuals(x):
+        A0, la, am, B0, bm, lb, ph = model.unpack(x)
+        point, zeta, ratio = _pose(A0, la, am, B0, bm, lb, ph, sign)
+        between = (ph[:-1, None] + np.diff(ph)[:, None] * u).ravel()
+        _, _, ratio_between = _pose(A0, la, am, B0, bm, lb, between, sign)
+        d = (point - z) / size
+        travel = np.abs(ph[-1] - ph[0])
+        return np.concatenate([d.real, d.imag, wrap_angle(zeta[pose] - angles),
+                               ASSEMBLY_WEIGHT * np.maximum(np.concatenate([ratio, ratio_between]) - 1, 0),
+                               [ASSEMBLY_WEIGHT * max(travel - TWO_PI, 0.0)]])
+
+    x0 = model.x0
+    lo, hi = model.bounds()
+    x0 = np.clip(x0, lo, hi)
+    try:
+        out = least_squares(residuals, x0, bounds=(lo, hi), method="trf", x_scale="jac",
+                            xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=max_nfev)
+    except (ValueError, np.linalg.LinAlgError):
+        return None
+    if not np.all(np.isfinite(out.x)):
+        return None
+    new = model.fourbar(out.x)
+    if new.input.length <= 0 or new.output.length <= 0:
+        return None
+    circuits = new.circuits()
+    if not circuits:
+        return None
+    errs = [circuit_errors(c, z, problem.angles) for c in circuits]
+    scores = [e.mean_path_error / size + (e.max_angle_error or 0.0) for e in errs]
+    return new, int(np.argmin(scores)), errs
+
+
+def _extent(fourbar: FourBar) -> float:
+    """Largest link of a four-bar, or distance of its coupler point from a pivot."""
+    L = fourbar.link_lengths()
+    return max(list(L.values()) + [abs(fourbar.input.moving_pivot), abs(fourbar.output.moving_pivot)])
+
+
+def refine_result(problem: Problem, result, candidates: int = 6):
+    """Refine the best ``candidates`` linkages of a result; keep each refinement that ranks better.
+
+    Refined linkages get new dyads, appended to ``result.dyads`` with the
+    orientation set of their start; the linkages are ranked again.
+    """
+    from .synthesis import Linkage, rank_key
+
+    size = result.frame.scale if result.frame is not None else 1.0
+    z = problem.z
+    span = abs(complex(np.ptp(z.real), np.ptp(z.imag)))
+    out = list(result.linkages)
+    done = 0
+    for k, link in enumerate(result.linkages):
+        if done >= candidates:
+            break
+        if link.fourbar.output.type != "RR":
+            continue
+        done += 1
+        refined = refine_linkage(problem, link, size)
+        if refined is None:
+            continue
+        fb, ci, errs = refined
+        if _extent(fb) > SIZE_LIMIT * max(_extent(link.fourbar), span):
+            continue
+        err = errs[ci]
+        circuit = fb.circuits()[ci]
+        conf = fb.pivots(*[v[0] for v in circuit.parameters(np.array([err.parameters[0]]))])
+        score = err.mean_path_error / size + (err.max_angle_error or 0.0)
+        i = len(result.dyads)
+        result.dyads += [fb.input, fb.output]
+        result.dyad_sets += [link.orientation_set, link.orientation_set]
+        new = Linkage((i, i + 1), link.orientation_set, fb, ci, err, fb.grashof(), conf, float(score),
+                      linkage_defects(fb, ci, errs, size), refined=True)
+        if rank_key(new) < rank_key(link):
+            out[k] = new
+        else:
+            del result.dyads[-2:], result.dyad_sets[-2:]
+    result.linkages = sorted(out, key=rank_key)
+    result.notes.append(f"refined the best {done} linkage(s) by nonlinear least squares "
+                        "(input order, one circuit, MIC and MOC kept)")
+    return result
+
+
+def refine_problem(problem: Problem, solve, result):
+    """The whole refinement: :func:`reparametrize`, then :func:`refine_result`."""
+    return refine_result(problem, reparametrize(problem, result, solve))

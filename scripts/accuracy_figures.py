@@ -1,0 +1,99 @@
+"""Print every accuracy target of issue 5, before (algebraic) and after (--refine).
+
+    .venv/bin/python scripts/accuracy_figures.py [--count 20] [--quick]
+
+Examples 1-4 run through the CLI (``linkage-lab solve --json [--refine]``);
+the seeded random problems are exact samples of random Grashof four-bars
+(the harness of tests/test_synthesis.py); pure path synthesis at (0, 12) is
+measured relative to the points' bounding-box diagonal, with the linkage's
+size relative to that diagonal and whether it meets the points in order.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+from linkage_lab.synthesis import synthesize
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = {"example1": (0.0694, 0.0736), "example2": (0.0226, 0.0106),
+         "example3": (0.0948, 0.0389), "example4": (0.0026, 0.0005)}
+TARGET = {"example1": (0.0069, 0.0074), "example2": (0.0023, 0.0011),
+          "example3": (0.0948, 0.0389), "example4": (0.0026, 0.0005)}
+
+
+def cli(example: str, refine: bool) -> tuple[dict, float]:
+    args = [sys.executable, "-m", "linkage_lab", "solve", str(ROOT / "data" / "examples" / f"{example}.json"), "--json"]
+    t = time.perf_counter()
+    out = subprocess.run(args + (["--refine"] if refine else []), capture_output=True, text=True, check=True)
+    return json.loads(out.stdout)["linkages"][0], time.perf_counter() - t
+
+
+def diagonal(z) -> float:
+    return abs(complex(np.ptp(z.real), np.ptp(z.imag)))
+
+
+def size_of(fb) -> float:
+    """Largest link, or offset of the coupler point from a moving pivot."""
+    L = list(fb.link_lengths().values())
+    return max(L + [abs(fb.input.moving_pivot), abs(fb.output.moving_pivot)])
+
+
+def random_figures(m: int, n: int, count: int, refine: bool, seed: int = 1234) -> dict:
+    rng = np.random.default_rng(seed)
+    path, angle, rel, sizes, times, failures, ordered, free = [], [], [], [], [], 0, 0, 0
+    for i in range(count):
+        fb = random_grashof_fourbar(rng)
+        p = sample_problem(fb, m, n, rng, sense=1 if i % 2 == 0 else -1)
+        t = time.perf_counter()
+        result = synthesize(p, refine=refine)
+        times.append(time.perf_counter() - t)
+        if not result.linkages:
+            failures += 1
+            continue
+        best = result.best
+        path.append(best.mean_path_error)
+        angle.append(best.max_angle_error or 0.0)
+        rel.append(best.mean_path_error / diagonal(p.z))
+        sizes.append(size_of(best.fourbar) / diagonal(p.z))
+        ordered += best.defects.in_order
+        free += best.defects.defect_free
+    return {"failures": failures, "path": np.median(path), "angle": np.median(angle), "rel": np.median(rel),
+            "max_rel": np.max(rel), "size": np.median(sizes), "max_size": np.max(sizes),
+            "in_order": ordered, "defect_free": free, "time": np.mean(times), "count": count}
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--count", type=int, default=20)
+    args = ap.parse_args(argv)
+    print("Paper examples through the CLI (best linkage; mean path error / max angle error in rad)")
+    print(f"{'example':9} {'paper':>16} {'target':>16} {'before':>16} {'after':>16} {'t before':>8} {'t after':>8}")
+    for ex in sorted(PAPER):
+        b, tb = cli(ex, False)
+        a, ta = cli(ex, True)
+        f = lambda d: f"{d['mean_path_error']:.4f} / {d['max_angle_error']:.4f}"
+        print(f"{ex:9} {PAPER[ex][0]:.4f} / {PAPER[ex][1]:.4f} {TARGET[ex][0]:.4f} / {TARGET[ex][1]:.4f} "
+              f"{f(b):>16} {f(a):>16} {tb:7.2f}s {ta:7.2f}s")
+    print()
+    print(f"Seeded random exact problems ({args.count} each, seed 1234)")
+    print(f"{'(m, n)':8} {'':7} {'fail':>4} {'median path':>11} {'median angle':>12} {'path/diag':>9} "
+          f"{'max p/diag':>10} {'size/diag':>9} {'max size':>8} {'in order':>8} {'no defect':>9} {'s/problem':>9}")
+    for m, n in ((3, 5), (5, 7), (0, 12)):
+        for refine in (False, True):
+            r = random_figures(m, n, args.count, refine)
+            print(f"({m}, {n}){'':3} {'refine' if refine else 'before':7} {r['failures']:>4} {r['path']:11.2e} "
+                  f"{r['angle']:12.2e} {r['rel']:9.2e} {r['max_rel']:10.2e} {r['size']:9.2f} {r['max_size']:8.2f} "
+                  f"{r['in_order']:>5}/{r['count']:<2} {r['defect_free']:>6}/{r['count']:<2} {r['time']:9.3f}")
+
+
+if __name__ == "__main__":
+    main()
