@@ -226,6 +226,19 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
         z2, z3, r = unpack(x)
         return (np.abs(P + z2 + z3 * e) - r) / size
 
+    def jacobian(x):
+        z2, z3, r = unpack(x)
+        w = P + z2 + z3 * e
+        u = np.conj(w) / np.maximum(np.abs(w), 1e-300)  # d|w| = Re(u dw)
+        cols = []
+        if z2_fixed is None:
+            cols += [u.real, (1j * u).real]
+        if z3_fixed is None:
+            cols += [(u * e).real, (1j * u * e).real]
+        if r_fixed is None:
+            cols.append(-np.ones_like(t))
+        return np.column_stack(cols) / size
+
     starts = []
     # Algebraic start: |P + z2 + z3 e|^2 = r^2 is linear in (z2, z3, K = z2 conj z3, c).
     a = np.column_stack([2 * P.real, 2 * P.imag,
@@ -253,7 +266,7 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
             res = residuals(x0)
             cost, x = float(np.sqrt(np.mean(res**2))), x0
         else:
-            out = least_squares(residuals, x0, method="lm", xtol=1e-12, ftol=1e-12, max_nfev=400)
+            out = least_squares(residuals, x0, jac=jacobian, method="lm", xtol=1e-12, ftol=1e-12, max_nfev=400)
             cost, x = float(np.sqrt(np.mean(out.fun ** 2))), out.x
         z2, z3, r = unpack(x)
         if not (np.isfinite(cost) and r > 0) or abs(z2 + center) > 50 * size or r > 50 * size:

@@ -48,6 +48,7 @@ from .problem import MotionConstraint, Problem
 
 TWO_PI = 2 * np.pi
 ASSEMBLY_WEIGHT = 10.0  # penalty on |G| / sqrt(E² + F²) > 1 (no assembly)
+ORDER_WEIGHT = 10.0  # penalty on a step δ_k < 0 (positions out of input order)
 SIZE_LIMIT = 3.0  # a refined linkage may grow to this many times max(its start, the positions' extent)
 
 
@@ -174,67 +175,66 @@ def _constrained(point: complex, constraints, kind: str) -> _Affine:
 
 
 class _Model:
-    """The unknowns of a RR-RR four-bar meeting N positions, packed in one vector."""
+    """The unknowns x of a RR-RR four-bar meeting N positions.
+
+    Everything the residuals need is the vector f = c0 + M x of the input fixed
+    pivot A0 (2), crank length l_a, input moving pivot a_m (2, moving frame),
+    output fixed pivot B0 (2), output moving pivot b_m (2), output length l_b
+    and the input angles φ_1..φ_N: affine in x, since MIC fix entries, MOC hold
+    pivots to lines or points, and φ_i = φ_1 ± (δ_2 + ... + δ_i).
+    """
 
     def __init__(self, problem: Problem, fourbar: FourBar, phi: np.ndarray, sign: int, sense: int):
         mic = problem.mixed_constraints
         mocs: tuple[MotionConstraint, ...] = problem.motion_constraints
         i, o = fourbar.input, fourbar.output
-        self.sign, self.sense, self.N = sign, sense, len(phi)
-        self.A0 = _Affine(-mic.z2, ()) if mic.z2 is not None else _constrained(i.fixed_pivot, mocs, "fixed")
-        self.am = _Affine(-1 / mic.z1, ()) if mic.z1 is not None else _constrained(i.moving_pivot, mocs, "moving")
-        self.B0 = _constrained(o.fixed_pivot, mocs, "fixed")
-        self.bm = _constrained(o.moving_pivot, mocs, "moving")
-        self.crank = None if mic.z3 is None else (abs(mic.z3), float(np.angle(-mic.z3)))
-        self.x0 = self.pack(i.fixed_pivot, i.length, i.moving_pivot, o.fixed_pivot, o.moving_pivot, o.length, phi)
+        N = len(phi)
+        self.sign, self.sense, self.N = sign, sense, N
+        pivots = [(0, _Affine(-mic.z2, ()) if mic.z2 is not None else _constrained(i.fixed_pivot, mocs, "fixed")),
+                  (3, _Affine(-1 / mic.z1, ()) if mic.z1 is not None else _constrained(i.moving_pivot, mocs, "moving")),
+                  (5, _constrained(o.fixed_pivot, mocs, "fixed")),
+                  (7, _constrained(o.moving_pivot, mocs, "moving"))]
+        columns: list[np.ndarray] = []
+        c0 = np.zeros(10 + N)
+        lower: list[float] = []
 
-    @staticmethod
-    def _coords(a: _Affine, p: complex) -> list[float]:
-        if not a.basis:
-            return []
-        M = np.array([[b.real for b in a.basis], [b.imag for b in a.basis]])
-        y, *_ = np.linalg.lstsq(M, np.array([(p - a.base).real, (p - a.base).imag]), rcond=None)
-        return list(y)
+        def column(entries: dict, low=-np.inf):
+            col = np.zeros(10 + N)
+            for k, v in entries.items():
+                col[k] = v
+            columns.append(col)
+            lower.append(low)
 
-    def pack(self, A0, la, am, B0, bm, lb, phi) -> np.ndarray:
-        x = self._coords(self.A0, A0) + self._coords(self.am, am) + self._coords(self.B0, B0) + self._coords(self.bm, bm)
-        if self.crank is None:
-            x += [la, phi[0]]
-        x.append(lb)
-        steps = np.maximum(self.sense * np.diff(phi), 0.0)
-        return np.array(x + list(steps), dtype=float)
-
-    def unpack(self, x):
-        k = 0
-        out = []
-        for a in (self.A0, self.am, self.B0, self.bm):
-            n = len(a.basis)
-            out.append(a.value(x[k:k + n]))
-            k += n
-        A0, am, B0, bm = out
-        if self.crank is None:
-            la, phi1 = x[k], x[k + 1]
-            k += 2
+        for row, a in pivots:
+            c0[row], c0[row + 1] = a.base.real, a.base.imag
+            for b in a.basis:
+                column({row: b.real, row + 1: b.imag})
+        if mic.z3 is None:
+            column({2: 1.0}, 0.0)
+            column({10 + k: 1.0 for k in range(N)})  # φ_1 moves every angle
         else:
-            la, phi1 = self.crank
-        lb = x[k]
-        steps = x[k + 1:]
-        phi = phi1 + self.sense * np.concatenate([[0.0], np.cumsum(steps)])
-        return A0, la, am, B0, bm, lb, phi
+            c0[2] = abs(mic.z3)
+            c0[10:] = float(np.angle(-mic.z3))
+        column({9: 1.0}, 0.0)
+        for k in range(1, N):  # the step δ_k from φ_(k-1) to φ_k, along the sense
+            column({10 + j: float(sense) for j in range(k, N)}, 0.0)
+        self.c0, self.M = c0, np.array(columns).T.reshape(10 + N, -1)
+        self.lower = np.array(lower)
+        start = np.concatenate([[i.fixed_pivot.real, i.fixed_pivot.imag, i.length, i.moving_pivot.real,
+                                 i.moving_pivot.imag, o.fixed_pivot.real, o.fixed_pivot.imag, o.moving_pivot.real,
+                                 o.moving_pivot.imag, o.length],
+                                phi[0] + sense * np.concatenate([[0.0], np.cumsum(np.maximum(sense * np.diff(phi), 0))])])
+        x0, *_ = np.linalg.lstsq(self.M, start - c0, rcond=None)
+        self.x0 = np.maximum(x0, self.lower)
 
-    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        n = len(self.x0)
-        lo, hi = np.full(n, -np.inf), np.full(n, np.inf)
-        lo[n - self.N:] = 0.0  # the link length lb and the steps are non-negative
-        k = n - self.N
-        if self.crank is None:
-            lo[k - 2] = 0.0
-        return lo, hi
+    def full(self, x) -> np.ndarray:
+        return self.c0 + self.M @ x
 
     def fourbar(self, x) -> FourBar:
-        A0, la, am, B0, bm, lb, _ = self.unpack(x)
-        d1 = Dyad("RR", None, complex(A0), complex(am), float(la))
-        d2 = Dyad("RR", None, complex(B0), complex(bm), float(lb))
+        f = self.full(x)
+        # a negative length is the same link turned by π
+        d1 = Dyad("RR", None, complex(f[0], f[1]), complex(f[3], f[4]), abs(float(f[2])))
+        d2 = Dyad("RR", None, complex(f[5], f[6]), complex(f[7], f[8]), abs(float(f[9])))
         return FourBar(replace(d1, q=_unit(q_from_dyad(d1))), replace(d2, q=_unit(q_from_dyad(d2))))
 
 
@@ -242,14 +242,23 @@ def _unit(q):
     return q / np.linalg.norm(q)
 
 
-def _pose(A0, la, am, B0, bm, lb, phi, sign):
-    """Coupler point, angle ζ and assembly measure |G| / sqrt(E² + F²) at input angles φ."""
+def _pose(f, phi, sign):
+    """Coupler point, angle ζ and assembly measure |G| / sqrt(E² + F²) at input angles φ.
+
+    ``f`` holds rows of the first ten entries of the model's vector (A0, l_a,
+    a_m, B0, b_m, l_b), one row per evaluation; ``phi`` one row of angles per row.
+    """
+    A0 = (f[:, 0] + 1j * f[:, 1])[:, None]
+    am = (f[:, 3] + 1j * f[:, 4])[:, None]
+    B0 = (f[:, 5] + 1j * f[:, 6])[:, None]
+    bm = (f[:, 7] + 1j * f[:, 8])[:, None]
+    la, lb = f[:, 2:3], f[:, 9:10]
     A = A0 + la * np.exp(1j * phi)
     c = bm - am
     w = A - B0
     K = np.conj(w) * c
     E, F = 2 * K.real, -2 * K.imag
-    G = lb * lb - np.abs(w) ** 2 - abs(c) ** 2
+    G = lb * lb - np.abs(w) ** 2 - np.abs(c) ** 2
     R = np.hypot(E, F)
     ratio = G / np.where(R > 0, R, 1e-300)
     zeta = np.arctan2(F, E) + sign * np.arccos(np.clip(ratio, -1.0, 1.0))
@@ -269,25 +278,39 @@ def _mic_input(problem: Problem, fourbar: FourBar) -> bool:
     return False
 
 
+def _monotone(phi) -> bool:
+    step = np.diff(phi)
+    return bool(np.all(step > 0) or np.all(step < 0))
+
+
 def _start(problem: Problem, linkage):
-    """The four-bar to refine (input = the MIC's dyad), input angles and assembly sign at the positions."""
+    """The four-bar to refine, input angles and assembly sign at the positions.
+
+    The input is the dyad the MIC belong to; with no MIC, the dyad whose angle
+    is monotone along the positions (the crank), the given input if both are.
+    """
     fb = linkage.fourbar
     if fb.output.type != "RR":
         return None
     circuit = fb.circuits()[linkage.circuit]
     phi, signs = circuit.parameters(linkage.errors.parameters)
-    if not _mic_input(problem, fb):
-        return fb, np.unwrap(phi), int(np.sign(np.sum(signs)) or 1)
-    # drive by the other dyad: its angles, and the assembly sign that gives the same configurations
+    phi = np.unwrap(phi)
     conf = fb.pivots(phi, signs)
+    psi = np.unwrap(np.angle(conf["moving"][1] - fb.output.fixed_pivot))
+    if problem.mixed_constraints.count:
+        swap = _mic_input(problem, fb)
+    else:
+        swap = not _monotone(phi) and _monotone(psi)
+    if not swap:
+        return fb, phi, int(np.sign(np.sum(signs)) or 1)
+    # drive by the other dyad: its angles, and the assembly sign that gives the same configurations
     swapped = FourBar(fb.output, fb.input)
-    psi = np.angle(conf["moving"][1] - fb.output.fixed_pivot)
     miss = [np.abs(swapped.coupler_pose(psi, s)[0] - conf["point"]) for s in (1, -1)]
     sign = 1 if np.sum(miss[0] < miss[1]) >= len(psi) / 2 else -1
-    return swapped, np.unwrap(psi), sign
+    return swapped, psi, sign
 
 
-def refine_linkage(problem: Problem, linkage, size: float, max_nfev: int = 200):
+def refine_linkage(problem: Problem, linkage, size: float, max_nfev: int = 60):
     """Least-squares refinement of one RR-RR linkage (see the module text).
 
     Parameters
@@ -306,7 +329,7 @@ def refine_linkage(problem: Problem, linkage, size: float, max_nfev: int = 200):
 
     Examples
     --------
-    Five exact positions of Example 1's mechanism, from a disturbed start:
+    Eight exact positions (three poses) of Example 1's mechanism, from a disturbed start:
 
     >>> from types import SimpleNamespace
     >>> from linkage_lab.mechanisms import example1_mechanism
@@ -327,30 +350,65 @@ def refine_linkage(problem: Problem, linkage, size: float, max_nfev: int = 200):
     if start is None:
         return None
     fb, phi, sign = start
-    sense = 1 if phi[-1] >= phi[0] else -1
-    model = _Model(problem, fb, phi, sign, sense)
+    model = _Model(problem, fb, phi, sign, 1 if phi[-1] >= phi[0] else -1)
     z = problem.z
     pose = problem.pose_mask
     angles = problem.angles[pose]
+    N, m = len(z), int(pose.sum())
     u = np.array([0.25, 0.5, 0.75])
 
-    def residuals(x):
-        A0, la, am, B0, bm, lb, ph = model.unpack(x)
-        point, zeta, ratio = _pose(A0, la, am, B0, bm, lb, ph, sign)
-        between = (ph[:-1, None] + np.diff(ph)[:, None] * u).ravel()
-        _, _, ratio_between = _pose(A0, la, am, B0, bm, lb, between, sign)
+    def batch(F):
+        """Residuals (without the travel term) for each row of full vectors F."""
+        ph = F[:, 10:]
+        point, zeta, ratio = _pose(F, ph, sign)
+        between = (ph[:, :-1, None] + np.diff(ph, axis=1)[:, :, None] * u).reshape(len(F), -1)
+        _, _, ratio_between = _pose(F, between, sign)
         d = (point - z) / size
-        travel = np.abs(ph[-1] - ph[0])
-        return np.concatenate([d.real, d.imag, wrap_angle(zeta[pose] - angles),
-                               ASSEMBLY_WEIGHT * np.maximum(np.concatenate([ratio, ratio_between]) - 1, 0),
-                               [ASSEMBLY_WEIGHT * max(travel - TWO_PI, 0.0)]])
+        return np.concatenate([d.real, d.imag, wrap_angle(zeta[:, pose] - angles),
+                               ASSEMBLY_WEIGHT * np.maximum(ratio - 1, 0),
+                               ASSEMBLY_WEIGHT * np.maximum(ratio_between - 1, 0),
+                               ORDER_WEIGHT * np.minimum(model.sense * np.diff(ph, axis=1), 0)], axis=1)
+
+    # which rows depend on which angle φ_i
+    depends = np.zeros((2 * N + m + N + 4 * (N - 1), N), dtype=bool)
+    idx = np.arange(N)
+    depends[idx, idx] = depends[N + idx, idx] = True
+    depends[2 * N + np.arange(m), np.flatnonzero(pose)] = True
+    depends[2 * N + m + idx, idx] = True
+    for k in range(N - 1):
+        rows = 3 * N + m + 3 * k + np.arange(3)
+        depends[rows, k] = depends[rows, k + 1] = True
+        depends[6 * N + m - 3 + k, [k, k + 1]] = True  # the order of positions k and k + 1
+    parity = [idx % 2 == 0, idx % 2 == 1]
+    h = np.concatenate([np.full(10, 1e-6 * size), np.full(N, 1e-6)])
+
+    def travel(f):
+        return ASSEMBLY_WEIGHT * max(abs(f[-1] - f[10]) - TWO_PI, 0.0)
+
+    def residuals(x):
+        f = model.full(x)
+        return np.concatenate([batch(f[None])[0], [travel(f)]])
+
+    def jacobian(x):
+        f = model.full(x)
+        steps = [np.eye(10 + N)[k] * h for k in range(10)]
+        steps += [np.concatenate([np.zeros(10), p * 1e-6]) for p in parity]
+        D = np.array(steps)
+        r = batch(np.concatenate([f + D, f - D]))
+        diff = (r[:len(D)] - r[len(D):]) / 2
+        J = np.zeros((r.shape[1], 10 + N))
+        J[:, :10] = (diff[:10] / h[:10, None]).T
+        for k, p in enumerate(parity):
+            J[:, 10:] += np.where(depends & p, diff[10 + k][:, None] / 1e-6, 0.0)
+        jt = np.zeros(10 + N)
+        if abs(f[-1] - f[10]) > TWO_PI:
+            jt[-1], jt[10] = np.sign(f[-1] - f[10]) * ASSEMBLY_WEIGHT, -np.sign(f[-1] - f[10]) * ASSEMBLY_WEIGHT
+        return np.vstack([J, jt]) @ model.M
 
     x0 = model.x0
-    lo, hi = model.bounds()
-    x0 = np.clip(x0, lo, hi)
     try:
-        out = least_squares(residuals, x0, bounds=(lo, hi), method="trf", x_scale="jac",
-                            xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=max_nfev)
+        out = least_squares(residuals, x0, jac=jacobian, method="lm", x_scale="jac",
+                            xtol=1e-13, ftol=1e-13, gtol=1e-13, max_nfev=max_nfev)
     except (ValueError, np.linalg.LinAlgError):
         return None
     if not np.all(np.isfinite(out.x)):
@@ -416,6 +474,33 @@ def refine_result(problem: Problem, result, candidates: int = 6):
     return result
 
 
-def refine_problem(problem: Problem, solve, result):
-    """The whole refinement: :func:`reparametrize`, then :func:`refine_result`."""
-    return refine_result(problem, reparametrize(problem, result, solve))
+def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds: int = 3, exact: float = 1e-12):
+    """The whole refinement: :func:`reparametrize`, :func:`refine_result`, then alternate.
+
+    After a refinement the best linkage's crank angles give new parameters t_i;
+    the problem is solved again at them and the new candidates are refined, for
+    at most ``rounds`` rounds while the best linkage improves (and has not met
+    the positions to ``exact``, relative).
+    """
+    from .synthesis import rank_key
+
+    best = refine_result(problem, reparametrize(problem, result, solve), candidates)
+    for _ in range(rounds if problem.n else 0):
+        if not best.linkages or best.best.score < exact:
+            break
+        start = crank_parameters(best.best)
+        if start is None:
+            break
+        sense, t = start
+        try:
+            new = solve(problem, (sense,), {sense: t})
+        except Exception:  # no solve at these parameters: keep what we have
+            break
+        if not new.linkages:
+            break
+        new = refine_result(problem, new, candidates)
+        if rank_key(new.best) >= rank_key(best.best):
+            break
+        new.notes.append("solved again at the crank angles of the refined linkage, and refined")
+        best = new
+    return best
