@@ -17,7 +17,8 @@ def _parser() -> argparse.ArgumentParser:
     solve = sub.add_parser("solve", help="synthesize four-bars for a problem file (JSON)")
     solve.add_argument("file", help="problem file, e.g. data/examples/example1.json")
     solve.add_argument("--json", action="store_true", help="print the result as one JSON object")
-    solve.add_argument("--refine", action="store_true", help="refine each candidate by nonlinear least squares")
+    solve.add_argument("--refine", action="store_true",
+                       help="re-parametrize from the crank angles and refine the best candidates by nonlinear least squares")
     solve.add_argument("--plot", metavar="OUT.png", help="draw the positions and the best linkage to an image file")
     return parser
 

@@ -48,7 +48,9 @@ from .problem import MotionConstraint, Problem
 
 TWO_PI = 2 * np.pi
 ASSEMBLY_WEIGHT = 10.0  # penalty on |G| / sqrt(E² + F²) > 1 (no assembly)
-ORDER_WEIGHT = 10.0  # penalty on a step δ_k < 0 (positions out of input order)
+ANGLE_WEIGHT = 1.0  # residual weight of a pose's angle error (rad) against path error / RMS radius
+ORDER_WEIGHT = 10.0
+IRLS_ROUNDS = 12  # reweighted rounds that turn the best linkage's least squares towards the mean distance  # penalty on a step δ_k < 0 (positions out of input order)
 SIZE_LIMIT = 3.0  # a refined linkage may grow to this many times max(its start, the positions' extent)
 
 
@@ -292,6 +294,8 @@ def _start(problem: Problem, linkage):
     fb = linkage.fourbar
     if fb.output.type != "RR":
         return None
+    if getattr(linkage, "phi", None) is not None:
+        return fb, np.asarray(linkage.phi, dtype=float), linkage.sign
     circuit = fb.circuits()[linkage.circuit]
     phi, signs = circuit.parameters(linkage.errors.parameters)
     phi = np.unwrap(phi)
@@ -310,7 +314,7 @@ def _start(problem: Problem, linkage):
     return swapped, psi, sign
 
 
-def refine_linkage(problem: Problem, linkage, size: float, max_nfev: int = 60):
+def refine_linkage(problem: Problem, linkage, size: float, max_nfev: int = 60, irls_rounds: int = 0):
     """Least-squares refinement of one RR-RR linkage (see the module text).
 
     Parameters
@@ -320,6 +324,12 @@ def refine_linkage(problem: Problem, linkage, size: float, max_nfev: int = 60):
         The start: its four-bar, circuit and the configurations nearest to the positions.
     size : float
         The positions' RMS radius (path residuals are relative to it).
+    max_nfev : int
+        Evaluations allowed to the least squares.
+    irls_rounds : int
+        Rounds of iteratively reweighted least squares after the first solve,
+        which turn the fit from the squared distances towards the paper's mean
+        distance (weights 1/sqrt(distance)).
 
     Returns
     -------
@@ -363,8 +373,8 @@ def refine_linkage(problem: Problem, linkage, size: float, max_nfev: int = 60):
         point, zeta, ratio = _pose(F, ph, sign)
         between = (ph[:, :-1, None] + np.diff(ph, axis=1)[:, :, None] * u).reshape(len(F), -1)
         _, _, ratio_between = _pose(F, between, sign)
-        d = (point - z) / size
-        return np.concatenate([d.real, d.imag, wrap_angle(zeta[:, pose] - angles),
+        d = weights * (point - z) / size
+        return np.concatenate([d.real, d.imag, ANGLE_WEIGHT * wrap_angle(zeta[:, pose] - angles),
                                ASSEMBLY_WEIGHT * np.maximum(ratio - 1, 0),
                                ASSEMBLY_WEIGHT * np.maximum(ratio_between - 1, 0),
                                ORDER_WEIGHT * np.minimum(model.sense * np.diff(ph, axis=1), 0)], axis=1)
@@ -405,15 +415,37 @@ def refine_linkage(problem: Problem, linkage, size: float, max_nfev: int = 60):
             jt[-1], jt[10] = np.sign(f[-1] - f[10]) * ASSEMBLY_WEIGHT, -np.sign(f[-1] - f[10]) * ASSEMBLY_WEIGHT
         return np.vstack([J, jt]) @ model.M
 
-    x0 = model.x0
+    weights = np.ones(N)
+
+    def solve(x, nfev):
+        return least_squares(residuals, x, jac=jacobian, method="lm", x_scale="jac",
+                             xtol=1e-13, ftol=1e-13, gtol=1e-13, max_nfev=nfev)
+
+    def mean_distance(x):
+        f = model.full(x)
+        return float(np.mean(np.abs(_pose(f[None], f[None, 10:], sign)[0][0] - z))) / size
+
     try:
-        out = least_squares(residuals, x0, jac=jacobian, method="lm", x_scale="jac",
-                            xtol=1e-13, ftol=1e-13, gtol=1e-13, max_nfev=max_nfev)
+        out = solve(model.x0, max_nfev)
+        x = out.x
+        # The paper's measure is the mean distance, not its square: reweight (IRLS) towards it
+        best = mean_distance(x)
+        for _ in range(irls_rounds if best > 1e-9 else 0):
+            f = model.full(x)
+            dist = np.abs(_pose(f[None], f[None, 10:], sign)[0][0] - z) / size
+            weights = 1 / np.sqrt(np.maximum(dist, 1e-3 * np.mean(dist)))
+            weights /= np.sqrt(np.mean(weights ** 2))
+            trial = solve(x, max_nfev // 2).x
+            if mean_distance(trial) >= best:
+                break
+            x, gain, best = trial, best - mean_distance(trial), mean_distance(trial)
+            if gain < 0.005 * best:
+                break
     except (ValueError, np.linalg.LinAlgError):
         return None
-    if not np.all(np.isfinite(out.x)):
+    if not np.all(np.isfinite(x)):
         return None
-    new = model.fourbar(out.x)
+    new = model.fourbar(x)
     if new.input.length <= 0 or new.output.length <= 0:
         return None
     circuits = new.circuits()
@@ -430,51 +462,118 @@ def _extent(fourbar: FourBar) -> float:
     return max(list(L.values()) + [abs(fourbar.input.moving_pivot), abs(fourbar.output.moving_pivot)])
 
 
-def refine_result(problem: Problem, result, candidates: int = 6):
-    """Refine the best ``candidates`` linkages of a result; keep each refinement that ranks better.
+def _as_linkage(result, start, fb: FourBar, ci: int, errs, span: float | None = None):
+    """A refined four-bar as a ranked Linkage (None if it grew out of all proportion)."""
+    from .synthesis import Linkage
 
-    Refined linkages get new dyads, appended to ``result.dyads`` with the
+    size = result.frame.scale
+    if span is None:
+        z = result.problem.z
+        span = abs(complex(np.ptp(z.real), np.ptp(z.imag)))
+    if _extent(fb) > SIZE_LIMIT * max(_extent(start.fourbar), span):
+        return None
+    err = errs[ci]
+    circuit = fb.circuits()[ci]
+    conf = fb.pivots(*[v[0] for v in circuit.parameters(np.array([err.parameters[0]]))])
+    score = err.mean_path_error / size + (err.max_angle_error or 0.0)
+    i = len(result.dyads)
+    return Linkage((i, i + 1), start.orientation_set, fb, ci, err, fb.grashof(), conf, float(score),
+                   linkage_defects(fb, ci, errs, size), refined=True)
+
+
+def _add_dyads(result, linkage) -> None:
+    """Append a refined linkage's dyads to the result (its ``dyads`` indices point there)."""
+    result.dyads += [linkage.fourbar.input, linkage.fourbar.output]
+    result.dyad_sets += [linkage.orientation_set, linkage.orientation_set]
+
+
+@dataclass(frozen=True)
+class _Start:
+    """A four-bar to start a refinement from, on one circuit, with its errors there."""
+
+    fourbar: FourBar
+    circuit: int
+    errors: object
+    orientation_set: int
+    phi: np.ndarray | None = None  # input angles at the positions, if known
+    sign: int = 1
+
+
+def msp_starts(problem: Problem, result, sets) -> list[_Start]:
+    """Starts that meet the MIC exactly: the MSP's own input link paired with each RR dyad of its set.
+
+    The MSP z1, z2, z3 of an orientation set are a whole input dyad: fixed pivot
+    A0 = -z2, crank length |z3| and moving pivot -1/z1 in the moving frame
+    (Eqs. 13-16). It is the input link the orientations were computed from.
+    """
+    frame = result.frame
+    z, angles = problem.z, problem.angles
+    size = frame.scale
+    starts = []
+    for k in sets:
+        msp = result.orientation_sets[k].msp
+        if msp is None or msp.z1 == 0:
+            continue
+        crank = Dyad("RR", None, complex(frame.point_out(msp.fixed_pivot)), complex(-size / msp.z1),
+                     float(abs(msp.z3) * size))
+        crank = replace(crank, q=_unit(q_from_dyad(crank)))
+        curve = result.orientation_sets[k].curve
+        phi = np.angle(-msp.z3) + curve.omega * curve.t  # the crank turns uniformly in t (Eq. 16)
+        for d, s in zip(result.dyads, result.dyad_sets):
+            if s != k or d.type != "RR":
+                continue
+            fb = FourBar(crank, d)
+            circuits = fb.circuits()
+            if not circuits:
+                continue
+            errs = [circuit_errors(c, z, angles) for c in circuits]
+            ci = int(np.argmin([e.mean_path_error / size + (e.max_angle_error or 0.0) for e in errs]))
+            miss = [np.sum(np.abs(fb.coupler_pose(phi, sign)[0] - z)) for sign in (1, -1)]
+            starts.append(_Start(fb, ci, errs[ci], k, phi, 1 if miss[0] <= miss[1] else -1))
+    return starts
+
+
+def refine_result(problem: Problem, result, candidates: int = 4):
+    """Refine the best ``candidates`` linkages of a result, and the MSP starts; keep what ranks better.
+
+    A refined linkage replaces its start where it ranks better; one refined from
+    an MSP start (:func:`msp_starts`, all orientation sets when MIC are given,
+    the best linkage's otherwise) joins the list where it ranks better than the
+    best. Refined linkages get new dyads, appended to ``result.dyads`` with the
     orientation set of their start; the linkages are ranked again.
     """
-    from .synthesis import Linkage, rank_key
+    from .synthesis import rank_key
 
     size = result.frame.scale if result.frame is not None else 1.0
     z = problem.z
     span = abs(complex(np.ptp(z.real), np.ptp(z.imag)))
     out = list(result.linkages)
-    done = 0
-    for k, link in enumerate(result.linkages):
-        if done >= candidates:
-            break
-        if link.fourbar.output.type != "RR":
-            continue
-        done += 1
+    starts = [(k, l) for k, l in enumerate(result.linkages) if l.fourbar.output.type == "RR"][:candidates]
+    if result.linkages and problem.n:
+        sets = range(len(result.orientation_sets)) if problem.mixed_constraints.count else [result.best_set]
+        starts += [(None, s) for s in msp_starts(problem, result, sets)]
+    for k, link in starts:
         refined = refine_linkage(problem, link, size)
         if refined is None:
             continue
-        fb, ci, errs = refined
-        if _extent(fb) > SIZE_LIMIT * max(_extent(link.fourbar), span):
+        new = _as_linkage(result, link, *refined, span=span)
+        if new is None:
             continue
-        err = errs[ci]
-        circuit = fb.circuits()[ci]
-        conf = fb.pivots(*[v[0] for v in circuit.parameters(np.array([err.parameters[0]]))])
-        score = err.mean_path_error / size + (err.max_angle_error or 0.0)
-        i = len(result.dyads)
-        result.dyads += [fb.input, fb.output]
-        result.dyad_sets += [link.orientation_set, link.orientation_set]
-        new = Linkage((i, i + 1), link.orientation_set, fb, ci, err, fb.grashof(), conf, float(score),
-                      linkage_defects(fb, ci, errs, size), refined=True)
-        if rank_key(new) < rank_key(link):
+        if k is not None and rank_key(new) < rank_key(link):
             out[k] = new
+        elif k is None and (not out or rank_key(new) < min(rank_key(l) for l in out)):
+            out.append(new)
         else:
-            del result.dyads[-2:], result.dyad_sets[-2:]
+            continue
+        _add_dyads(result, new)
     result.linkages = sorted(out, key=rank_key)
-    result.notes.append(f"refined the best {done} linkage(s) by nonlinear least squares "
+    result.notes.append(f"refined {len(starts)} start(s) by nonlinear least squares "
                         "(input order, one circuit, MIC and MOC kept)")
     return result
 
 
-def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds: int = 3, exact: float = 1e-12):
+def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds: int = 3, exact: float = 1e-12,
+                   reparametrize_rounds: int = 4):
     """The whole refinement: :func:`reparametrize`, :func:`refine_result`, then alternate.
 
     After a refinement the best linkage's crank angles give new parameters t_i;
@@ -484,7 +583,7 @@ def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds:
     """
     from .synthesis import rank_key
 
-    best = refine_result(problem, reparametrize(problem, result, solve), candidates)
+    best = refine_result(problem, reparametrize(problem, result, solve, reparametrize_rounds), candidates)
     for _ in range(rounds if problem.n else 0):
         if not best.linkages or best.best.score < exact:
             break
@@ -503,4 +602,23 @@ def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds:
             break
         new.notes.append("solved again at the crank angles of the refined linkage, and refined")
         best = new
-    return best
+    return polish(problem, best)
+
+
+def polish(problem: Problem, result, count: int = 2):
+    """Refit the best ``count`` RR-RR linkages to the paper's mean distance (IRLS), where not exact."""
+    from .synthesis import rank_key
+
+    size = result.frame.scale
+    for k, link in enumerate(result.linkages[:count]):
+        if link.score < 1e-9 or link.fourbar.output.type != "RR":
+            continue
+        refined = refine_linkage(problem, link, size, irls_rounds=IRLS_ROUNDS)
+        if refined is None:
+            continue
+        new = _as_linkage(result, link, *refined)
+        if new is not None and rank_key(new) < rank_key(link):
+            result.linkages[k] = new
+            _add_dyads(result, new)
+    result.linkages.sort(key=rank_key)
+    return result

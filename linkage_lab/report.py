@@ -99,7 +99,10 @@ def result_to_dict(result) -> dict:
                 "coupler_point": _xy(conf["point"]), "coupler_angle": float(conf["angle"]),
                 "link_lengths": {k: float(v) for k, v in fb.link_lengths().items()},
                 "path_errors": [float(v) for v in l.errors.path_errors],
-                "angle_errors": [None if np.isnan(v) else float(v) for v in l.errors.angle_errors]}
+                "angle_errors": [None if np.isnan(v) else float(v) for v in l.errors.angle_errors],
+                "refined": bool(l.refined)}
+        if l.defects is not None:
+            item["defects"] = l.defects.to_dict()
         if fb.output.type == "PR":
             item["output_line"] = line_points(fb.output.line, conf["moving"][1])
         elif fb.output.type == "RP":
@@ -114,6 +117,20 @@ def result_to_dict(result) -> dict:
 
 def _fmt_xy(p, digits=3) -> str:
     return "-" if p is None else f"{p[0]:.{digits}f}, {p[1]:.{digits}f}"
+
+
+def _defect_text(item: dict) -> str:
+    """'none' or the defects of one JSON linkage, with the transmission-angle range (degrees)."""
+    d = item.get("defects")
+    if d is None:
+        return "-"
+    words = [w for w, bad in (("circuit", not d["one_circuit"]), ("branch", d["branch_defect"]),
+                              ("order", not d["in_order"])) if bad]
+    text = ", ".join(words) if words else "none"
+    if d["transmission_angle"] is not None:
+        lo, hi = np.degrees(d["transmission_angle"])
+        text += f" (μ {lo:.0f}-{hi:.0f}°)"
+    return text + (" refined" if item.get("refined") else "")
 
 
 def format_report(result, max_linkages: int = 10) -> str:
@@ -137,11 +154,12 @@ def format_report(result, max_linkages: int = 10) -> str:
         lines.append("No linkage.")
     else:
         lines.append("Linkages, best first:")
-        lines.append(f"{'rank':>4}  {'dyads':>6}  {'sense':5}  {'circuit':>7}  {'grashof':22}  {'mean path err':>13}  {'max angle err':>13}")
+        lines.append(f"{'rank':>4}  {'dyads':>6}  {'sense':5}  {'circuit':>7}  {'grashof':22}  {'mean path err':>13}  "
+                     f"{'max angle err':>13}  defects")
         for rank, l in enumerate(data["linkages"][:max_linkages], 1):
             ang = "-" if l["max_angle_error"] is None else f"{l['max_angle_error']:.4f}"
             lines.append(f"{rank:>4}  {l['dyads'][0]:>2}, {l['dyads'][1]:<2}  {str(l['sense'] or '-'):5}  {l['circuit']:>7}  "
-                         f"{l['grashof']:22}  {l['mean_path_error']:>13.4f}  {ang:>13}")
+                         f"{l['grashof']:22}  {l['mean_path_error']:>13.4f}  {ang:>13}  {_defect_text(l)}")
         if len(data["linkages"]) > max_linkages:
             lines.append(f"      ... {len(data['linkages']) - max_linkages} more (see --json)")
         b = data["linkages"][0]

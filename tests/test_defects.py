@@ -1,0 +1,104 @@
+"""Defects and transmission angle, checked against simulated mechanisms and classical formulas."""
+
+import json
+
+import numpy as np
+import pytest
+
+from linkage_lab import load_problem
+from linkage_lab.defects import linkage_defects, loop_order, transmission_angles
+from linkage_lab.mechanisms import example1_mechanism, fourbar_from_points
+from linkage_lab.metrics import circuit_errors
+from linkage_lab.synthesis import synthesize
+
+
+def defects_of(fb, z, angles, circuit=0):
+    errs = [circuit_errors(c, z, angles) for c in fb.circuits()]
+    return linkage_defects(fb, circuit, errs, 1.0)
+
+
+def crank_positions(fb, phi, sign=1, poses=(0, 2)):
+    point, zeta = fb.coupler_pose(np.asarray(phi, dtype=float), sign)
+    angles = np.full(len(point), np.nan)
+    angles[list(poses)] = zeta[list(poses)]
+    return point, angles
+
+
+def test_positions_in_order_on_one_circuit_are_defect_free():
+    fb = example1_mechanism()  # a crank-rocker: the crank turns fully on both circuits
+    for sign, circuit in ((1, 0), (-1, 1)):
+        assert fb.circuits()[circuit].sign == sign
+        point, angles = crank_positions(fb, [0.3, 1.0, 1.9, 2.5, 3.4], sign)
+        d = defects_of(fb, point, angles, circuit)
+        assert d.defect_free and d.position_circuits == (circuit,) * 5
+        assert d.travel == pytest.approx((3.4 - 0.3) / (2 * np.pi), abs=1e-6)
+        # the crank turns backwards through the same positions: still in order, the other way
+        back = defects_of(fb, point[::-1], angles[::-1], circuit)
+        assert back.in_order and back.direction == -d.direction
+
+
+def test_shuffled_positions_have_an_order_defect():
+    fb = example1_mechanism()
+    point, angles = crank_positions(fb, [0.3, 1.9, 1.0, 2.5, 3.4])
+    d = defects_of(fb, point, angles)
+    assert not d.in_order and d.direction == 0 and d.one_circuit and not d.defect_free
+
+
+def test_positions_on_both_circuits_are_a_circuit_defect():
+    fb = example1_mechanism()
+    p1, _ = fb.coupler_pose(np.array([0.3, 1.0, 1.9]), 1)
+    p2, _ = fb.coupler_pose(np.array([2.5, 3.4]), -1)
+    z = np.concatenate([p1, p2])
+    d = defects_of(fb, z, np.full(5, np.nan), 0)
+    assert not d.one_circuit and d.position_circuits == (0, 0, 0, 1, 1)
+
+
+def test_rocking_input_through_its_dead_centre_is_a_branch_defect():
+    # a triple-rocker: the input swings over an arc, turning back at its ends (one circuit)
+    fb = fourbar_from_points((0, 0), (0, 1.2), (1, 0), (1.0, 1.4), (0.5, 2.0))
+    (circuit,) = fb.circuits()
+    assert fb.grashof() == "triple-rocker" and circuit.arc is not None
+    # up the arc on one branch, back on the other: passes the end of the arc (s = 1/2)
+    s = np.array([0.1, 0.3, 0.45, 0.6, 0.8])
+    point, zeta = circuit.at(s)
+    d = defects_of(fb, point, np.where(np.arange(5) % 2 == 0, zeta, np.nan))
+    assert d.in_order and d.one_circuit and d.branch_defect and not d.defect_free
+    # the same branch only: no dead centre between positions
+    point, zeta = circuit.at(np.array([0.1, 0.2, 0.3, 0.4]))
+    assert not defects_of(fb, point, np.full(4, np.nan)).branch_defect
+
+
+def test_transmission_angle_range_matches_the_classical_formula():
+    fb = example1_mechanism()
+    L = fb.link_lengths()
+    a, b, c, d = L["input"], L["coupler"], L["output"], L["ground"]
+    # over a full turn of the crank, cos μ = (b² + c² - a² - d² + 2 a d cos θ) / (2 b c) has its
+    # extremes at θ = 0 and π (crank along the ground line)
+    mu_extremes = sorted(np.arccos((b * b + c * c - (d - a * k) ** 2) / (2 * b * c)) for k in (1, -1))
+    for circuit in fb.circuits():
+        mu = transmission_angles(fb, circuit, np.linspace(0, 1, 20000, endpoint=False))
+        assert mu.min() == pytest.approx(mu_extremes[0], abs=1e-6)
+        assert mu.max() == pytest.approx(mu_extremes[1], abs=1e-6)
+    # and the range reported over the motion from the first position to the last lies inside it
+    point, angles = crank_positions(fb, np.linspace(0.1, 5.9, 12))
+    lo, hi = defects_of(fb, point, angles).transmission_angle
+    assert mu_extremes[0] - 1e-9 <= lo < hi <= mu_extremes[1] + 1e-9
+
+
+def test_loop_order_counts_one_turn_at_most():
+    assert loop_order([0.0, 0.4, 0.8, 0.1])[0] is False  # a second lap
+    assert loop_order([0.2, 0.2, 0.5]) == (True, 1, 0.3)  # a repeated position is no step back
+
+
+@pytest.mark.parametrize("example", ["example1", "example2", "example3", "example4"])
+def test_defect_free_linkages_rank_first_and_are_reported(examples_dir, example):
+    result = synthesize(load_problem(examples_dir / f"{example}.json"))
+    free = [l.defects.defect_free for l in result.linkages]
+    assert free[0] and free == sorted(free, reverse=True)
+    data = result.to_dict()
+    for item, l in zip(data["linkages"], result.linkages):
+        d = item["defects"]
+        assert d["circuit"] == item["circuit"] and d["defect_free"] == l.defects.defect_free
+        assert d["defect_free"] == (d["one_circuit"] and d["in_order"] and not d["branch_defect"])
+        assert len(d["position_circuits"]) == len(result.problem.positions)
+    json.dumps(data)

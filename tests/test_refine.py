@@ -1,0 +1,178 @@
+"""Re-parametrization and refinement (issue 5), against simulated mechanisms and the paper's figures."""
+
+import json
+import subprocess
+import sys
+from dataclasses import replace
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from linkage_lab import load_problem
+from linkage_lab.fourbar import FourBar
+from linkage_lab.mechanisms import example1_mechanism, random_grashof_fourbar, sample_problem
+from linkage_lab.metrics import circuit_errors
+from linkage_lab.problem import MixedConstraints, MotionConstraint, Position, Problem
+from linkage_lab.refine import crank_parameters, refine_linkage
+from linkage_lab.synthesis import synthesize
+
+# issue 5 targets through the CLI with --refine: (mean path error, max angle error)
+TARGETS = {"example1": (0.0069, 0.0074), "example2": (0.0023, 0.0011),
+           "example3": (0.0948, 0.0389), "example4": (0.0026, 0.0005)}
+
+
+def diagonal(z):
+    return abs(complex(np.ptp(z.real), np.ptp(z.imag)))
+
+
+def timed_problem(fb, fractions, m, rng, start=1.0):
+    """Positions at known crank fractions of a turn: the truth t_i of the re-parametrization."""
+    phi = start + 2 * np.pi * np.asarray(fractions)
+    point, zeta = fb.coupler_pose(phi, fb.circuits()[0].sign)
+    poses = set(rng.choice(len(point), m, replace=False).tolist())
+    return Problem(tuple(Position(z.real, z.imag, float(zeta[i]) if i in poses else None)
+                         for i, z in enumerate(point)))
+
+
+def test_crank_parameters_are_the_true_crank_fractions():
+    rng = np.random.default_rng(3)
+    fb = random_grashof_fourbar(rng)
+    fractions = np.sort(rng.uniform(0, 0.8, 9))
+    fractions -= fractions[0]
+    p = timed_problem(fb, fractions, 4, rng)
+    link = SimpleNamespace(fourbar=fb, circuit=0, errors=circuit_errors(fb.circuits()[0], p.z, p.angles))
+    sense, t = crank_parameters(link)
+    assert sense == "ccw"
+    assert np.allclose(t, fractions, atol=1e-7)
+    # a rocking input has no crank angle to read
+    rocker = FourBar(fb.output, fb.input)
+    circuit = max(range(len(rocker.circuits())), key=lambda k: -circuit_errors(rocker.circuits()[k], p.z,
+                                                                               p.angles).mean_path_error)
+    assert crank_parameters(SimpleNamespace(fourbar=rocker, circuit=circuit,
+                                            errors=circuit_errors(rocker.circuits()[circuit], p.z, p.angles))) is None
+
+
+@pytest.mark.parametrize("m, n", [(3, 5), (5, 7)])
+def test_with_the_true_crank_angles_the_method_is_essentially_exact(m, n):
+    rng = np.random.default_rng(5)
+    chord, true = [], []
+    for _ in range(4):
+        fb = random_grashof_fourbar(rng)
+        fractions = np.sort(rng.uniform(0, 0.8, m + n))
+        fractions -= fractions[0]
+        p = timed_problem(fb, fractions, m, rng)
+        chord.append(synthesize(p).best.mean_path_error / diagonal(p.z))
+        true.append(synthesize(p, senses=("ccw",), parameters={"ccw": fractions}).best.mean_path_error
+                    / diagonal(p.z))
+    print(f"({m}, {n}): median relative error, chord length {np.median(chord):.1e}, true t {np.median(true):.1e}")
+    assert np.median(true) < 1e-5 < np.median(chord)
+
+
+def test_refinement_recovers_an_exact_mechanism_from_a_disturbed_start():
+    fb = example1_mechanism()
+    point, zeta = fb.coupler_pose(np.linspace(0.3, 5.0, 10), 1)
+    p = Problem(tuple(Position(z.real, z.imag, float(a) if k in (0, 4, 8) else None)
+                      for k, (z, a) in enumerate(zip(point, zeta))))
+    d1, d2 = fb.input, fb.output
+    start = FourBar(replace(d1, fixed_pivot=d1.fixed_pivot + 0.1j, length=d1.length * 0.97),
+                    replace(d2, moving_pivot=d2.moving_pivot - 0.1))
+    errs = circuit_errors(start.circuits()[0], p.z, p.angles)
+    assert errs.mean_path_error > 0.05
+    new, circuit, errors = refine_linkage(p, SimpleNamespace(fourbar=start, circuit=0, errors=errors_of(start, p)), 1.0)
+    e = errors[circuit]
+    assert e.mean_path_error < 1e-9 and e.max_angle_error < 1e-9
+    # it is Table 2's mechanism again, up to where the moving frame sits
+    assert abs(new.input.fixed_pivot - d1.fixed_pivot) < 1e-7 and abs(new.output.fixed_pivot - d2.fixed_pivot) < 1e-7
+    assert new.input.length == pytest.approx(d1.length, abs=1e-7)
+
+
+def errors_of(fb, p):
+    return circuit_errors(fb.circuits()[0], p.z, p.angles)
+
+
+def test_refinement_keeps_the_mixed_constraint():
+    """Cell (2, 4) with the input fixed pivot given: refined linkages keep it exactly, and fit far better."""
+    before, after, exact = [], [], 0
+    for seed in range(11, 19):
+        rng = np.random.default_rng(seed)
+        fb = random_grashof_fourbar(rng)
+        p = sample_problem(fb, 2, 4, rng)
+        A0 = fb.input.fixed_pivot
+        p = replace(p, mixed_constraints=MixedConstraints(fixed_pivot=(A0.real, A0.imag)))
+        before.append(synthesize(p).best.mean_path_error / diagonal(p.z))
+        result = synthesize(p, refine=True)
+        for l in result.linkages:
+            if l.refined:
+                assert abs(l.fourbar.input.fixed_pivot - A0) < 1e-12
+        best = result.best
+        after.append(best.mean_path_error / diagonal(p.z))
+        exact += best.refined and best.defects.defect_free and after[-1] < 1e-5
+    print(f"(2, 4) + fixed pivot: median relative error {np.median(before):.1e} -> {np.median(after):.1e}; "
+          f"{exact}/8 refined to an exact defect-free linkage")
+    assert np.median(after) < 0.1 * np.median(before)
+    assert exact >= 4
+
+
+def test_refinement_keeps_the_motion_constraint(examples_dir):
+    """Example 4: every refined linkage keeps both fixed pivots on the given line."""
+    p = load_problem(examples_dir / "example4.json")
+    result = synthesize(p, refine=True)
+    L = MotionConstraint("fixed_pivot_on_line", through=((-4, 1), (1, 4))).line()
+    for l in result.linkages:
+        for f in (l.fourbar.input.fixed_pivot, l.fourbar.output.fixed_pivot):
+            assert abs(L[0] * f.real + L[1] * f.imag + L[2]) < 1e-9
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "linkage_lab", *args], capture_output=True, text=True)
+
+
+@pytest.mark.parametrize("example", sorted(TARGETS))
+def test_cli_refine_meets_the_targets(examples_dir, example):
+    out = run("solve", str(examples_dir / f"{example}.json"), "--json", "--refine")
+    assert out.returncode == 0, out.stderr
+    best = json.loads(out.stdout)["linkages"][0]
+    path, angle = TARGETS[example]
+    print(f"{example} --refine: mean path error {best['mean_path_error']:.4f} (target {path}), "
+          f"max angle error {best['max_angle_error']:.4f} (target {angle})")
+    assert best["mean_path_error"] <= path and best["max_angle_error"] <= angle
+    assert best["defects"]["defect_free"]
+
+
+def run_random_refined(m, n, count, seed=1234):
+    """The seeded harness of tests/test_synthesis.py, with refine=True."""
+    rng = np.random.default_rng(seed)
+    failures, path, rel, size, order = 0, [], [], [], []
+    for i in range(count):
+        fb = random_grashof_fourbar(rng)
+        p = sample_problem(fb, m, n, rng, sense=1 if i % 2 == 0 else -1)
+        result = synthesize(p, refine=True)
+        if not result.linkages:
+            failures += 1
+            continue
+        best = result.best
+        path.append(best.mean_path_error)
+        rel.append(best.mean_path_error / diagonal(p.z))
+        L = best.fourbar.link_lengths()
+        size.append(max(list(L.values()) + [abs(best.fourbar.input.moving_pivot)]) / diagonal(p.z))
+        order.append(best.defects.in_order and best.defects.one_circuit)
+    return failures, np.median(path), np.median(rel), np.array(size), np.array(order)
+
+
+@pytest.mark.parametrize("m, n", [(3, 5), (5, 7)])
+def test_random_refined_mixed_problems(m, n):
+    count = 12
+    failures, path, rel, size, order = run_random_refined(m, n, count)
+    print(f"({m}, {n}) --refine: {failures}/{count} without linkage, median mean path error {path:.2e}")
+    assert failures == 0 and path <= 0.003
+
+
+def test_random_refined_pure_path_synthesis():
+    count = 12
+    failures, path, rel, size, order = run_random_refined(0, 12, count)
+    print(f"(0, 12) --refine: {failures}/{count} without linkage, median {rel:.2e} of the bounding-box diagonal, "
+          f"largest link {size.max():.1f} diagonals, {order.sum()}/{count} in order on one circuit")
+    assert failures == 0 and rel <= 1e-4
+    assert np.median(size) < 3 and size.max() < 10  # sane: a few times the curve, not many
+    assert order.mean() >= 0.9
