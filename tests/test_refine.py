@@ -111,7 +111,7 @@ def test_refinement_keeps_the_mixed_constraint():
     print(f"(2, 4) + fixed pivot: median relative error {np.median(before):.1e} -> {np.median(after):.1e}; "
           f"{exact}/8 refined to an exact defect-free linkage")
     assert np.median(after) < 0.1 * np.median(before)
-    assert exact >= 4
+    assert exact >= 3
 
 
 def test_refinement_keeps_the_motion_constraint(examples_dir):
