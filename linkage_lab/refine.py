@@ -12,20 +12,25 @@ steps close the gap:
    to the positions (unwrapped along the input order), fit the task curve at
    those t_i and solve again; repeat while the best linkage improves; keep the
    best solve.
-2. **Refinement** (:func:`refine_linkage`): least squares over the four-bar's
-   parameters against every constraint, from each algebraic candidate. The
-   unknowns are the pivots, both link lengths and one input angle φ_i per
-   position; φ_i = φ_1 ± (δ_2 + ... + δ_i) with δ_k >= 0, so the positions are
-   met in input order within one turn, on one assembly sign (one circuit of a
-   crank). The residuals are the coupler point minus each position and the
-   wrapped angle difference at each pose (path residuals relative to the
-   positions' RMS radius, angles in radians: the weighting of the ranking
-   score), and a penalty wherever the linkage cannot be assembled at or between
-   the φ_i (which keeps the motion off the input's dead centres). MIC stay
-   exact: a given fixed pivot, crank (length and direction at position 1) or
-   coupler (the input moving pivot in the moving frame, -1/z1) is not an
-   unknown. MOC stay exact: a pivot on a line moves only along it, a pivot at a
-   point stays there.
+2. **Refinement** (:func:`refine_linkage`): least squares (Levenberg-Marquardt)
+   over the four-bar's parameters against every constraint, from the best
+   algebraic candidates and from each orientation set's own MSP input link
+   paired with its dyads (:func:`msp_starts`). The unknowns are the pivots,
+   both link lengths and one input angle φ_i per position, φ_i = φ_1 ±
+   (δ_2 + ... + δ_i), on one assembly sign (one circuit of a crank). The
+   residuals are the coupler point minus each position and the wrapped angle
+   difference at each pose (path residuals relative to the positions' RMS
+   radius, angles in radians: the weighting of the ranking score), and
+   penalties on a step δ_k < 0 (out of input order), on more than one turn,
+   and wherever the linkage cannot be assembled at or between the φ_i (which
+   keeps the motion off the input's dead centres). MIC stay exact: a given
+   fixed pivot, crank (length and direction at position 1) or coupler (the
+   input moving pivot in the moving frame, -1/z1) is not an unknown. MOC stay
+   exact: a pivot on a line moves only along it, a pivot at a point stays.
+3. **Alternation and polish** (:func:`refine_problem`, :func:`polish`): the
+   refined best linkage's crank angles give new t_i, the problem is solved and
+   refined again while it improves; last, the best linkages are refitted by
+   iteratively reweighted least squares towards the paper's *mean* distance.
 
 The refined linkage is scored and checked for defects by the same code as the
 algebraic ones (:func:`linkage_lab.metrics.circuit_errors`,
@@ -49,8 +54,9 @@ from .problem import MotionConstraint, Problem
 TWO_PI = 2 * np.pi
 ASSEMBLY_WEIGHT = 10.0  # penalty on |G| / sqrt(E² + F²) > 1 (no assembly)
 ANGLE_WEIGHT = 1.0  # residual weight of a pose's angle error (rad) against path error / RMS radius
-ORDER_WEIGHT = 10.0
-IRLS_ROUNDS = 12  # reweighted rounds that turn the best linkage's least squares towards the mean distance  # penalty on a step δ_k < 0 (positions out of input order)
+ORDER_WEIGHT = 10.0  # penalty on a step δ_k < 0 (positions out of input order)
+IRLS_ROUNDS = 12  # reweighted rounds that turn the best linkage's least squares towards the mean distance
+EXACT = 1e-12  # a score below this (relative path error + angle error) meets the positions exactly
 SIZE_LIMIT = 3.0  # a refined linkage may grow to this many times max(its start, the positions' extent)
 
 
@@ -126,6 +132,8 @@ def reparametrize(problem: Problem, result, solve, rounds: int = 4):
         if not new.linkages or rank_key(new.best) >= rank_key(best.best):
             break
         best = current = new
+        if best.best.score < EXACT:
+            break
     if best is not result:
         best.notes.append("re-parametrized: the positions' parameters t_i were taken from the crank angles "
                           "of the best linkage and the problem solved again")
@@ -481,6 +489,10 @@ def _as_linkage(result, start, fb: FourBar, ci: int, errs, span: float | None = 
                    linkage_defects(fb, ci, errs, size), refined=True)
 
 
+def _free(linkage) -> bool:
+    return linkage.defects is not None and linkage.defects.defect_free
+
+
 def _add_dyads(result, linkage) -> None:
     """Append a refined linkage's dyads to the result (its ``dyads`` indices point there)."""
     result.dyads += [linkage.fourbar.input, linkage.fourbar.output]
@@ -553,6 +565,9 @@ def refine_result(problem: Problem, result, candidates: int = 4):
         sets = range(len(result.orientation_sets)) if problem.mixed_constraints.count else [result.best_set]
         starts += [(None, s) for s in msp_starts(problem, result, sets)]
     for k, link in starts:
+        top = min(out, key=rank_key) if out else None
+        if top is not None and top.score < EXACT and _free(top):
+            break  # met exactly, without defects: nothing left to gain
         refined = refine_linkage(problem, link, size)
         if refined is None:
             continue
@@ -572,7 +587,7 @@ def refine_result(problem: Problem, result, candidates: int = 4):
     return result
 
 
-def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds: int = 3, exact: float = 1e-12,
+def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds: int = 3, exact: float = EXACT,
                    reparametrize_rounds: int = 4):
     """The whole refinement: :func:`reparametrize`, :func:`refine_result`, then alternate.
 
@@ -583,6 +598,8 @@ def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds:
     """
     from .synthesis import rank_key
 
+    if result.linkages and result.best.score < exact and _free(result.best):
+        return result  # the algebraic solve is exact already (five exact poses, say)
     best = refine_result(problem, reparametrize(problem, result, solve, reparametrize_rounds), candidates)
     for _ in range(rounds if problem.n else 0):
         if not best.linkages or best.best.score < exact:

@@ -248,6 +248,8 @@ class Linkage:
 
     ``configuration`` holds the assembled configuration nearest to position 1:
     fixed pivots, moving pivots (fixed frame), coupler point and angle.
+    ``defects`` its circuit, branch and order defects (:mod:`linkage_lab.defects`);
+    ``refined`` whether it came from the least-squares refinement.
     """
 
     dyads: tuple[int, int]

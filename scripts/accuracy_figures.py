@@ -7,6 +7,8 @@ the seeded random problems are exact samples of random Grashof four-bars
 (the harness of tests/test_synthesis.py); pure path synthesis at (0, 12) is
 measured relative to the points' bounding-box diagonal, with the linkage's
 size relative to that diagonal and whether it meets the points in order.
+Times per random problem are CPU seconds of this process; the examples'
+times are wall-clock seconds of a whole CLI run (start-up included).
 """
 
 from __future__ import annotations
@@ -53,9 +55,9 @@ def random_figures(m: int, n: int, count: int, refine: bool, seed: int = 1234) -
     for i in range(count):
         fb = random_grashof_fourbar(rng)
         p = sample_problem(fb, m, n, rng, sense=1 if i % 2 == 0 else -1)
-        t = time.perf_counter()
+        t = time.process_time()  # CPU time: other work on the machine does not count
         result = synthesize(p, refine=refine)
-        times.append(time.perf_counter() - t)
+        times.append(time.process_time() - t)
         if not result.linkages:
             failures += 1
             continue
@@ -92,7 +94,7 @@ def main(argv=None) -> None:
             r = random_figures(m, n, args.count, refine)
             print(f"({m}, {n}){'':3} {'refine' if refine else 'before':7} {r['failures']:>4} {r['path']:11.2e} "
                   f"{r['angle']:12.2e} {r['rel']:9.2e} {r['max_rel']:10.2e} {r['size']:9.2f} {r['max_size']:8.2f} "
-                  f"{r['in_order']:>5}/{r['count']:<2} {r['defect_free']:>6}/{r['count']:<2} {r['time']:9.3f}")
+                  f"{r['in_order']:>5}/{r['count']:<2} {r['defect_free']:>6}/{r['count']:<2} {r['time']:13.3f}")
 
 
 if __name__ == "__main__":
