@@ -34,9 +34,6 @@ def main(argv=None) -> int:
     except LinkageLabError as exc:
         print(f"linkage-lab: {exc}", file=sys.stderr)
         return 2
-    except NotImplementedError as exc:
-        print(f"linkage-lab: {exc}", file=sys.stderr)
-        return 2
     if args.json:
         json.dump(result.to_dict(), sys.stdout, indent=1)
         sys.stdout.write("\n")
