@@ -7,9 +7,12 @@ classification of defects):
   another: no continuous motion reaches all of them without taking the
   linkage apart;
 * **branch defect** -- the motion from one position to the next passes a dead
-  centre of the input link (for a rocking input, an end of its arc, where the
-  coupler and output links are collinear): driven by the input, the linkage
-  stalls there or flips to the other assembly branch;
+  centre of the driving link (for a rocking input, an end of its arc, where the
+  coupler and output links are collinear): driven there, the linkage stalls or
+  flips to the other assembly branch. A linkage whose input passes a dead
+  centre may still be driven by its output link (an RR output whose angle
+  runs one way over the whole motion); only when neither link can drive it is
+  it a branch defect;
 * **order defect** -- along the circuit the positions are not met in their
   input order.
 
@@ -49,7 +52,11 @@ class Defects:
     one_circuit : bool
         Every position is nearest to ``circuit`` (no circuit defect).
     branch_defect : bool
-        The motion between consecutive positions passes a dead centre of the input.
+        The motion between consecutive positions passes a dead centre of every link
+        that could drive it.
+    driver : str or None
+        "input", or "output" where only the output link drives the motion without
+        a dead centre; None with a branch defect.
     in_order : bool
         The positions are met in input order along the circuit (no order defect).
     direction : int
@@ -68,6 +75,7 @@ class Defects:
     direction: int
     travel: float
     transmission_angle: tuple[float, float] | None
+    driver: str | None = "input"
 
     @property
     def defect_free(self) -> bool:
@@ -85,7 +93,7 @@ class Defects:
         mu = self.transmission_angle
         return {"circuit": self.circuit, "position_circuits": list(self.position_circuits),
                 "one_circuit": self.one_circuit, "branch_defect": self.branch_defect,
-                "in_order": self.in_order, "defect_free": self.defect_free,
+                "in_order": self.in_order, "defect_free": self.defect_free, "driver": self.driver,
                 "direction": self.direction, "travel": self.travel,
                 "transmission_angle": None if mu is None else [float(mu[0]), float(mu[1])]}
 
@@ -142,8 +150,23 @@ def _crosses_dead_centre(circuit: Circuit, steps) -> bool:
     return False
 
 
-def transmission_angles(fourbar: FourBar, circuit: Circuit, s) -> np.ndarray | None:
+def _output_drives(fourbar: FourBar, circuit: Circuit, steps) -> bool:
+    """Whether an RR output's angle runs one way over the whole motion (no dead centre of its own)."""
+    out = fourbar.output
+    if out.type != "RR" or not steps:
+        return False
+    phi, sign = circuit.parameters(np.concatenate(steps))
+    B = fourbar.pivots(phi, sign)["moving"][1]
+    turn = np.diff(np.unwrap(np.angle(B - out.fixed_pivot)))
+    tol = 1e-12
+    return bool(np.all(turn >= -tol) or np.all(turn <= tol)) and abs(np.sum(turn)) < 2 * np.pi
+
+
+def transmission_angles(fourbar: FourBar, circuit: Circuit, s, driver: str = "input") -> np.ndarray | None:
     """Transmission angle μ in [0, π] at loop parameters ``s`` (None for an RP output).
+
+    Driven by the output link (``driver="output"``, RR only) the roles swap: μ is
+    the angle between the coupler and the input link.
 
     Examples
     --------
@@ -160,7 +183,9 @@ def transmission_angles(fourbar: FourBar, circuit: Circuit, s) -> np.ndarray | N
     conf = fourbar.pivots(phi, sign)
     A, B = conf["moving"]
     coupler = B - A
-    if out.type == "RR":
+    if driver == "output" and out.type == "RR":
+        coupler, link = A - B, A - fourbar.input.fixed_pivot
+    elif out.type == "RR":
         link = B - out.fixed_pivot
     else:  # PR: measured from the normal of the slider's line
         link = complex(out.line[0], out.line[1]) * np.ones_like(coupler)
@@ -213,8 +238,10 @@ def linkage_defects(fourbar: FourBar, circuit_index: int, circuit_errors: list[C
     s = circuit_errors[circuit_index].parameters
     in_order, direction, travel = loop_order(s)
     steps = _motion(circuit, s, in_order, direction)
-    branch = _crosses_dead_centre(circuit, steps)
-    mu = transmission_angles(fourbar, circuit, np.concatenate(steps)) if steps else None
+    driver = "input"
+    if _crosses_dead_centre(circuit, steps):
+        driver = "output" if _output_drives(fourbar, circuit, steps) else None
+    mu = transmission_angles(fourbar, circuit, np.concatenate(steps), driver or "input") if steps else None
     mu_range = None if mu is None or mu.size == 0 else (float(mu.min()), float(mu.max()))
-    return Defects(circuit_index, position_circuits, bool(on.all()), bool(branch), bool(in_order),
-                   int(direction), float(travel), mu_range)
+    return Defects(circuit_index, position_circuits, bool(on.all()), driver is None, bool(in_order),
+                   int(direction), float(travel), mu_range, driver)
