@@ -102,3 +102,24 @@ def test_defect_free_linkages_rank_first_and_are_reported(examples_dir, example)
         assert d["defect_free"] == (d["one_circuit"] and d["in_order"] and not d["branch_defect"])
         assert len(d["position_circuits"]) == len(result.problem.positions)
     json.dumps(data)
+
+
+def test_a_linkage_whose_input_passes_a_dead_centre_may_be_driven_by_its_output(examples_dir):
+    """Example 4's exact triple-rocker: its input turns back between positions 2 and 3, its output does not."""
+    from linkage_lab.fourbar import FourBar
+
+    p = load_problem(examples_dir / "example4.json")
+    link = min(synthesize(p).linkages, key=lambda l: l.score)
+    assert link.mean_path_error < 1e-9
+    d = link.defects
+    phi, _ = link.fourbar.circuits()[link.circuit].parameters(link.errors.parameters)
+    assert d.driver == "output" and not d.branch_defect and d.defect_free
+    assert not np.all(np.diff(np.unwrap(phi)) > 0) and not np.all(np.diff(np.unwrap(phi)) < 0)
+    # the same linkage built with the output as its input: no dead centre between the positions
+    swapped = FourBar(link.fourbar.output, link.fourbar.input)
+    errs = [circuit_errors(c, p.z, p.angles) for c in swapped.circuits()]
+    k = int(np.argmin([e.mean_path_error for e in errs]))
+    assert errs[k].mean_path_error < 1e-9
+    again = linkage_defects(swapped, k, errs, 1.0)
+    assert again.driver == "input" and again.defect_free
+    assert again.transmission_angle == pytest.approx(d.transmission_angle, abs=1e-3)  # sampled motion
