@@ -545,7 +545,7 @@ def msp_starts(problem: Problem, result, sets) -> list[_Start]:
     return starts
 
 
-def refine_result(problem: Problem, result, candidates: int = 4):
+def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool = False):
     """Refine the best ``candidates`` linkages of a result, and the MSP starts; keep what ranks better.
 
     A refined linkage replaces its start where it ranks better; one refined from
@@ -554,7 +554,7 @@ def refine_result(problem: Problem, result, candidates: int = 4):
     best. Refined linkages get new dyads, appended to ``result.dyads`` with the
     orientation set of their start; the linkages are ranked again.
     """
-    from .synthesis import rank_key
+    from .synthesis import _rank, rank_key
 
     size = result.frame.scale if result.frame is not None else 1.0
     z = problem.z
@@ -562,7 +562,8 @@ def refine_result(problem: Problem, result, candidates: int = 4):
     out = list(result.linkages)
     starts = [(k, l) for k, l in enumerate(result.linkages) if l.fourbar.output.type == "RR"][:candidates]
     if result.linkages and problem.n:
-        sets = range(len(result.orientation_sets)) if problem.mixed_constraints.count else [result.best_set]
+        every = all_sets or problem.mixed_constraints.count
+        sets = range(len(result.orientation_sets)) if every else [result.best_set]
         starts += [(None, s) for s in msp_starts(problem, result, sets)]
     for k, link in starts:
         top = min(out, key=rank_key) if out else None
@@ -581,7 +582,7 @@ def refine_result(problem: Problem, result, candidates: int = 4):
         else:
             continue
         _add_dyads(result, new)
-    result.linkages = sorted(out, key=rank_key)
+    result.linkages = _rank(out, problem, result.frame, result.notes)
     result.notes.append(f"refined {len(starts)} start(s) by nonlinear least squares "
                         "(input order, one circuit, MIC and MOC kept)")
     return result
@@ -619,12 +620,15 @@ def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds:
             break
         new.notes.append("solved again at the crank angles of the refined linkage, and refined")
         best = new
+    if best.linkages and not _free(best.best):
+        # no defect-free linkage yet: start from every candidate and every orientation set's input link
+        best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True)
     return polish(problem, best)
 
 
 def polish(problem: Problem, result, count: int = 2):
     """Refit the best ``count`` RR-RR linkages to the paper's mean distance (IRLS), where not exact."""
-    from .synthesis import rank_key
+    from .synthesis import _rank, rank_key
 
     size = result.frame.scale
     for k, link in enumerate(result.linkages[:count]):
@@ -637,5 +641,5 @@ def polish(problem: Problem, result, count: int = 2):
         if new is not None and rank_key(new) < rank_key(link):
             result.linkages[k] = new
             _add_dyads(result, new)
-    result.linkages.sort(key=rank_key)
+    result.linkages = _rank(result.linkages, problem, result.frame, result.notes)
     return result
