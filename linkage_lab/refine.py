@@ -573,8 +573,9 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         if refined is None:
             continue
         new = _as_linkage(result, link, *refined, span=span)
-        if new is None:
-            continue
+        start_score = link.errors.mean_path_error / size + (link.errors.max_angle_error or 0.0)
+        if new is None or new.score > start_score:
+            continue  # a refinement that fits worse than its start failed
         if k is not None and rank_key(new) < rank_key(link):
             out[k] = new
         elif k is None and (not out or rank_key(new) < min(rank_key(l) for l in out)):
@@ -596,6 +597,18 @@ def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds:
     the problem is solved again at them and the new candidates are refined, for
     at most ``rounds`` rounds while the best linkage improves (and has not met
     the positions to ``exact``, relative).
+
+    Examples
+    --------
+    Three exact poses and five path points of a random crank-rocker:
+
+    >>> from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+    >>> from linkage_lab.synthesis import synthesize
+    >>> rng = np.random.default_rng(2)
+    >>> p = sample_problem(random_grashof_fourbar(rng), 3, 5, rng)
+    >>> before, after = synthesize(p).best, synthesize(p, refine=True).best   # calls this function
+    >>> round(before.mean_path_error, 3), after.mean_path_error < 1e-12, after.defects.defect_free
+    (0.047, True, True)
     """
     from .synthesis import rank_key
 
