@@ -378,9 +378,9 @@ def refine_linkage(problem: Problem, linkage, size: float, max_nfev: int = 60, i
     def batch(F):
         """Residuals (without the travel term) for each row of full vectors F."""
         ph = F[:, 10:]
-        point, zeta, ratio = _pose(F, ph, sign)
         between = (ph[:, :-1, None] + np.diff(ph, axis=1)[:, :, None] * u).reshape(len(F), -1)
-        _, _, ratio_between = _pose(F, between, sign)
+        point, zeta, ratio = _pose(F, np.concatenate([ph, between], axis=1), sign)  # one call: less overhead
+        point, zeta, ratio_between, ratio = point[:, :N], zeta[:, :N], ratio[:, N:], ratio[:, :N]
         d = weights * (point - z) / size
         return np.concatenate([d.real, d.imag, ANGLE_WEIGHT * wrap_angle(zeta[:, pose] - angles),
                                ASSEMBLY_WEIGHT * np.maximum(ratio - 1, 0),
