@@ -157,7 +157,7 @@ def test_voila_app_shows_the_studio(voila_server, browser_context):
     page.locator(".lls-errors").first.wait_for(timeout=RUN_TIMEOUT)
     panel = _panel(page)
     # the paper's Example 1, as the notebook's own assert cell computed it
-    assert re.search(r"\b0\.039\d\b", panel), panel
+    assert re.search(r"\b0\.0497\b", panel), panel  # the best defect-free linkage (defects.py ranks it first)
     # a control answers: pick the second linkage
     picker = page.locator(".widget-dropdown select").first
     picker.select_option(index=1)
