@@ -253,6 +253,25 @@ def _discriminant(k, phi):
     return E**2 + F**2 - G**2
 
 
+_TRIG: dict = {}
+
+
+def _grid_discriminant(k, grid: int):
+    """The discriminant at φ = 2π i / grid, in real arithmetic from a cached table of cos φ, sin φ."""
+    if grid not in _TRIG:
+        phi = np.arange(grid) * TWO_PI / grid
+        _TRIG[grid] = (np.cos(phi), np.sin(phi))
+    c, s = _TRIG[grid]
+    A0, l, a_m, wa, wb, g, g0, gw, h = k
+    ax = A0.real + l * c
+    ay = A0.imag + l * s
+    wx, wy = wa * ax + wb.real, wa * ay + wb.imag
+    E = wx * g.real + wy * g.imag
+    F = wy * g.real - wx * g.imag
+    G = g0 + gw * (wx * wx + wy * wy) + (h.real * ax + h.imag * ay)
+    return E * E + F * F - G * G
+
+
 def _pose(k, phi, sign):
     """Coupler point and angle ζ at input angle φ on assembly sign ±1."""
     A, E, F, G = _closure(k, phi)
@@ -326,35 +345,30 @@ def trace_circuits(fourbars, grid: int = 720) -> list[list[Circuit]]:
     if todo:
         k = _coefficient_arrays(todo)
         phi = np.arange(grid) * TWO_PI / grid
-        ok = _discriminant(tuple(c[:, None] for c in k), phi[None, :]) >= 0
+        ok = _grid_discriminant(tuple(c[:, None] for c in k), grid) >= 0
         full, none = ok.all(axis=1), ~ok.any(axis=1)
-        edges = []  # (linkage, lo index) of each change of sign, walking from outside an arc
-        for i in np.flatnonzero(~full & ~none):
-            row = ok[i]
-            start = int(np.argmin(row))  # first grid point outside
-            okr = np.roll(row, -start)
-            okr = np.append(okr, okr[0])
-            for e in np.flatnonzero(okr[1:] != okr[:-1]):
-                edges.append((i, (start + e) % grid))
+        # each change of sign between grid points i and i + 1, in the order of a walk once around
+        # from the first grid point outside the arcs (so edges come in (on, off) pairs)
+        rows, cols = np.nonzero(ok != np.roll(ok, -1, axis=1))
+        start = np.argmin(ok, axis=1)  # first grid point outside
+        order = np.lexsort(((cols - start[rows]) % grid, rows))
+        rows, cols = rows[order], cols[order]
         ends = np.empty(0)
-        if edges:
-            idx = np.array(edges)
-            lo = phi[idx[:, 1]]
-            ends = _refine_edges(tuple(c[idx[:, 0]] for c in k), lo, lo + TWO_PI / grid)
-        j = 0
+        if len(rows):
+            lo = phi[cols]
+            ends = _refine_edges(tuple(c[rows] for c in k), lo, lo + TWO_PI / grid).tolist()
+        first = np.searchsorted(rows, np.arange(len(todo))).tolist()
+        last = np.searchsorted(rows, np.arange(len(todo)), side="right").tolist()
         for i, fb in enumerate(todo):
             if full[i]:
                 result = [Circuit(fb, None, 1), Circuit(fb, None, -1)]
-            elif none[i]:
-                result = []
             else:
                 result = []
-                while j < len(edges) and edges[j][0] == i:
-                    a, b = float(ends[j]), float(ends[j + 1])
+                for j in range(first[i], last[i], 2):
+                    a, b = ends[j], ends[j + 1]
                     if b <= a:
                         b += TWO_PI
                     result.append(Circuit(fb, (a, b)))
-                    j += 2
             fb._cache["circuits"] = result
     return [fb._cache["circuits"] for fb in fourbars]
 
@@ -493,15 +507,15 @@ class CircuitBatch:
         si = s[_nearest_samples(*self._sample_points(count), z)]
         h = 0.05 / count
         lo, hi = si - 1.0 / count, si + 1.0 / count
-        zz = z
+        zx, zy = z.real, z.imag
         for _ in range(newton_steps):
-            p, _ = self.at(np.stack([si, si + h, si - h]))
-            p0, pp, pm = p
-            d1 = (pp - pm) / (2 * h)
-            d2 = (pp - 2 * p0 + pm) / h**2
-            r = p0 - zz
-            g = r.real * d1.real + r.imag * d1.imag
-            H = d1.real**2 + d1.imag**2 + (r.real * d2.real + r.imag * d2.imag)
+            phi, sign = self.parameters(np.stack([si, si + h, si - h]))
+            (x0, xp, xm), (y0, yp, ym) = _points(self._k, np.cos(phi), np.sin(phi), sign)
+            d1x, d1y = (xp - xm) / (2 * h), (yp - ym) / (2 * h)
+            d2x, d2y = (xp - 2 * x0 + xm) / h**2, (yp - 2 * y0 + ym) / h**2
+            rx, ry = x0 - zx, y0 - zy
+            g = rx * d1x + ry * d1y
+            H = d1x * d1x + d1y * d1y + (rx * d2x + ry * d2y)
             step = np.where(H > 0, -g / np.where(H > 0, H, 1), 0.0)
             si = np.clip(si + step, lo, hi)
         return np.mod(si, 1.0)
