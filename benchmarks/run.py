@@ -47,16 +47,28 @@ EXAMPLE1 = ROOT / "data" / "examples" / "example1.json"
 
 
 # -- timing ------------------------------------------------------------------------------------
-def median_seconds(fn, repeats: int, warmup: int = 2) -> float:
-    """Median wall time of ``fn()`` over ``repeats`` runs."""
+class Timing(float):
+    """Median wall time over the repeats (the float), with the median CPU time of the process as ``cpu``.
+
+    On a shared machine wall time includes waiting for a core; CPU time does not.
+    """
+
+    cpu: float
+
+
+def median_seconds(fn, repeats: int, warmup: int = 2) -> Timing:
+    """Median wall and CPU time of ``fn()`` over ``repeats`` runs."""
     for _ in range(warmup):
         fn()
-    times = []
+    wall, cpu = [], []
     for _ in range(repeats):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         fn()
-        times.append(time.perf_counter() - t)
-    return float(np.median(times))
+        wall.append(time.perf_counter() - t)
+        cpu.append(time.process_time() - c)
+    out = Timing(np.median(wall))
+    out.cpu = float(np.median(cpu))
+    return out
 
 
 def fmt_time(seconds: float) -> str:
@@ -166,13 +178,14 @@ def batch_rows(quick: bool):
         z, a = np.tile(z, (copies, 1)), np.tile(a, (copies, 1))
         with one_core():
             t = median_seconds(lambda: solve_batch(z, a), 3 if quick else 5, warmup=1)
-        rate = len(z) / t
-        rows.append((f"d. batch solve_batch {shape}, {len(z)} problems, 1 core", f"{rate:,.0f} problems/s",
-                     f">= {target:,}/s", rate >= target))
+        rate, crate = len(z) / t, len(z) / t.cpu
+        rows.append((f"d. batch solve_batch {shape}, {len(z)} problems, 1 core", f"{rate:,.0f}/s", f"{crate:,.0f}/s",
+                     f">= {target:,}/s", rate >= target, crate >= target))
         small = solve_batch(z[:100], a[:100])
         with one_core():
             te = median_seconds(lambda: small.evaluate(), 1 if quick else 3, warmup=1)
-        rows.append((f"   + evaluate (pairs, circuits, errors) {shape}", f"{100 / te:,.0f} problems/s", "", None))
+        rows.append((f"   + evaluate (pairs, circuits, errors) {shape}", f"{100 / te:,.0f}/s", f"{100 / te.cpu:,.0f}/s",
+                     "", None, None))
     return rows
 
 
@@ -264,10 +277,10 @@ def ours(problem):
 
 
 def comparison_rows(quick: bool):
-    """(problem, method, seconds per problem, mean path error, max angle error) rows."""
+    """(problem, method, CPU seconds per problem, mean path error, max angle error, score, note) rows."""
     rng = np.random.default_rng(19)
     sets = {"(5, 0) exact": [p for _, p in shape_problems(5, 0, 3 if quick else 6, rng)],
-            "(5, 0) noisy": [p for _, p in shape_problems(5, 0, 3 if quick else 6, rng, noise=0.02)],
+            "(5, 0) perturbed": [p for _, p in shape_problems(5, 0, 3 if quick else 6, rng, noise=0.02)],
             "(5, 7) noisy": [p for _, p in shape_problems(5, 7, 3 if quick else 6, rng, noise=0.02)],
             "Example 1": [load_problem(EXAMPLE1)]}
     starts = 10 if quick else 20
@@ -278,11 +291,11 @@ def comparison_rows(quick: bool):
     for name, problems in sets.items():
         for label, fn, repeats in methods:
             if fn(problems[0]) is None:
-                rows.append((name, label, None, None, None, "not installed (pip install -e '.[bench]')"))
+                rows.append((name, label, None, None, None, None, "not installed (pip install -e '.[bench]')"))
                 continue
-            t = np.median([median_seconds(lambda: fn(p), repeats, warmup=0) for p in problems])
-            errs = np.array([fn(p)[:2] for p in problems], dtype=float)
-            rows.append((name, label, t, np.median(errs[:, 0]), np.median(errs[:, 1]),
+            t = np.median([median_seconds(lambda: fn(p), repeats, warmup=0).cpu for p in problems])
+            errs = np.array([fn(p)[:3] for p in problems], dtype=float)
+            rows.append((name, label, t, np.median(errs[:, 0]), np.median(errs[:, 1]), np.median(errs[:, 2]),
                          f"no linkage in {int(np.isinf(errs[:, 0]).sum())} of {len(problems)}"
                          if np.isinf(errs[:, 0]).any() else ""))
     # path synthesis on four points: the practical range of pylinkage's path generation
@@ -290,11 +303,11 @@ def comparison_rows(quick: bool):
             for _, p in shape_problems(5, 0, 2 if quick else 3, rng)]
     for label, fn in (("linkage-lab synthesize", ours), ("pylinkage path_generation", pylinkage_path)):
         if fn(path[0]) is None:
-            rows.append(("(0, 4) path", label, None, None, None, "not installed (pip install -e '.[bench]')"))
+            rows.append(("(0, 4) path", label, None, None, None, None, "not installed (pip install -e '.[bench]')"))
             continue
-        t = np.median([median_seconds(lambda: fn(p), 1, warmup=0) for p in path])
-        errs = np.array([fn(p)[:2] for p in path], dtype=float)
-        rows.append(("(0, 4) path", label, t, np.median(errs[:, 0]), np.nan,
+        t = np.median([median_seconds(lambda: fn(p), 1, warmup=0).cpu for p in path])
+        errs = np.array([fn(p)[:3] for p in path], dtype=float)
+        rows.append(("(0, 4) path", label, t, np.median(errs[:, 0]), np.nan, np.median(errs[:, 2]),
                      f"no linkage in {int(np.isinf(errs[:, 0]).sum())} of {len(path)}"
                      if np.isinf(errs[:, 0]).any() else ""))
     return rows
@@ -339,38 +352,47 @@ def main(argv=None) -> int:
     print()
     problem = load_problem(EXAMPLE1)
     rows = []
-    t = median_seconds(lambda: synthesize(problem), repeats)
-    rows.append(("a. Example 1, full synthesis", fmt_time(t), "<= 2 ms", t <= 2e-3))
-    t = median_seconds(lambda: algebraic_part(problem), repeats)
-    rows.append(("a. Example 1, algebraic part (fit, MSP, SVD, pencil, dyads)", fmt_time(t), "<= 300 us", t <= 300e-6))
+
+    def timed(name, t, target, limit):
+        if t is None:
+            return (name, "", "", target, None, None)
+        return (name, fmt_time(t), fmt_time(t.cpu), target, t <= limit, t.cpu <= limit)
+
+    rows.append(timed("a. Example 1, full synthesis", median_seconds(lambda: synthesize(problem), repeats),
+                      "<= 2 ms", 2e-3))
+    rows.append(timed("a. Example 1, algebraic part (fit, MSP, SVD, pencil, dyads)",
+                      median_seconds(lambda: algebraic_part(problem), repeats), "<= 300 us", 300e-6))
     t, why = refine_time(problem, 5 if args.quick else 20)
-    rows.append(("b. Example 1, refine=True", fmt_time(t) if t is not None else why, "<= 50 ms",
-                 None if t is None else t <= 50e-3))
+    rows.append(timed("b. Example 1, refine=True", t, "<= 50 ms", 50e-3) if t is not None else
+                ("b. Example 1, refine=True", why, "", "<= 50 ms", None, None))
     t, why = studio_time(10 if args.quick else 40)
-    rows.append(("c. studio update (re-synthesis + redraw)", fmt_time(t) if t is not None else why, "<= 50 ms",
-                 None if t is None else t <= 50e-3))
+    rows.append(("c. studio update (re-synthesis + redraw)", fmt_time(t), "", "<= 50 ms", t <= 50e-3, None)
+                if t is not None else ("c. studio update (re-synthesis + redraw)", why, "", "<= 50 ms", None, None))
     rows += batch_rows(args.quick)
     width = max(len(r[0]) for r in rows)
-    print(f"{'task':<{width}}  {'median':>22}  {'target':>12}  met")
-    for name, value, target, met in rows:
-        flag = "" if met is None else ("yes" if met else "NO")
-        print(f"{name:<{width}}  {value:>22}  {target:>12}  {flag}")
+    flag = lambda met: "" if met is None else ("yes" if met else "NO")
+    print(f"{'task':<{width}}  {'wall median':>14}  {'CPU median':>11}  {'target':>12}  met (wall / CPU)")
+    for name, wall, cpu, target, met, cmet in rows:
+        if cpu == "" and wall and not wall[0].isdigit():  # a 'not available' note
+            print(f"{name:<{width}}  {wall}")
+            continue
+        print(f"{name:<{width}}  {wall:>14}  {cpu:>11}  {target:>12}  {flag(met)} / {flag(cmet)}")
     if not args.skip_compare:
         print()
-        print("e. the same problems solved otherwise (median per problem; errors: median over the problems, "
-              "each method's best linkage by the same score)")
+        print("e. the same problems solved otherwise: median CPU time per problem, and the median over the "
+              "problems of each method's best linkage (same score: mean path error / RMS radius + max angle error)")
         crow = comparison_rows(args.quick)
-        print(f"{'problems':<13} {'method':<38} {'time':>10} {'ratio':>8} {'mean path err':>14} "
-              f"{'max angle err':>14}  note")
+        print(f"{'problems':<16} {'method':<38} {'CPU time':>10} {'ratio':>8} {'mean path err':>14} "
+              f"{'max angle err':>14} {'score':>10}  note")
         base = {}
-        for name, label, t, e1, e2, note in crow:
+        for name, label, t, e1, e2, sc, note in crow:
             if label.startswith("linkage-lab") and t is not None:
                 base[name] = t
             if t is None:
-                print(f"{name:<13} {label:<38} {'-':>10} {'-':>8} {'-':>14} {'-':>14}  {note}")
+                print(f"{name:<16} {label:<38} {'-':>10} {'-':>8} {'-':>14} {'-':>14} {'-':>10}  {note}")
                 continue
             ratio = t / base[name] if name in base else float("nan")
-            print(f"{name:<13} {label:<38} {fmt_time(t):>10} {ratio:>7.0f}x {e1:>14.3g} {e2:>14.3g}  {note}")
+            print(f"{name:<16} {label:<38} {fmt_time(t):>10} {ratio:>7.0f}x {e1:>14.3g} {e2:>14.3g} {sc:>10.3g}  {note}")
     if args.profile:
         print()
         print(profile_example1())
