@@ -517,5 +517,9 @@ class CircuitBatch:
             g = rx * d1x + ry * d1y
             H = d1x * d1x + d1y * d1y + (rx * d2x + ry * d2y)
             step = np.where(H > 0, -g / np.where(H > 0, H, 1), 0.0)
-            si = np.clip(si + step, lo, hi)
+            new = np.clip(si + step, lo, hi)
+            moved = np.abs(new - si).max()
+            si = new
+            if moved <= 1e-11:  # converged everywhere (steps are at round-off, ~1e-12, from here on)
+                break
         return np.mod(si, 1.0)
