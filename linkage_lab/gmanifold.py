@@ -111,7 +111,7 @@ def fit_manifold(A: np.ndarray, C: np.ndarray | None = None) -> ManifoldFit:
     dim = N.shape[1]
     if AN.shape[0] < dim:
         AN = np.vstack([AN, np.zeros((dim - AN.shape[0], dim))])
-    _, s, Vt = np.linalg.svd(AN)
+    _, s, Vt = np.linalg.svd(AN, full_matrices=False)
     Y = Vt[-3:].T
     pencil = (N @ Y) * _COLUMN_SCALE[:, None]
     pencil, _ = np.linalg.qr(pencil)
@@ -174,20 +174,34 @@ def _solve3(J, b):
 
 
 def _polish(x: np.ndarray, Q1: np.ndarray, Q2: np.ndarray, steps: int = 4) -> np.ndarray:
-    """Gauss-Newton on x^T Q1 x = x^T Q2 x = 0 with |x| = 1 (3-vectors, in plain floats)."""
+    """Gauss-Newton on x^T Q1 x = x^T Q2 x = 0 with |x| = 1 (3-vectors, in plain floats).
+
+    A step is taken only while it lowers the residual: at a double root J is
+    singular, so the better point is kept and the polish never steps away.
+    """
     A, B = Q1.tolist(), Q2.tolist()
+
+    def residual(v):
+        a = [A[i][0] * v[0] + A[i][1] * v[1] + A[i][2] * v[2] for i in range(3)]
+        b = [B[i][0] * v[0] + B[i][1] * v[1] + B[i][2] * v[2] for i in range(3)]
+        return a, b, a[0] * v[0] + a[1] * v[1] + a[2] * v[2], b[0] * v[0] + b[1] * v[1] + b[2] * v[2]
+
     n = math.sqrt(sum(v * v for v in x.tolist()))
     x = [v / n for v in x.tolist()]
+    a, b, f1, f2 = residual(x)
+    best = math.hypot(f1, f2)
     for _ in range(steps):
-        a = [A[i][0] * x[0] + A[i][1] * x[1] + A[i][2] * x[2] for i in range(3)]
-        b = [B[i][0] * x[0] + B[i][1] * x[1] + B[i][2] * x[2] for i in range(3)]
-        F = (a[0] * x[0] + a[1] * x[1] + a[2] * x[2], b[0] * x[0] + b[1] * x[1] + b[2] * x[2], 0.0)
-        dx = _solve3(([2 * v for v in a], [2 * v for v in b], x), (-F[0], -F[1], -F[2]))
+        dx = _solve3(([2 * v for v in a], [2 * v for v in b], x), (-f1, -f2, 0.0))
         if dx is None:
             break
-        x = [x[i] + dx[i] for i in range(3)]
-        n = math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
-        x = [v / n for v in x]
+        y = [x[i] + dx[i] for i in range(3)]
+        n = math.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2])
+        y = [v / n for v in y]
+        ya, yb, g1, g2 = residual(y)
+        r = math.hypot(g1, g2)
+        if not r < best:
+            break
+        x, a, b, f1, f2, best = y, ya, yb, g1, g2, r
     return np.array(x)
 
 

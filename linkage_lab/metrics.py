@@ -115,4 +115,58 @@ def circuit_errors_many(circuits, z, angles, chunk: int = 128) -> list[CircuitEr
               zip(np.where(valid, np.abs(diff), -np.inf).max(axis=1, initial=-np.inf).tolist(), valid.any(axis=1))]
     for e, mean, mx in zip(out, means, maxima):
         e.__dict__["mean_path_error"], e.__dict__["max_angle_error"] = mean, mx
+    # A pose met exactly in position but not in angle may sit where the coupler curve runs
+    # over itself (a slider's pin runs out and back): take the branch that matches its angle.
+    pose = ~np.isnan(angles)
+    if pose.any():
+        zz = np.broadcast_to(z, path.shape)
+        pp = np.broadcast_to(pose, path.shape)
+        tie = pp & (path <= 1e-9 * (1 + np.abs(zz))) & (np.abs(np.nan_to_num(diff)) > 1e-9)
+        for i in np.flatnonzero(tie.any(axis=1)):
+            out[i] = _single_circuit_errors(circuits[i], zz[i], angles if angles.ndim == 1 else angles[i])
     return out
+
+
+def _single_circuit_errors(circuit: Circuit, z: np.ndarray, angles: np.ndarray) -> CircuitErrors:
+    """Errors of one circuit with each pose taken on the branch matching its angle."""
+    s = circuit.nearest(z)
+    pose = ~np.isnan(angles)
+    s = s.copy()
+    s[pose] = _matching_branch(circuit, z[pose], angles[pose])
+    point, zeta = circuit.at(s)
+    diff = np.where(np.isnan(angles), np.nan, wrap_angle(np.nan_to_num(angles) - zeta))
+    return CircuitErrors(np.abs(point - z), diff, s, point, zeta)
+
+
+def _matching_branch(circuit: Circuit, z: np.ndarray, angles: np.ndarray, count: int = 720) -> np.ndarray:
+    """Loop parameter of the configuration nearest to each pose, on the branch that matches its angle.
+
+    A coupler curve may run over itself: a slider's pin, or any point of a
+    Cardan motion, runs out and back along one segment, so a pose is passed
+    twice, at the same point with two different angles. "The nearest
+    configuration" is then a tie; of the local minima of the distance that are
+    within one sample spacing of the nearest one, the one whose coupler angle is
+    closest to the pose's is taken. With a single branch near the pose this is
+    the nearest configuration, found as :meth:`Circuit.nearest` finds it.
+    """
+    S, P, Z = circuit.sample(count)
+    spacing = float(np.max(np.abs(np.diff(P, append=P[:1]))))
+    d = np.abs(P[None, :] - z[:, None])
+    local_min = (d <= np.roll(d, 1, axis=1)) & (d <= np.roll(d, -1, axis=1))
+    near = local_min & (d <= d.min(axis=1, keepdims=True) + spacing)
+    miss = np.where(near, np.abs(wrap_angle(angles[:, None] - Z[None, :])), np.inf)
+    k = np.where(near.any(axis=1), np.argmin(miss, axis=1), np.argmin(d, axis=1))
+    si = S[k]
+    h = 0.05 / count
+    lo, hi = si - 1.0 / count, si + 1.0 / count
+    for _ in range(6):  # Newton on |P(s) - z|^2, as in Circuit.nearest
+        p0, _ = circuit.at(si)
+        pp, _ = circuit.at(si + h)
+        pm, _ = circuit.at(si - h)
+        d1 = (pp - pm) / (2 * h)
+        d2 = (pp - 2 * p0 + pm) / h**2
+        g = np.real(np.conj(p0 - z) * d1)
+        H = np.abs(d1) ** 2 + np.real(np.conj(p0 - z) * d2)
+        step = np.where(H > 0, -g / np.where(H > 0, H, 1), 0.0)
+        si = np.clip(si + step, lo, hi)
+    return np.mod(si, 1.0)

@@ -1,7 +1,9 @@
 """The optimized code gives what the code before the optimizations gave.
 
 ``tests/data/perf_reference.json`` was written by ``benchmarks/make_reference.py``
-on main at 07e032e, before any optimization: every dyad and every linkage (its
+from the unoptimized code (main at 3fe830f, with the robustness work merged and its
+branch-matching of poses applied only where a pose is met exactly in position: an
+exact tie), before any optimization: every dyad and every linkage (its
 dyads, circuit, Grashof type and errors) of the paper's examples and of random
 exact problems. Linkages are matched by (dyads, circuit), since near-ties in the
 score may swap places at round-off.
