@@ -276,6 +276,8 @@ def intersect_pencil(pencil: np.ndarray, tol: float = 1e-9) -> list[np.ndarray]:
             D, other = (Q1 + mu * Q2, Q2) if abs(mu) <= 1 else (Q1 / mu + Q2, Q1)
         pts = _conic_points(D, other, tol)
         candidates.append((len(pts), pts))
+        if len(pts) == 4:  # no member has more: the choice below would be this one
+            break
     if not candidates:
         return []
     # the degenerate member with the most real points sees them all
