@@ -301,6 +301,30 @@ def _points(k, cos_phi, sin_phi, sign):
     return ax - (a_m.real * cz - a_m.imag * sz), ay - (a_m.real * sz + a_m.imag * cz)
 
 
+def _point_halves(k, cos_phi, sin_phi):
+    """The coupler point split by assembly sign: x = xb + sign xd, y = yb + sign yd.
+
+    With e + jf = (E + jF)/R and c = G/R clipped, the point of :func:`_points` is
+    A - a_m (e + jf)(c + j sign sqrt(1 - c²)); the two signs share everything but
+    the last product, so a full-turn linkage's two circuits cost little more than one.
+    """
+    A0, l, a_m, wa, wb, g, g0, gw, h = k
+    ax = A0.real + l * cos_phi
+    ay = A0.imag + l * sin_phi
+    wx, wy = wa * ax + wb.real, wa * ay + wb.imag
+    E = wx * g.real + wy * g.imag
+    F = wy * g.real - wx * g.imag
+    G = g0 + gw * (wx * wx + wy * wy) + (h.real * ax + h.imag * ay)
+    R = np.sqrt(E * E + F * F)
+    R = np.where(R > 0, R, 1.0)
+    c = np.clip(G / R, -1.0, 1.0)
+    sq = np.sqrt(1.0 - c * c)
+    e, f = E / R, F / R
+    u = a_m.real * e - a_m.imag * f
+    v = a_m.real * f + a_m.imag * e
+    return ax - c * u, sq * v, ay - c * v, -sq * u
+
+
 def _refine_edges(k, lo, hi, steps: int = 5):
     """Where the discriminant changes sign in [lo, hi], for many brackets at once.
 
@@ -451,6 +475,13 @@ class CircuitBatch:
         arcs = np.array([c.arc if c.arc is not None else (0.0, 0.0) for c in self.circuits], dtype=float)
         arcs = arcs.reshape(-1, 2)
         self._a, self._b = arcs[:, :1], arcs[:, 1:]
+        # the full-turn circuits' linkages, each once (a linkage's two circuits share its closure)
+        rows = np.flatnonzero(self._full[:, 0])
+        first: dict[int, int] = {}
+        of = [first.setdefault(id(self.circuits[r].linkage), len(first)) for r in rows]
+        firsts = rows[[of.index(i) for i in range(len(first))]] if len(first) else rows[:0]
+        self._full_of = np.array(of, dtype=int)
+        self._full_k = tuple(c[firsts] for c in self._k)
 
     def __len__(self) -> int:
         return len(self.circuits)
@@ -478,19 +509,19 @@ class CircuitBatch:
         """
         grid = _sample_grid(count)
         C = len(self.circuits)
+        X, Y = np.empty((C, count)), np.empty((C, count))
         full = self._full[:, 0]
-        cos_phi = np.empty((C, count))
-        sin_phi = np.empty((C, count))
-        sign = np.empty((C, count))
-        cos_phi[full], sin_phi[full] = grid["cos"], grid["sin"]
-        sign[full] = self._sign[full]
+        if full.any():  # each full-turn linkage once, then its circuits by sign
+            xb, xd, yb, yd = _point_halves(self._full_k, grid["cos"], grid["sin"])
+            u, sign = self._full_of, self._sign[full]
+            X[full] = xb[u] + sign * xd[u]
+            Y[full] = yb[u] + sign * yd[u]
         arc = ~full
         if arc.any():
             a, b = self._a[arc], self._b[arc]
             phi = a + (b - a) * grid["w"]
-            cos_phi[arc], sin_phi[arc] = np.cos(phi), np.sin(phi)
-            sign[arc] = grid["arc_sign"]
-        return _points(self._k, cos_phi, sin_phi, sign)
+            X[arc], Y[arc] = _points(tuple(c[arc] for c in self._k), np.cos(phi), np.sin(phi), grid["arc_sign"])
+        return X, Y
 
     def nearest(self, z, count: int = 720, newton_steps: int = 6) -> np.ndarray:
         """Loop parameters (circuits, points) of the coupler point nearest to each of ``z``.
