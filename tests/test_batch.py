@@ -93,3 +93,48 @@ def test_refuses_what_it_cannot_solve():
     q = Problem(p.positions[:4])
     with pytest.raises(ProblemError, match="shape"):
         stack_problems([p, q])
+
+
+# -- the stacked machinery underneath ------------------------------------------------------------
+def test_pruned_nearest_sample_search_is_the_brute_force_argmin():
+    from linkage_lab.fourbar import _nearest_samples
+
+    rng = np.random.default_rng(4)
+    t = np.arange(720) / 720
+    for block in (24, 16, 7):  # 7 does not divide 720: the brute-force path
+        curves = (rng.normal(size=(30, 1)) + 1j * rng.normal(size=(30, 1))) * np.exp(2j * np.pi * t) \
+            + 0.4 * rng.normal(size=(30, 1)) * np.exp(-6j * np.pi * t) + rng.normal(size=(30, 1))
+        z = rng.normal(size=(30, 9)) * 2 + 1j * rng.normal(size=(30, 9))
+        z[:, 0] = curves[:, 100]  # on a sample exactly
+        brute = np.argmin(np.abs(curves[:, None, :] - z[:, :, None]), axis=2)
+        fast = _nearest_samples(curves.real.copy(), curves.imag.copy(), z, block)
+        d = lambda k: np.abs(np.take_along_axis(curves, k, 1) - z)
+        np.testing.assert_allclose(d(fast), d(brute), rtol=0, atol=1e-15)
+
+
+def test_stacked_circuits_agree_with_each_circuit_on_its_own():
+    from linkage_lab.fourbar import CircuitBatch
+    from linkage_lab.metrics import circuit_errors, circuit_errors_many
+
+    cases = problems(5, 7, 4, seed=9, noise=0.05)
+    circuits = [c for fb, _ in cases for c in fb.circuits()]
+    z = np.array([p.z for fb, p in cases for _ in fb.circuits()])
+    a = np.array([p.angles for fb, p in cases for _ in fb.circuits()])
+    many = circuit_errors_many(circuits, z, a, chunk=3)  # chunks, and one row of positions per circuit
+    for c, zi, ai, e in zip(circuits, z, a, many):
+        one = circuit_errors(c, zi, ai)
+        np.testing.assert_allclose(e.path_errors, one.path_errors, atol=1e-12)
+        assert e.mean_path_error == pytest.approx(one.mean_path_error, abs=1e-12)
+    assert CircuitBatch(circuits[:2]).nearest(cases[0][1].z).shape == (2, 12)
+
+
+def test_heap_slack_can_be_switched_off():
+    import subprocess
+    import sys
+
+    code = "import linkage_lab.fourbar, linkage_lab._alloc as a; print(a._applied)"
+    off = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env={**__import__("os").environ, "LINKAGE_LAB_MALLOC_TOP_PAD": "0"})
+    assert off.stdout.strip() == "0"
+    on = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert int(on.stdout.strip()) in (0, 32 << 20)  # 0 where the C library is not glibc
