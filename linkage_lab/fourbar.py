@@ -551,6 +551,6 @@ class CircuitBatch:
             new = np.clip(si + step, lo, hi)
             moved = np.abs(new - si).max()
             si = new
-            if moved <= 1e-11:  # converged everywhere (steps are at round-off, ~1e-12, from here on)
+            if moved <= 1e-7:  # quadratic convergence: the next step would move s by ~1e-12
                 break
         return np.mod(si, 1.0)
