@@ -253,6 +253,25 @@ def _discriminant(k, phi):
     return E**2 + F**2 - G**2
 
 
+_TRIG: dict = {}
+
+
+def _grid_discriminant(k, grid: int):
+    """The discriminant at φ = 2π i / grid, in real arithmetic from a cached table of cos φ, sin φ."""
+    if grid not in _TRIG:
+        phi = np.arange(grid) * TWO_PI / grid
+        _TRIG[grid] = (np.cos(phi), np.sin(phi))
+    c, s = _TRIG[grid]
+    A0, l, a_m, wa, wb, g, g0, gw, h = k
+    ax = A0.real + l * c
+    ay = A0.imag + l * s
+    wx, wy = wa * ax + wb.real, wa * ay + wb.imag
+    E = wx * g.real + wy * g.imag
+    F = wy * g.real - wx * g.imag
+    G = g0 + gw * (wx * wx + wy * wy) + (h.real * ax + h.imag * ay)
+    return E * E + F * F - G * G
+
+
 def _pose(k, phi, sign):
     """Coupler point and angle ζ at input angle φ on assembly sign ±1."""
     A, E, F, G = _closure(k, phi)
@@ -280,6 +299,30 @@ def _points(k, cos_phi, sin_phi, sign):
     sb = sign * np.sqrt(1.0 - c * c)
     cz, sz = (E * c - F * sb) / R, (F * c + E * sb) / R
     return ax - (a_m.real * cz - a_m.imag * sz), ay - (a_m.real * sz + a_m.imag * cz)
+
+
+def _point_halves(k, cos_phi, sin_phi):
+    """The coupler point split by assembly sign: x = xb + sign xd, y = yb + sign yd.
+
+    With e + jf = (E + jF)/R and c = G/R clipped, the point of :func:`_points` is
+    A - a_m (e + jf)(c + j sign sqrt(1 - c²)); the two signs share everything but
+    the last product, so a full-turn linkage's two circuits cost little more than one.
+    """
+    A0, l, a_m, wa, wb, g, g0, gw, h = k
+    ax = A0.real + l * cos_phi
+    ay = A0.imag + l * sin_phi
+    wx, wy = wa * ax + wb.real, wa * ay + wb.imag
+    E = wx * g.real + wy * g.imag
+    F = wy * g.real - wx * g.imag
+    G = g0 + gw * (wx * wx + wy * wy) + (h.real * ax + h.imag * ay)
+    R = np.sqrt(E * E + F * F)
+    R = np.where(R > 0, R, 1.0)
+    c = np.clip(G / R, -1.0, 1.0)
+    sq = np.sqrt(1.0 - c * c)
+    e, f = E / R, F / R
+    u = a_m.real * e - a_m.imag * f
+    v = a_m.real * f + a_m.imag * e
+    return ax - c * u, sq * v, ay - c * v, -sq * u
 
 
 def _refine_edges(k, lo, hi, steps: int = 5):
@@ -326,35 +369,30 @@ def trace_circuits(fourbars, grid: int = 720) -> list[list[Circuit]]:
     if todo:
         k = _coefficient_arrays(todo)
         phi = np.arange(grid) * TWO_PI / grid
-        ok = _discriminant(tuple(c[:, None] for c in k), phi[None, :]) >= 0
+        ok = _grid_discriminant(tuple(c[:, None] for c in k), grid) >= 0
         full, none = ok.all(axis=1), ~ok.any(axis=1)
-        edges = []  # (linkage, lo index) of each change of sign, walking from outside an arc
-        for i in np.flatnonzero(~full & ~none):
-            row = ok[i]
-            start = int(np.argmin(row))  # first grid point outside
-            okr = np.roll(row, -start)
-            okr = np.append(okr, okr[0])
-            for e in np.flatnonzero(okr[1:] != okr[:-1]):
-                edges.append((i, (start + e) % grid))
+        # each change of sign between grid points i and i + 1, in the order of a walk once around
+        # from the first grid point outside the arcs (so edges come in (on, off) pairs)
+        rows, cols = np.nonzero(ok != np.roll(ok, -1, axis=1))
+        start = np.argmin(ok, axis=1)  # first grid point outside
+        order = np.lexsort(((cols - start[rows]) % grid, rows))
+        rows, cols = rows[order], cols[order]
         ends = np.empty(0)
-        if edges:
-            idx = np.array(edges)
-            lo = phi[idx[:, 1]]
-            ends = _refine_edges(tuple(c[idx[:, 0]] for c in k), lo, lo + TWO_PI / grid)
-        j = 0
+        if len(rows):
+            lo = phi[cols]
+            ends = _refine_edges(tuple(c[rows] for c in k), lo, lo + TWO_PI / grid).tolist()
+        first = np.searchsorted(rows, np.arange(len(todo))).tolist()
+        last = np.searchsorted(rows, np.arange(len(todo)), side="right").tolist()
         for i, fb in enumerate(todo):
             if full[i]:
                 result = [Circuit(fb, None, 1), Circuit(fb, None, -1)]
-            elif none[i]:
-                result = []
             else:
                 result = []
-                while j < len(edges) and edges[j][0] == i:
-                    a, b = float(ends[j]), float(ends[j + 1])
+                for j in range(first[i], last[i], 2):
+                    a, b = ends[j], ends[j + 1]
                     if b <= a:
                         b += TWO_PI
                     result.append(Circuit(fb, (a, b)))
-                    j += 2
             fb._cache["circuits"] = result
     return [fb._cache["circuits"] for fb in fourbars]
 
@@ -437,6 +475,13 @@ class CircuitBatch:
         arcs = np.array([c.arc if c.arc is not None else (0.0, 0.0) for c in self.circuits], dtype=float)
         arcs = arcs.reshape(-1, 2)
         self._a, self._b = arcs[:, :1], arcs[:, 1:]
+        # the full-turn circuits' linkages, each once (a linkage's two circuits share its closure)
+        rows = np.flatnonzero(self._full[:, 0])
+        first: dict[int, int] = {}
+        of = [first.setdefault(id(self.circuits[r].linkage), len(first)) for r in rows]
+        firsts = rows[[of.index(i) for i in range(len(first))]] if len(first) else rows[:0]
+        self._full_of = np.array(of, dtype=int)
+        self._full_k = tuple(c[firsts] for c in self._k)
 
     def __len__(self) -> int:
         return len(self.circuits)
@@ -464,19 +509,19 @@ class CircuitBatch:
         """
         grid = _sample_grid(count)
         C = len(self.circuits)
+        X, Y = np.empty((C, count)), np.empty((C, count))
         full = self._full[:, 0]
-        cos_phi = np.empty((C, count))
-        sin_phi = np.empty((C, count))
-        sign = np.empty((C, count))
-        cos_phi[full], sin_phi[full] = grid["cos"], grid["sin"]
-        sign[full] = self._sign[full]
+        if full.any():  # each full-turn linkage once, then its circuits by sign
+            xb, xd, yb, yd = _point_halves(self._full_k, grid["cos"], grid["sin"])
+            u, sign = self._full_of, self._sign[full]
+            X[full] = xb[u] + sign * xd[u]
+            Y[full] = yb[u] + sign * yd[u]
         arc = ~full
         if arc.any():
             a, b = self._a[arc], self._b[arc]
             phi = a + (b - a) * grid["w"]
-            cos_phi[arc], sin_phi[arc] = np.cos(phi), np.sin(phi)
-            sign[arc] = grid["arc_sign"]
-        return _points(self._k, cos_phi, sin_phi, sign)
+            X[arc], Y[arc] = _points(tuple(c[arc] for c in self._k), np.cos(phi), np.sin(phi), grid["arc_sign"])
+        return X, Y
 
     def nearest(self, z, count: int = 720, newton_steps: int = 6) -> np.ndarray:
         """Loop parameters (circuits, points) of the coupler point nearest to each of ``z``.
@@ -493,15 +538,19 @@ class CircuitBatch:
         si = s[_nearest_samples(*self._sample_points(count), z)]
         h = 0.05 / count
         lo, hi = si - 1.0 / count, si + 1.0 / count
-        zz = z
+        zx, zy = z.real, z.imag
         for _ in range(newton_steps):
-            p, _ = self.at(np.stack([si, si + h, si - h]))
-            p0, pp, pm = p
-            d1 = (pp - pm) / (2 * h)
-            d2 = (pp - 2 * p0 + pm) / h**2
-            r = p0 - zz
-            g = r.real * d1.real + r.imag * d1.imag
-            H = d1.real**2 + d1.imag**2 + (r.real * d2.real + r.imag * d2.imag)
+            phi, sign = self.parameters(np.stack([si, si + h, si - h]))
+            (x0, xp, xm), (y0, yp, ym) = _points(self._k, np.cos(phi), np.sin(phi), sign)
+            d1x, d1y = (xp - xm) / (2 * h), (yp - ym) / (2 * h)
+            d2x, d2y = (xp - 2 * x0 + xm) / h**2, (yp - 2 * y0 + ym) / h**2
+            rx, ry = x0 - zx, y0 - zy
+            g = rx * d1x + ry * d1y
+            H = d1x * d1x + d1y * d1y + (rx * d2x + ry * d2y)
             step = np.where(H > 0, -g / np.where(H > 0, H, 1), 0.0)
-            si = np.clip(si + step, lo, hi)
+            new = np.clip(si + step, lo, hi)
+            moved = np.abs(new - si).max()
+            si = new
+            if moved <= 1e-7:  # quadratic convergence: the next step would move s by ~1e-12
+                break
         return np.mod(si, 1.0)

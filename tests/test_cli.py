@@ -4,8 +4,7 @@ import sys
 
 import pytest
 
-from linkage_lab import load_problem
-from linkage_lab.synthesis import synthesize
+from linkage_lab import load_problem, synthesize
 
 PAPER = {"example1": (0.0694, 0.0736), "example2": (0.0226, 0.0106),
          "example3": (0.0948, 0.0389), "example4": (0.0026, 0.0005)}
