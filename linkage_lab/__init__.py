@@ -7,7 +7,8 @@ Path and Orientation Data", ASME J. Mechanisms Robotics 11 (2019).
 
 from .errors import LinkageLabError, ProblemError, UnderconstrainedError
 from .problem import Problem, Position, load_problem, save_problem
+from .synthesis import SynthesisResult, classify, synthesize
 
 __version__ = "0.1.0"
 __all__ = ["LinkageLabError", "ProblemError", "UnderconstrainedError", "Problem", "Position",
-           "load_problem", "save_problem", "__version__"]
+           "load_problem", "save_problem", "synthesize", "classify", "SynthesisResult", "__version__"]

@@ -17,7 +17,8 @@ def _parser() -> argparse.ArgumentParser:
     solve = sub.add_parser("solve", help="synthesize four-bars for a problem file (JSON)")
     solve.add_argument("file", help="problem file, e.g. data/examples/example1.json")
     solve.add_argument("--json", action="store_true", help="print the result as one JSON object")
-    solve.add_argument("--refine", action="store_true", help="refine each candidate by nonlinear least squares")
+    solve.add_argument("--refine", action="store_true",
+                       help="re-parametrize from the crank angles and refine the best candidates by nonlinear least squares")
     solve.add_argument("--plot", metavar="OUT.png", help="draw the positions and the best linkage to an image file")
     solve.add_argument("--out", metavar="RESULT.json",
                        help="also write the --json result to a file (atomically: an existing file is never truncated)")
@@ -33,9 +34,6 @@ def main(argv=None) -> int:
         problem = load_problem(args.file)
         result = synthesize(problem, refine=args.refine)
     except LinkageLabError as exc:
-        print(f"linkage-lab: {exc}", file=sys.stderr)
-        return 2
-    except NotImplementedError as exc:
         print(f"linkage-lab: {exc}", file=sys.stderr)
         return 2
     if args.out:

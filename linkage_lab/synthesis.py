@@ -27,6 +27,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .defects import Defects, linkage_defects
 from .dyads import Dyad, dyad_from_q, meets_constraint, motion_constraint_rows, q_from_dyad
 from .errors import ProblemError, UnderconstrainedError
 from .fourbar import FourBar, trace_circuits
@@ -247,6 +248,8 @@ class Linkage:
 
     ``configuration`` holds the assembled configuration nearest to position 1:
     fixed pivots, moving pivots (fixed frame), coupler point and angle.
+    ``defects`` its circuit, branch and order defects (:mod:`linkage_lab.defects`);
+    ``refined`` whether it came from the least-squares refinement.
     """
 
     dyads: tuple[int, int]
@@ -257,6 +260,8 @@ class Linkage:
     grashof: str
     configuration: dict
     score: float
+    defects: Defects | None = None
+    refined: bool = False
 
     @property
     def mean_path_error(self) -> float:
@@ -315,12 +320,12 @@ class SynthesisResult:
         return result_to_dict(self)
 
 
-def _poses(problem: Problem, sense: str | None, mic: MixedConstraints, notes: list[str]):
+def _poses(problem: Problem, sense: str | None, mic: MixedConstraints, notes: list[str], t=None):
     """Orientation sets: (sense, curve, msp, orientations, modulus, fit poses) for one sense."""
     z = problem.z
     if problem.n == 0:
         return [(None, None, None, problem.angles, np.ones(len(z)), z, problem.angles)]
-    curve = fit_task_curve(z, SENSES[sense])
+    curve = fit_task_curve(z, SENSES[sense], t=t)
     if problem.m == 0:
         msps = path_msp(curve, mic)
     else:
@@ -425,6 +430,11 @@ def _check_independent(C: np.ndarray, problem: Problem) -> None:
 TIE = 1e-9  # scores (dimensionless) closer than this rank by geometry, not by rounding noise
 
 
+def rank_key(linkage: Linkage) -> tuple:
+    """Defect-free linkages first (see :mod:`linkage_lab.defects`), then by score."""
+    return (linkage.defects is not None and not linkage.defects.defect_free, linkage.score)
+
+
 def _rank(linkages: list[Linkage], problem: Problem, frame: Frame, notes: list[str]) -> list[Linkage]:
     """Linkages best first, independent of the problem's coordinates.
 
@@ -434,7 +444,8 @@ def _rank(linkages: list[Linkage], problem: Problem, frame: Frame, notes: list[s
     linkage's geometry seen from position 1, with the direction of the first
     chord as x axis and the RMS radius as unit: the same under any translation,
     rotation and scaling of the problem. Linkages with a non-finite error are
-    dropped with a note.
+    dropped with a note. Defect-free linkages (:mod:`linkage_lab.defects`) come
+    first, each kind ranked so.
     """
     finite = [l for l in linkages if np.isfinite(l.score) and np.all(np.isfinite(l.errors.path_errors))]
     if len(finite) < len(linkages):
@@ -449,15 +460,20 @@ def _rank(linkages: list[Linkage], problem: Problem, frame: Frame, notes: list[s
         w = [(p - z[0]) * turn if p is not None else 0j for p in pts]
         return tuple(round(float(v), 6) for c in w for v in (c.real, c.imag))
 
-    finite.sort(key=lambda l: l.score)
-    out: list[Linkage] = []
-    group: list[Linkage] = []
-    for l in finite:
-        if group and l.score - group[-1].score > TIE:
-            out += sorted(group, key=shape)
-            group = []
-        group.append(l)
-    return out + sorted(group, key=shape)
+    def ranked(ls: list[Linkage]) -> list[Linkage]:
+        ls.sort(key=lambda l: l.score)
+        out: list[Linkage] = []
+        group: list[Linkage] = []
+        for l in ls:
+            if group and l.score - group[-1].score > TIE:
+                out += sorted(group, key=shape)
+                group = []
+            group.append(l)
+        return out + sorted(group, key=shape)
+
+    defective = [rank_key(l)[0] for l in finite]
+    return (ranked([l for l, d in zip(finite, defective) if not d])
+            + ranked([l for l, d in zip(finite, defective) if d]))
 
 
 def _configuration(fb: FourBar, point: complex, zeta: float) -> dict:
@@ -469,7 +485,7 @@ def _configuration(fb: FourBar, point: complex, zeta: float) -> dict:
             "moving": (point + rot * fb.input.moving_pivot, moving_out), "point": point, "angle": zeta}
 
 
-def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> SynthesisResult:
+def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), parameters=None) -> SynthesisResult:
     """Solve an m-pose, n-path-point problem (Algorithm 1).
 
     Parameters
@@ -477,9 +493,13 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> 
     problem : Problem
         From :func:`linkage_lab.load_problem` or :meth:`Problem.from_dict`.
     refine : bool
-        Nonlinear refinement of each candidate (not available yet).
+        Re-parametrize from the best linkage's crank angles and refine the best
+        candidates by nonlinear least squares (:mod:`linkage_lab.refine`).
     senses : tuple of str
         Crank senses to try along the input order: "ccw" (ω = 2π) and/or "cw".
+    parameters : dict, optional
+        Task-curve parameters t_i of the positions for a sense (``{"ccw": t}``);
+        chord length by default.
 
     Returns
     -------
@@ -496,7 +516,10 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> 
     >>> result = synthesize(load_problem("data/examples/example2.json"))  # doctest: +SKIP
     """
     if refine:
-        raise NotImplementedError("refine=True is not available yet: use refine=False")
+        from .refine import refine_problem
+
+        return refine_problem(problem, lambda p, s, t: synthesize(p, senses=s, parameters=t),
+                              synthesize(problem, senses=senses, parameters=parameters))
     validate_problem(problem)  # a hand-built Problem gets the loader's checks (NaN, repeats, ...)
     if isinstance(senses, str) or not senses or any(s not in SENSES for s in senses):
         raise ProblemError("senses", f"is {senses!r}", "give a tuple of crank senses out of 'ccw' and 'cw'")
@@ -516,7 +539,7 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> 
     sense_list = senses if problem.n > 0 else (None,)
     for sense in sense_list:
         try:
-            prepared = _poses(local, sense, local.mixed_constraints, notes)
+            prepared = _poses(local, sense, local.mixed_constraints, notes, (parameters or {}).get(sense))
         except UnderconstrainedError as exc:
             notes.append(f"{sense}: {exc}")
             continue
@@ -546,11 +569,12 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw")) -> 
     traced = trace_circuits([fb for _, fb in pairs])
     errors = iter(circuit_errors_many([c for cs in traced for c in cs], z, angles))
     for ((ia, ib), fb), circuits in zip(pairs, traced):
-        for ci in range(len(circuits)):
-            err = next(errors)
+        errs = [next(errors) for _ in circuits]
+        for ci, err in enumerate(errs):
             conf = _configuration(fb, err.points[0], err.angles[0])
             score = err.mean_path_error / size + (err.max_angle_error or 0.0)
-            linkages.append(Linkage((ia, ib), dyad_sets[ia], fb, ci, err, fb.grashof(), conf, float(score)))
+            linkages.append(Linkage((ia, ib), dyad_sets[ia], fb, ci, err, fb.grashof(), conf, float(score),
+                                    linkage_defects(fb, ci, errs, size)))
     linkages = _rank(linkages, problem, frame, notes)
     if not linkages:
         notes.append(f"no linkage: {_plural(len(dyads), 'real dyad')} found, and no two of them assemble "

@@ -28,11 +28,15 @@ PROBLEMS = dict(reference_problems())
 def test_synthesis_matches_the_reference(name):
     from linkage_lab.synthesis import synthesize
 
-    ref, new = REFERENCE[name], summary(synthesize(PROBLEMS[name]))
+    result = synthesize(PROBLEMS[name])
+    ref, new = REFERENCE[name], summary(result)
     assert len(new["dyads"]) == len(ref["dyads"])
     for q_new, q_ref in zip(new["dyads"], ref["dyads"]):
         assert abs(abs(np.dot(q_new, q_ref)) - 1) < 1e-9
-    np.testing.assert_allclose(new["orientations"], ref["orientations"], atol=1e-9)
+    # the reference's orientations are those of its best linkage by score alone
+    by_score = min(result.linkages, key=lambda l: l.score)
+    np.testing.assert_allclose(result.orientation_sets[by_score.orientation_set].orientations,
+                               ref["orientations"], atol=1e-9)
     key = lambda l: (tuple(l["dyads"]), l["circuit"])
     ref_l, new_l = {key(l): l for l in ref["linkages"]}, {key(l): l for l in new["linkages"]}
     assert set(new_l) == set(ref_l)
@@ -43,5 +47,6 @@ def test_synthesis_matches_the_reference(name):
         assert n["mean_path_error"] == pytest.approx(r["mean_path_error"], abs=1e-9)
         if r["max_angle_error"] is not None:
             assert n["max_angle_error"] == pytest.approx(r["max_angle_error"], abs=1e-9)
-    # the best linkage is the same one, up to ties within 1e-9 in the score
-    assert new["linkages"][0]["score"] == pytest.approx(ref["linkages"][0]["score"], abs=1e-9)
+    # the best linkage is the same one, up to ties within 1e-9 in the score (by score alone:
+    # synthesize ranks defect-free linkages first, which the reference predates)
+    assert min(l["score"] for l in new["linkages"]) == pytest.approx(ref["linkages"][0]["score"], abs=1e-9)
