@@ -124,38 +124,40 @@ def loop_order(s) -> tuple[bool, int, float]:
     return False, 0, float(np.sum(np.minimum(np.mod(np.diff(s), 1.0), np.mod(-np.diff(s), 1.0))))
 
 
-def _motion(circuit: Circuit, s, in_order: bool, direction: int, per_step: int = 24) -> list[np.ndarray]:
-    """Loop parameters of the motion from each position to the next, one array a step."""
+def _motion(circuit: Circuit, s, in_order: bool, direction: int, per_step: int | None = None) -> np.ndarray:
+    """Loop parameters of the motion from each position to the next: one row a step.
+
+    24 samples a step, fewer (at least 2) when there are so many positions that the
+    motion would need more than about 4000 samples: the steps are short then.
+    """
     s = np.mod(np.asarray(s, dtype=float), 1.0)
-    out = []
-    for a, b in zip(s[:-1], s[1:]):
-        if in_order:
-            d = direction
-        else:
-            d = 1 if np.mod(b - a, 1.0) <= np.mod(a - b, 1.0) else -1
-        length = np.mod(d * (b - a), 1.0)
-        out.append(a + d * length * np.linspace(0.0, 1.0, per_step))
-    return out
+    if per_step is None:
+        per_step = int(np.clip(4000 // max(len(s) - 1, 1), 2, 24))
+    a, b = s[:-1], s[1:]
+    if in_order:
+        d = np.full(a.shape, float(direction))
+    else:
+        d = np.where(np.mod(b - a, 1.0) <= np.mod(a - b, 1.0), 1.0, -1.0)
+    length = np.mod(d * (b - a), 1.0)
+    return a[:, None] + (d * length)[:, None] * np.linspace(0.0, 1.0, per_step)[None, :]
 
 
-def _crosses_dead_centre(circuit: Circuit, steps) -> bool:
+def _crosses_dead_centre(circuit: Circuit, steps: np.ndarray) -> bool:
     """Whether a rocking input's motion passes an end of its arc (s = 0 or 1/2) strictly inside a step."""
-    if circuit.arc is None:
+    if circuit.arc is None or len(steps) == 0:
         return False
-    for run in steps:
-        lo, hi = min(run[0], run[-1]), max(run[0], run[-1])
-        for end in (0.0, 0.5, 1.0, 1.5, -0.5, -1.0):
-            if lo + ORDER_TOL < end < hi - ORDER_TOL:
-                return True
-    return False
+    lo = np.minimum(steps[:, 0], steps[:, -1])[:, None]
+    hi = np.maximum(steps[:, 0], steps[:, -1])[:, None]
+    ends = np.array([0.0, 0.5, 1.0, 1.5, -0.5, -1.0])[None, :]
+    return bool(np.any((lo + ORDER_TOL < ends) & (ends < hi - ORDER_TOL)))
 
 
 def _output_drives(fourbar: FourBar, circuit: Circuit, steps) -> bool:
     """Whether an RR output's angle runs one way over the whole motion (no dead centre of its own)."""
     out = fourbar.output
-    if out.type != "RR" or not steps:
+    if out.type != "RR" or len(steps) == 0:
         return False
-    phi, sign = circuit.parameters(np.concatenate(steps))
+    phi, sign = circuit.parameters(steps.ravel())
     B = fourbar.pivots(phi, sign)["moving"][1]
     turn = np.diff(np.unwrap(np.angle(B - out.fixed_pivot)))
     tol = 1e-12
@@ -241,7 +243,7 @@ def linkage_defects(fourbar: FourBar, circuit_index: int, circuit_errors: list[C
     driver = "input"
     if _crosses_dead_centre(circuit, steps):
         driver = "output" if _output_drives(fourbar, circuit, steps) else None
-    mu = transmission_angles(fourbar, circuit, np.concatenate(steps), driver or "input") if steps else None
+    mu = transmission_angles(fourbar, circuit, steps.ravel(), driver or "input") if len(steps) else None
     mu_range = None if mu is None or mu.size == 0 else (float(mu.min()), float(mu.max()))
     return Defects(circuit_index, position_circuits, bool(on.all()), driver is None, bool(in_order),
                    int(direction), float(travel), mu_range, driver)

@@ -436,7 +436,7 @@ def test_twenty_thousand_positions_are_answered_in_seconds():
           f"best mean path error {result.best.mean_path_error:.2e}")
     size = np.sqrt(np.mean(np.abs(p.z - p.z.mean()) ** 2))
     assert result.best.mean_path_error < 0.05 * size
-    assert took < 60  # about 4 s on the 2-core reference machine
+    assert took < 60  # about 11 s on the 2-core reference machine
 
 
 def test_one_more_than_the_cap_is_refused_by_the_api():
