@@ -284,21 +284,10 @@ def _points(k, cos_phi, sin_phi, sign):
     """Coupler points only (no angle) from cos φ and sin φ, in real arithmetic with no trigonometry.
 
     The same point as :func:`_pose`: exp(jζ) = (E + jF)/R (c ± j sqrt(1 - c²))
-    with c = G / R clipped to [-1, 1].
+    with c = G / R clipped to [-1, 1]; computed through :func:`_point_halves`.
     """
-    A0, l, a_m, wa, wb, g, g0, gw, h = k
-    ax = A0.real + l * cos_phi
-    ay = A0.imag + l * sin_phi
-    wx, wy = wa * ax + wb.real, wa * ay + wb.imag
-    E = wx * g.real + wy * g.imag
-    F = wy * g.real - wx * g.imag
-    G = g0 + gw * (wx * wx + wy * wy) + (h.real * ax + h.imag * ay)
-    R = np.sqrt(E * E + F * F)
-    R = np.where(R > 0, R, 1.0)
-    c = np.clip(G / R, -1.0, 1.0)
-    sb = sign * np.sqrt(1.0 - c * c)
-    cz, sz = (E * c - F * sb) / R, (F * c + E * sb) / R
-    return ax - (a_m.real * cz - a_m.imag * sz), ay - (a_m.real * sz + a_m.imag * cz)
+    xb, xd, yb, yd = _point_halves(k, cos_phi, sin_phi)
+    return xb + sign * xd, yb + sign * yd
 
 
 def _point_halves(k, cos_phi, sin_phi):
