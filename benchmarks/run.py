@@ -38,7 +38,7 @@ from linkage_lab.batch import solve_batch, stack_problems  # noqa: E402
 from linkage_lab.dyads import motion_constraint_rows  # noqa: E402
 from linkage_lab.fourbar import FourBar  # noqa: E402
 from linkage_lab.gmanifold import fit_manifold, manifold_rows  # noqa: E402
-from linkage_lab.mechanisms import fourbar_from_points, random_grashof_fourbar, sample_problem  # noqa: E402
+from linkage_lab.mechanisms import fourbar_from_points, random_problems  # noqa: E402
 from linkage_lab.metrics import circuit_errors_many, wrap_angle  # noqa: E402
 from linkage_lab.quaternion import to_quaternion  # noqa: E402
 from linkage_lab.synthesis import Frame, _dyads_of_set, _poses, classify, synthesize  # noqa: E402
@@ -158,15 +158,8 @@ SHAPE_POSES = {(5, 0): list(range(5)), (5, 7): [0, 3, 5, 8, 11]}
 
 
 def shape_problems(m, n, count, rng, noise=0.0):
-    out = []
-    for _ in range(count):
-        fb = random_grashof_fourbar(rng)
-        p = sample_problem(fb, m, n, rng, pose_indices=SHAPE_POSES[(m, n)])
-        if noise:
-            p = replace(p, positions=tuple(replace(q, x=q.x + rng.normal(0, noise), y=q.y + rng.normal(0, noise))
-                                           for q in p.positions))
-        out.append((fb, p))
-    return out
+    return list(random_problems(m, n, count, rng, alternate_sense=False, pose_indices=SHAPE_POSES[(m, n)],
+                                noise=noise))
 
 
 def batch_rows(quick: bool):

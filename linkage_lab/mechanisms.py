@@ -91,3 +91,36 @@ def sample_problem(fourbar: FourBar, m: int, n: int, rng: np.random.Generator, s
     positions = tuple(Position(float(p.real), float(p.imag), float(zeta[i]) if i in poses else None)
                       for i, p in enumerate(point))
     return Problem(positions, name)
+
+
+def random_problems(m: int, n: int, count: int, rng: np.random.Generator, *, alternate_sense: bool = True,
+                    pose_indices=None, noise: float = 0.0, fixed_pivot_mic: bool = False):
+    """Seeded exact problems from random Grashof four-bars: yields ``(fourbar, problem)``.
+
+    The harness of the tests, benchmarks and figures: each problem samples a new
+    :func:`random_grashof_fourbar` with :func:`sample_problem`; the crank turns
+    forward and backward in turn (``alternate_sense``). ``noise`` adds Gaussian
+    noise of that standard deviation to every coordinate; ``fixed_pivot_mic``
+    gives the true input fixed pivot as the fixed-pivot MIC.
+
+    Examples
+    --------
+    >>> pairs = list(random_problems(2, 4, 3, np.random.default_rng(0), fixed_pivot_mic=True))
+    >>> [(p.m, p.n, p.mixed_constraints.count) for _, p in pairs]
+    [(2, 4, 1), (2, 4, 1), (2, 4, 1)]
+    """
+    from dataclasses import replace
+
+    from .problem import MixedConstraints
+
+    for i in range(count):
+        fb = random_grashof_fourbar(rng)
+        sense = -1 if alternate_sense and i % 2 else 1
+        p = sample_problem(fb, m, n, rng, sense=sense, pose_indices=pose_indices)
+        if noise:
+            p = replace(p, positions=tuple(replace(q, x=q.x + rng.normal(0, noise), y=q.y + rng.normal(0, noise))
+                                           for q in p.positions))
+        if fixed_pivot_mic:
+            A0 = fb.input.fixed_pivot
+            p = replace(p, mixed_constraints=MixedConstraints(fixed_pivot=(A0.real, A0.imag)))
+        yield fb, p

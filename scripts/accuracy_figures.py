@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+from linkage_lab.mechanisms import random_problems
 from linkage_lab.synthesis import synthesize
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -52,9 +52,7 @@ def size_of(fb) -> float:
 def random_figures(m: int, n: int, count: int, refine: bool, seed: int = 1234) -> dict:
     rng = np.random.default_rng(seed)
     path, angle, rel, sizes, times, failures, ordered, free = [], [], [], [], [], 0, 0, 0
-    for i in range(count):
-        fb = random_grashof_fourbar(rng)
-        p = sample_problem(fb, m, n, rng, sense=1 if i % 2 == 0 else -1)
+    for _, p in random_problems(m, n, count, rng):
         t = time.process_time()  # CPU time: other work on the machine does not count
         result = synthesize(p, refine=refine)
         times.append(time.process_time() - t)

@@ -7,7 +7,7 @@ import pytest
 
 from linkage_lab.batch import solve_batch, stack_problems
 from linkage_lab.errors import ProblemError
-from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+from linkage_lab.mechanisms import random_problems
 from linkage_lab.problem import MixedConstraints, Problem
 from linkage_lab.synthesis import synthesize
 
@@ -15,16 +15,8 @@ SHAPES = {(5, 0): list(range(5)), (5, 7): [0, 3, 5, 8, 11], (6, 3): [0, 1, 3, 4,
 
 
 def problems(m, n, count, seed, noise=0.0):
-    rng = np.random.default_rng(seed)
-    out = []
-    for _ in range(count):
-        fb = random_grashof_fourbar(rng)
-        p = sample_problem(fb, m, n, rng, pose_indices=SHAPES[(m, n)])
-        if noise:
-            p = replace(p, positions=tuple(replace(q, x=q.x + rng.normal(0, noise), y=q.y + rng.normal(0, noise))
-                                           for q in p.positions))
-        out.append((fb, p))
-    return out
+    return list(random_problems(m, n, count, np.random.default_rng(seed), alternate_sense=False,
+                                pose_indices=SHAPES[(m, n)], noise=noise))
 
 
 @pytest.mark.parametrize("shape", sorted(SHAPES))

@@ -1,4 +1,3 @@
-import json
 from dataclasses import replace
 
 import numpy as np
@@ -6,7 +5,7 @@ import pytest
 
 from linkage_lab import load_problem
 from linkage_lab.errors import UnderconstrainedError
-from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+from linkage_lab.mechanisms import random_grashof_fourbar, random_problems, sample_problem
 from linkage_lab.problem import MixedConstraints, MotionConstraint
 from linkage_lab.synthesis import classify, synthesize, table1_entry
 
@@ -128,14 +127,8 @@ RANDOM_CASES = [(5, 0, False), (3, 5, False), (5, 7, False), (2, 4, True)]
 
 
 def run_random(m, n, fixed_pivot, count, seed=1234):
-    rng = np.random.default_rng(seed)
     failures, path, angle, rel = 0, [], [], []
-    for i in range(count):
-        fb = random_grashof_fourbar(rng)
-        p = sample_problem(fb, m, n, rng, sense=1 if i % 2 == 0 else -1)
-        if fixed_pivot:
-            A0 = fb.input.fixed_pivot
-            p = replace(p, mixed_constraints=MixedConstraints(fixed_pivot=(A0.real, A0.imag)))
+    for _, p in random_problems(m, n, count, np.random.default_rng(seed), fixed_pivot_mic=fixed_pivot):
         result = synthesize(p)
         if not result.linkages:
             failures += 1
