@@ -261,15 +261,20 @@ def _grid_discriminant(k, grid: int):
     if grid not in _TRIG:
         phi = np.arange(grid) * TWO_PI / grid
         _TRIG[grid] = (np.cos(phi), np.sin(phi))
-    c, s = _TRIG[grid]
+    _, _, E, F, G = _closure_real(k, *_TRIG[grid])
+    return E * E + F * F - G * G
+
+
+def _closure_real(k, cos_phi, sin_phi):
+    """:func:`_closure` from cos φ and sin φ in real arithmetic: A = (ax, ay), E, F, G."""
     A0, l, a_m, wa, wb, g, g0, gw, h = k
-    ax = A0.real + l * c
-    ay = A0.imag + l * s
+    ax = A0.real + l * cos_phi
+    ay = A0.imag + l * sin_phi
     wx, wy = wa * ax + wb.real, wa * ay + wb.imag
     E = wx * g.real + wy * g.imag
     F = wy * g.real - wx * g.imag
     G = g0 + gw * (wx * wx + wy * wy) + (h.real * ax + h.imag * ay)
-    return E * E + F * F - G * G
+    return ax, ay, E, F, G
 
 
 def _pose(k, phi, sign):
@@ -297,13 +302,8 @@ def _point_halves(k, cos_phi, sin_phi):
     A - a_m (e + jf)(c + j sign sqrt(1 - c²)); the two signs share everything but
     the last product, so a full-turn linkage's two circuits cost little more than one.
     """
-    A0, l, a_m, wa, wb, g, g0, gw, h = k
-    ax = A0.real + l * cos_phi
-    ay = A0.imag + l * sin_phi
-    wx, wy = wa * ax + wb.real, wa * ay + wb.imag
-    E = wx * g.real + wy * g.imag
-    F = wy * g.real - wx * g.imag
-    G = g0 + gw * (wx * wx + wy * wy) + (h.real * ax + h.imag * ay)
+    a_m = k[2]
+    ax, ay, E, F, G = _closure_real(k, cos_phi, sin_phi)
     R = np.sqrt(E * E + F * F)
     R = np.where(R > 0, R, 1.0)
     c = np.clip(G / R, -1.0, 1.0)
