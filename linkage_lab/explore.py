@@ -36,8 +36,8 @@ import numpy as np
 
 from .errors import LinkageLabError, UnderconstrainedError
 from .fourbar import FourBar
-from .fourier import chord_parameters, fit_task_curve, harmonic_set
-from .mechanisms import example1_mechanism, fourbar_from_points, sample_problem
+from .fourier import chord_parameters, fit_task_curve
+from .mechanisms import example1_mechanism, fourbar_from_points
 from .orientation import solve_msp
 from .problem import Coupler, Crank, MixedConstraints, MotionConstraint, Position, Problem
 

@@ -359,7 +359,7 @@ def trace_circuits(fourbars, grid: int = 720) -> list[list[Circuit]]:
         k = _coefficient_arrays(todo)
         phi = np.arange(grid) * TWO_PI / grid
         ok = _grid_discriminant(tuple(c[:, None] for c in k), grid) >= 0
-        full, none = ok.all(axis=1), ~ok.any(axis=1)
+        full = ok.all(axis=1)
         # each change of sign between grid points i and i + 1, in the order of a walk once around
         # from the first grid point outside the arcs (so edges come in (on, off) pairs)
         rows, cols = np.nonzero(ok != np.roll(ok, -1, axis=1))

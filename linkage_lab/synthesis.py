@@ -33,9 +33,9 @@ from .errors import ProblemError, UnderconstrainedError
 from .fourbar import FourBar, trace_circuits
 from .fourier import TaskCurve, fit_task_curve
 from .gmanifold import ManifoldFit, fit_manifold, intersect_pencil, manifold_rows
-from .metrics import CircuitErrors, circuit_errors, circuit_errors_many
+from .metrics import CircuitErrors, circuit_errors_many
 from .orientation import MSP, path_msp, solve_msp
-from .problem import Crank, Coupler, MixedConstraints, MotionConstraint, Problem, validate_problem
+from .problem import MixedConstraints, Problem, validate_problem
 from .quaternion import to_quaternion
 
 SENSES = {"ccw": 2 * np.pi, "cw": -2 * np.pi}

@@ -51,13 +51,12 @@ import html
 import math
 import time
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 
 from .errors import LinkageLabError
 from .metrics import wrap_angle
-from .problem import MixedConstraints, MotionConstraint, Position, Problem, load_problem, save_problem
+from .problem import MixedConstraints, Position, Problem, load_problem, save_problem
 from .report import dyad_to_dict, line_points, moving_line_in_fixed_frame
 from .synthesis import synthesize
 

@@ -1,5 +1,4 @@
 """The course experiments of linkage_lab.explore, checked against simulated linkages and the paper."""
-import json
 import sys
 
 import matplotlib

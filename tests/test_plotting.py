@@ -1,5 +1,4 @@
 """Drawings of linkage_lab.plotting: the right things, in the right places."""
-import json
 
 import matplotlib
 

@@ -58,19 +58,25 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-@pytest.fixture(scope="session")
-def lab_server(tmp_path_factory, playwright_api):
-    """A JupyterLab server for this test session: (base URL, token, served root)."""
-    base = tmp_path_factory.mktemp("lab")
+def _served_copy(base: Path, variables) -> tuple[Path, dict]:
+    """A copy of notebooks/ and data/ to serve, and an environment whose Jupyter folders are fresh."""
     served = base / "served"
     shutil.copytree(ROOT / "notebooks", served / "notebooks", ignore=shutil.ignore_patterns(".ipynb_checkpoints"))
     shutil.copytree(ROOT / "data", served / "data")
     env = dict(os.environ)
-    for var in ("JUPYTER_CONFIG_DIR", "JUPYTERLAB_SETTINGS_DIR", "JUPYTERLAB_WORKSPACES_DIR", "IPYTHONDIR",
-                "MPLCONFIGDIR", "JUPYTER_RUNTIME_DIR"):
+    for var in variables:
         (base / var.lower()).mkdir()
         env[var] = str(base / var.lower())
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    return served, env
+
+
+@pytest.fixture(scope="session")
+def lab_server(tmp_path_factory, playwright_api):
+    """A JupyterLab server for this test session: (base URL, token, served root)."""
+    base = tmp_path_factory.mktemp("lab")
+    served, env = _served_copy(base, ("JUPYTER_CONFIG_DIR", "JUPYTERLAB_SETTINGS_DIR", "JUPYTERLAB_WORKSPACES_DIR",
+                                      "IPYTHONDIR", "MPLCONFIGDIR", "JUPYTER_RUNTIME_DIR"))
     port, token = _free_port(), secrets.token_hex(16)
     cmd = [sys.executable, "-m", "jupyterlab", "--no-browser", f"--port={port}", "--ServerApp.ip=127.0.0.1",
            f"--IdentityProvider.token={token}", f"--ServerApp.root_dir={served}", "--allow-root",
@@ -147,14 +153,7 @@ def _wait_http(url: str, proc, log_path: Path, what: str) -> None:
 def voila_server(tmp_path_factory, playwright_api):
     """``voila notebooks/studio.ipynb`` on 127.0.0.1, on a copy of the notebooks: its base URL."""
     base = tmp_path_factory.mktemp("voila")
-    served = base / "served"
-    shutil.copytree(ROOT / "notebooks", served / "notebooks", ignore=shutil.ignore_patterns(".ipynb_checkpoints"))
-    shutil.copytree(ROOT / "data", served / "data")
-    env = dict(os.environ)
-    for var in ("JUPYTER_CONFIG_DIR", "JUPYTER_RUNTIME_DIR", "IPYTHONDIR", "MPLCONFIGDIR"):
-        (base / var.lower()).mkdir()
-        env[var] = str(base / var.lower())
-    env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")
+    served, env = _served_copy(base, ("JUPYTER_CONFIG_DIR", "JUPYTER_RUNTIME_DIR", "IPYTHONDIR", "MPLCONFIGDIR"))
     port = _free_port()
     cmd = [sys.executable, "-m", "voila", "notebooks/studio.ipynb", "--no-browser", f"--port={port}",
            "--Voila.ip=127.0.0.1", "--Voila.port_retries=0"]
