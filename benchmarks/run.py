@@ -30,8 +30,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "benchmarks"))
+sys.path.insert(0, str(ROOT / "benchmarks"))  # studio_latency.py beside this file
 
 from linkage_lab import load_problem  # noqa: E402
 from linkage_lab.batch import solve_batch, stack_problems  # noqa: E402
@@ -262,24 +261,48 @@ def pylinkage_path(problem):
     return best_errors(fbs, problem.z, problem.angles)
 
 
-def ours(problem):
-    best = synthesize(problem).best
+def ours(problem, refine=False):
+    best = synthesize(problem, refine=refine).best
     if best is None:
         return np.inf, np.inf, np.inf
     return best.mean_path_error, (best.max_angle_error if best.max_angle_error is not None else np.nan), best.score
 
 
+def ours_batch(problems, kind, rng, batch: int):
+    """Per-problem CPU time of solve_batch + evaluate on ``batch`` problems of one kind, and the errors
+    of the given ``problems`` (the first rows of the batch; the rest are more seeded problems of the kind).
+
+    The batch ranks by score alone (no defect ranking), as :meth:`BatchResult.evaluate` does.
+    """
+    m, n, noise = kind
+    more = [p for _, p in shape_problems(m, n, max(batch - len(problems), 0), rng, noise=noise)]
+    z, a = stack_problems(list(problems) + more)
+    with one_core():
+        t = median_seconds(lambda: solve_batch(z, a).evaluate(), 3, warmup=1)
+    ev = solve_batch(z[:len(problems)], a[:len(problems)]).evaluate()
+    errs = np.column_stack([ev.mean_path_error, ev.max_angle_error, ev.score])
+    return t.cpu / len(z), np.where(np.isnan(errs[:, :1]), np.inf, errs)
+
+
 def comparison_rows(quick: bool):
     """(problem, method, CPU seconds per problem, mean path error, max angle error, score, note) rows."""
     rng = np.random.default_rng(19)
-    sets = {"(5, 0) exact": [p for _, p in shape_problems(5, 0, 3 if quick else 6, rng)],
-            "(5, 0) perturbed": [p for _, p in shape_problems(5, 0, 3 if quick else 6, rng, noise=0.02)],
-            "(5, 7) noisy": [p for _, p in shape_problems(5, 7, 3 if quick else 6, rng, noise=0.02)],
-            "Example 1": [load_problem(EXAMPLE1)]}
+    count = 3 if quick else 6
+    kinds = {"(5, 0) exact": (5, 0, 0.0), "(5, 0) perturbed": (5, 0, 0.02), "(5, 7) noisy": (5, 7, 0.02)}
+    sets = {name: [p for _, p in shape_problems(m, n, count, rng, noise=noise)] for name, (m, n, noise) in kinds.items()}
+    sets["Example 1"] = [load_problem(EXAMPLE1)]
     starts = 10 if quick else 20
     methods = [("linkage-lab synthesize", ours, 20),
+               ("linkage-lab synthesize(refine=True)", lambda p: ours(p, refine=True), 3),
                (f"scipy least_squares, {starts} random starts", lambda p: scipy_least_squares(p, starts, rng), 1),
                ("pylinkage motion_generation", pylinkage_motion, 1)]
+    batch = 200 if quick else 1000
+
+    def row(name, label, t, errs, total):
+        missing = int(np.isinf(errs[:, 0]).sum())
+        return (name, label, t, np.median(errs[:, 0]), np.median(errs[:, 1]), np.median(errs[:, 2]),
+                f"no linkage in {missing} of {total}" if missing else "")
+
     rows = []
     for name, problems in sets.items():
         for label, fn, repeats in methods:
@@ -287,22 +310,21 @@ def comparison_rows(quick: bool):
                 rows.append((name, label, None, None, None, None, "not installed (pip install -e '.[bench]')"))
                 continue
             t = np.median([median_seconds(lambda: fn(p), repeats, warmup=0).cpu for p in problems])
-            errs = np.array([fn(p)[:3] for p in problems], dtype=float)
-            rows.append((name, label, t, np.median(errs[:, 0]), np.median(errs[:, 1]), np.median(errs[:, 2]),
-                         f"no linkage in {int(np.isinf(errs[:, 0]).sum())} of {len(problems)}"
-                         if np.isinf(errs[:, 0]).any() else ""))
+            rows.append(row(name, label, t, np.array([fn(p)[:3] for p in problems], dtype=float), len(problems)))
+        if name in kinds:
+            t, errs = ours_batch(problems, kinds[name], rng, batch)
+            rows.append(row(name, f"linkage-lab solve_batch, batch of {batch}", t, errs, len(problems)))
     # path synthesis on four points: the practical range of pylinkage's path generation
     path = [replace(p, positions=tuple(replace(q, angle=None) for q in p.positions[:4]))
             for _, p in shape_problems(5, 0, 2 if quick else 3, rng)]
-    for label, fn in (("linkage-lab synthesize", ours), ("pylinkage path_generation", pylinkage_path)):
+    for label, fn in (("linkage-lab synthesize", ours), ("linkage-lab synthesize(refine=True)",
+                                                          lambda p: ours(p, refine=True)),
+                      ("pylinkage path_generation", pylinkage_path)):
         if fn(path[0]) is None:
             rows.append(("(0, 4) path", label, None, None, None, None, "not installed (pip install -e '.[bench]')"))
             continue
         t = np.median([median_seconds(lambda: fn(p), 1, warmup=0).cpu for p in path])
-        errs = np.array([fn(p)[:3] for p in path], dtype=float)
-        rows.append(("(0, 4) path", label, t, np.median(errs[:, 0]), np.nan, np.median(errs[:, 2]),
-                     f"no linkage in {int(np.isinf(errs[:, 0]).sum())} of {len(path)}"
-                     if np.isinf(errs[:, 0]).any() else ""))
+        rows.append(row("(0, 4) path", label, t, np.array([fn(p)[:3] for p in path], dtype=float), len(path)))
     return rows
 
 
@@ -377,15 +399,26 @@ def main(argv=None) -> int:
         crow = comparison_rows(args.quick)
         print(f"{'problems':<16} {'method':<38} {'CPU time':>10} {'ratio':>8} {'mean path err':>14} "
               f"{'max angle err':>14} {'score':>10}  note")
-        base = {}
+        base = {name: t for name, label, t, *_ in crow if label == "linkage-lab synthesize" and t is not None}
         for name, label, t, e1, e2, sc, note in crow:
-            if label.startswith("linkage-lab") and t is not None:
-                base[name] = t
             if t is None:
                 print(f"{name:<16} {label:<38} {'-':>10} {'-':>8} {'-':>14} {'-':>14} {'-':>10}  {note}")
                 continue
             ratio = t / base[name] if name in base else float("nan")
-            print(f"{name:<16} {label:<38} {fmt_time(t):>10} {ratio:>7.0f}x {e1:>14.3g} {e2:>14.3g} {sc:>10.3g}  {note}")
+            print(f"{name:<16} {label:<38} {fmt_time(t):>10} {ratio:>7.2g}x {e1:>14.3g} {e2:>14.3g} {sc:>10.3g}  {note}")
+        print()
+        print("speed-up at equal or lower error: each alternative's time over the fastest linkage-lab method whose "
+              "median score is at most the alternative's and that found a linkage for every problem")
+        for name, label, t, _, _, sc, note in crow:
+            if label.startswith("linkage-lab") or t is None:
+                continue
+            ours_ok = [(tl, ll) for n_, ll, tl, _, _, sl, nl in crow if n_ == name and ll.startswith("linkage-lab")
+                       and tl is not None and not nl and (sc is None or not np.isfinite(sc) or sl <= sc)]
+            if not ours_ok:
+                print(f"  {name:<16} {label:<38} none of ours reaches its median score {sc:.3g}")
+                continue
+            tl, ll = min(ours_ok)
+            print(f"  {name:<16} {label:<38} {t / tl:>8.0f}x  (against {ll}){'  [' + note + ']' if note else ''}")
     if args.profile:
         print()
         print(profile_example1())
