@@ -48,16 +48,25 @@ from scipy.optimize import least_squares
 from .defects import linkage_defects
 from .dyads import Dyad, q_from_dyad
 from .fourbar import FourBar
-from .metrics import circuit_errors, wrap_angle
+from .metrics import circuit_errors, circuit_errors_many, wrap_angle
 from .problem import MotionConstraint, Problem
 
 TWO_PI = 2 * np.pi
 ASSEMBLY_WEIGHT = 10.0  # penalty on |G| / sqrt(E² + F²) > 1 (no assembly)
 ANGLE_WEIGHT = 1.0  # residual weight of a pose's angle error (rad) against path error / RMS radius
-ORDER_WEIGHT = 10.0  # penalty on a step δ_k < 0 (positions out of input order)
+ORDER_WEIGHT = 30.0  # penalty on a step δ_k < 0 (positions out of input order)
 IRLS_ROUNDS = 12  # reweighted rounds that turn the best linkage's least squares towards the mean distance
 EXACT = 1e-12  # a score below this (relative path error + angle error) meets the positions exactly
 SIZE_LIMIT = 3.0  # a refined linkage may grow to this many times max(its start, the positions' extent)
+MAX_NFEV = 60  # evaluations of one least-squares refinement
+SCREEN_NFEV = 12  # evaluations every start gets before the most promising are carried on
+FINALISTS = 2  # starts carried on to convergence, by cost after screening
+PATH_FINALISTS = 64  # the same for pure path synthesis (every start)
+FALLBACK_FINALISTS = 4  # the same for the defect-free fallback over every candidate and set
+RACE_FACTOR = 10.0  # a start whose cost after screening exceeds the best's this many times is dropped
+POLISH_COUNT = 1  # best linkages refitted to the mean distance
+REPARAMETRIZE_ROUNDS = 1  # re-solves at the crank angles before the first refinement
+PATH_REPARAMETRIZE_ROUNDS = 4  # the same for pure path synthesis
 
 
 # -- re-parametrization -------------------------------------------------------------
@@ -252,27 +261,125 @@ def _unit(q):
     return q / np.linalg.norm(q)
 
 
-def _pose(f, phi, sign):
-    """Coupler point, angle ζ and assembly measure |G| / sqrt(E² + F²) at input angles φ.
+class _Residuals:
+    """The residuals of :func:`refine_linkage` and their analytic Jacobian, as functions of the full vector f.
 
-    ``f`` holds rows of the first ten entries of the model's vector (A0, l_a,
-    a_m, B0, b_m, l_b), one row per evaluation; ``phi`` one row of angles per row.
+    ``f`` is :meth:`_Model.full` (A0, l_a, a_m, B0, b_m, l_b, φ_1..φ_N). The rows
+    are, in order: the coupler point minus each position (real parts, then
+    imaginary; times the IRLS ``weights``, relative to ``size``), the wrapped
+    angle error at each pose, the assembly penalty at each φ_i and at three
+    angles between each φ_k and φ_(k+1), the order penalty on each step, and the
+    travel penalty on more than one turn.
     """
-    A0 = (f[:, 0] + 1j * f[:, 1])[:, None]
-    am = (f[:, 3] + 1j * f[:, 4])[:, None]
-    B0 = (f[:, 5] + 1j * f[:, 6])[:, None]
-    bm = (f[:, 7] + 1j * f[:, 8])[:, None]
-    la, lb = f[:, 2:3], f[:, 9:10]
-    A = A0 + la * np.exp(1j * phi)
-    c = bm - am
-    w = A - B0
-    K = np.conj(w) * c
-    E, F = 2 * K.real, -2 * K.imag
-    G = lb * lb - np.abs(w) ** 2 - np.abs(c) ** 2
-    R = np.hypot(E, F)
-    ratio = G / np.where(R > 0, R, 1e-300)
-    zeta = np.arctan2(F, E) + sign * np.arccos(np.clip(ratio, -1.0, 1.0))
-    return A - am * np.exp(1j * zeta), zeta, np.abs(ratio)
+
+    BETWEEN = np.array([0.25, 0.5, 0.75])
+
+    def __init__(self, problem: Problem, size: float, sign: int, sense: int):
+        z = problem.z
+        N = len(z)
+        self.z, self.N, self.size, self.sign, self.sense = z, N, size, sign, sense
+        self.pose = np.flatnonzero(problem.pose_mask)
+        self.angles = problem.angles[self.pose]
+        self.weights = np.ones(N)
+        # the evaluation angles θ = Θ φ: the φ_i, then three between each φ_k and φ_(k+1)
+        u = self.BETWEEN
+        theta = np.zeros((N + 3 * (N - 1), N))
+        theta[np.arange(N), np.arange(N)] = 1.0
+        rows = N + np.arange(3 * (N - 1))
+        k = np.repeat(np.arange(N - 1), 3)
+        theta[rows, k] = np.tile(1 - u, N - 1)
+        theta[rows, k + 1] = np.tile(u, N - 1)
+        self.theta = theta
+        # the evaluation each residual row of the first five blocks reads, and its φ weights
+        at = np.arange(N)
+        self.rows_of = np.concatenate([at, at, self.pose, np.arange(len(theta))])
+        self.theta_rows = theta[self.rows_of]
+        step = np.zeros((N - 1, N))
+        step[np.arange(N - 1), np.arange(N - 1)] = -sense
+        step[np.arange(N - 1), np.arange(1, N)] = sense
+        self.step = step  # sense (φ_(k+1) - φ_k) = step @ φ
+
+    def _closure(self, f, theta):
+        """A, w, c, E, F, G, R, ratio, ζ and e^{jζ} at the evaluation angles θ (Eq. of the module text)."""
+        A0, am, B0, bm = complex(f[0], f[1]), complex(f[3], f[4]), complex(f[5], f[6]), complex(f[7], f[8])
+        la, lb = f[2], f[9]
+        e = np.exp(1j * theta)
+        A = A0 + la * e
+        c = bm - am
+        w = A - B0
+        K = np.conj(w) * c
+        E, F = 2 * K.real, -2 * K.imag
+        G = lb * lb - (w.real ** 2 + w.imag ** 2) - (c.real ** 2 + c.imag ** 2)
+        R = np.hypot(E, F)
+        ratio = G / np.where(R > 0, R, 1e-300)
+        zeta = np.arctan2(F, E) + self.sign * np.arccos(np.clip(ratio, -1.0, 1.0))
+        return e, A, w, c, E, F, G, R, ratio, zeta
+
+    def __call__(self, f) -> np.ndarray:
+        N = self.N
+        phi = f[10:]
+        e, A, w, c, E, F, G, R, ratio, zeta = self._closure(f, self.theta @ phi)
+        am = complex(f[3], f[4])
+        d = self.weights * (A[:N] - am * np.exp(1j * zeta[:N]) - self.z) / self.size
+        steps = self.step @ phi
+        return np.concatenate([d.real, d.imag, ANGLE_WEIGHT * wrap_angle(zeta[self.pose] - self.angles),
+                               ASSEMBLY_WEIGHT * np.maximum(np.abs(ratio) - 1, 0),
+                               ORDER_WEIGHT * np.minimum(steps, 0),
+                               [ASSEMBLY_WEIGHT * max(abs(phi[-1] - phi[0]) - TWO_PI, 0.0)]])
+
+    def jacobian(self, f) -> np.ndarray:
+        """dr/df, analytic: the coupler angle by implicit differentiation of E cos ζ + F sin ζ = G.
+
+        With A = A0 + l_a e^{jθ}, w = A - B0, c = b_m - a_m, K = conj(w) c,
+        E = 2 Re K, F = -2 Im K and G = l_b² - |w|² - |c|²; where the linkage
+        assembles, dζ = (dG - cos ζ dE - sin ζ dF) / (F cos ζ - E sin ζ), and
+        where the ratio G / √(E² + F²) is clipped, ζ = atan2(F, E) ± const.
+        The coupler point is P = A - a_m e^{jζ}, dP = dA - e^{jζ} (da_m + j a_m dζ).
+        """
+        N = self.N
+        phi = f[10:]
+        e, A, w, c, E, F, G, R, ratio, zeta = self._closure(f, self.theta @ phi)
+        am = complex(f[3], f[4])
+        la, lb = f[2], f[9]
+        T = len(e)
+        # derivatives of A, w (T, 11) and c, a_m (11,) by the ten link entries and θ (column 10)
+        dA = np.zeros((T, 11), dtype=complex)
+        dA[:, 0], dA[:, 1], dA[:, 2], dA[:, 10] = 1.0, 1j, e, 1j * la * e
+        dw = dA.copy()
+        dw[:, 5], dw[:, 6] = -1.0, -1j
+        dc = np.zeros(11, dtype=complex)
+        dc[3], dc[4], dc[7], dc[8] = -1.0, -1j, 1.0, 1j
+        dam = np.zeros(11, dtype=complex)
+        dam[3], dam[4] = 1.0, 1j
+        wc = np.conj(w)[:, None]
+        dK = np.conj(dw) * c + wc * dc
+        dE, dF = 2 * dK.real, -2 * dK.imag
+        dG = -2 * (wc * dw).real - 2 * (np.conj(c) * dc).real
+        dG[:, 9] += 2 * lb
+        Rs = np.where(R > 0, R, 1e-300)[:, None]
+        dR = (E[:, None] * dE + F[:, None] * dF) / Rs
+        dratio = (dG - ratio[:, None] * dR) / Rs
+        inside = np.abs(ratio) < 1
+        cz, sz = np.cos(zeta)[:, None], np.sin(zeta)[:, None]
+        den = (F[:, None] * cz - E[:, None] * sz)
+        dalpha = (E[:, None] * dF - F[:, None] * dE) / (Rs * Rs)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dzeta = np.where(inside[:, None], (dG - cz * dE - sz * dF) / np.where(inside[:, None], den, 1.0), dalpha)
+        ez = np.exp(1j * zeta[:N])[:, None]
+        dP = dA[:N] - ez * (dam + 1j * am * dzeta[:N])
+        dP *= (self.weights / self.size)[:, None]
+        dabs = np.where(np.abs(ratio) > 1, np.sign(ratio), 0.0)[:, None] * dratio * ASSEMBLY_WEIGHT
+        V = np.concatenate([dP.real, dP.imag, ANGLE_WEIGHT * dzeta[self.pose], dabs])  # (rows, 11)
+        rows = len(V) + (N - 1) + 1
+        J = np.zeros((rows, 10 + N))
+        J[:len(V), :10] = V[:, :10]
+        J[:len(V), 10:] = V[:, 10:] * self.theta_rows
+        steps = self.step @ phi
+        J[len(V):len(V) + N - 1, 10:] = ORDER_WEIGHT * (steps < 0)[:, None] * self.step
+        travel = phi[-1] - phi[0]
+        if abs(travel) > TWO_PI:
+            J[-1, 10], J[-1, -1] = -np.sign(travel) * ASSEMBLY_WEIGHT, np.sign(travel) * ASSEMBLY_WEIGHT
+        return J
 
 
 def _mic_input(problem: Problem, fourbar: FourBar) -> bool:
@@ -364,104 +471,103 @@ def refine_linkage(problem: Problem, linkage, size: float, max_nfev: int = 60, i
     >>> bool(errs[circuit].mean_path_error < 1e-8 and errs[circuit].max_angle_error < 1e-8)
     True
     """
-    start = _start(problem, linkage)
-    if start is None:
+    fit = _Fit.of(problem, linkage, size)
+    if fit is None:
         return None
-    fb, phi, sign = start
-    model = _Model(problem, fb, phi, sign, 1 if phi[-1] >= phi[0] else -1)
-    z = problem.z
-    pose = problem.pose_mask
-    angles = problem.angles[pose]
-    N, m = len(z), int(pose.sum())
-    u = np.array([0.25, 0.5, 0.75])
+    fit.run(max_nfev)
+    fit.irls(irls_rounds, max_nfev // 2)
+    return fit.result()
 
-    def batch(F):
-        """Residuals (without the travel term) for each row of full vectors F."""
-        ph = F[:, 10:]
-        between = (ph[:, :-1, None] + np.diff(ph, axis=1)[:, :, None] * u).reshape(len(F), -1)
-        point, zeta, ratio = _pose(F, np.concatenate([ph, between], axis=1), sign)  # one call: less overhead
-        point, zeta, ratio_between, ratio = point[:, :N], zeta[:, :N], ratio[:, N:], ratio[:, :N]
-        d = weights * (point - z) / size
-        return np.concatenate([d.real, d.imag, ANGLE_WEIGHT * wrap_angle(zeta[:, pose] - angles),
-                               ASSEMBLY_WEIGHT * np.maximum(ratio - 1, 0),
-                               ASSEMBLY_WEIGHT * np.maximum(ratio_between - 1, 0),
-                               ORDER_WEIGHT * np.minimum(model.sense * np.diff(ph, axis=1), 0)], axis=1)
 
-    # which rows depend on which angle φ_i
-    depends = np.zeros((2 * N + m + N + 4 * (N - 1), N), dtype=bool)
-    idx = np.arange(N)
-    depends[idx, idx] = depends[N + idx, idx] = True
-    depends[2 * N + np.arange(m), np.flatnonzero(pose)] = True
-    depends[2 * N + m + idx, idx] = True
-    for k in range(N - 1):
-        rows = 3 * N + m + 3 * k + np.arange(3)
-        depends[rows, k] = depends[rows, k + 1] = True
-        depends[6 * N + m - 3 + k, [k, k + 1]] = True  # the order of positions k and k + 1
-    parity = [idx % 2 == 0, idx % 2 == 1]
-    h = np.concatenate([np.full(10, 1e-6 * size), np.full(N, 1e-6)])
+class _Fit:
+    """One least-squares refinement (:func:`refine_linkage`), run in stages.
 
-    def travel(f):
-        return ASSEMBLY_WEIGHT * max(abs(f[-1] - f[10]) - TWO_PI, 0.0)
+    :meth:`run` continues Levenberg-Marquardt from the current unknowns, so that
+    many starts can be screened with a few evaluations each and only the best
+    carried on to convergence (:func:`refine_result`).
+    """
 
-    def residuals(x):
-        f = model.full(x)
-        return np.concatenate([batch(f[None])[0], [travel(f)]])
+    def __init__(self, problem: Problem, model: _Model, res: _Residuals, size: float):
+        self.problem, self.model, self.res, self.size = problem, model, res, size
+        self.x = model.x0
+        self.cost = np.inf  # half the sum of squared residuals at x
+        self.converged = False
+        self.failed = False
 
-    def jacobian(x):
-        f = model.full(x)
-        steps = [np.eye(10 + N)[k] * h for k in range(10)]
-        steps += [np.concatenate([np.zeros(10), p * 1e-6]) for p in parity]
-        D = np.array(steps)
-        r = batch(np.concatenate([f + D, f - D]))
-        diff = (r[:len(D)] - r[len(D):]) / 2
-        J = np.zeros((r.shape[1], 10 + N))
-        J[:, :10] = (diff[:10] / h[:10, None]).T
-        for k, p in enumerate(parity):
-            J[:, 10:] += np.where(depends & p, diff[10 + k][:, None] / 1e-6, 0.0)
-        jt = np.zeros(10 + N)
-        if abs(f[-1] - f[10]) > TWO_PI:
-            jt[-1], jt[10] = np.sign(f[-1] - f[10]) * ASSEMBLY_WEIGHT, -np.sign(f[-1] - f[10]) * ASSEMBLY_WEIGHT
-        return np.vstack([J, jt]) @ model.M
+    @classmethod
+    def of(cls, problem: Problem, linkage, size: float) -> "_Fit | None":
+        start = _start(problem, linkage)
+        if start is None:
+            return None
+        fb, phi, sign = start
+        model = _Model(problem, fb, phi, sign, 1 if phi[-1] >= phi[0] else -1)
+        return cls(problem, model, _Residuals(problem, size, sign, model.sense), size)
 
-    weights = np.ones(N)
+    def _residuals(self, x):
+        return self.res(self.model.full(x))
 
-    def solve(x, nfev):
-        return least_squares(residuals, x, jac=jacobian, method="lm", x_scale="jac",
-                             xtol=1e-13, ftol=1e-13, gtol=1e-13, max_nfev=nfev)
+    def _jacobian(self, x):
+        return self.res.jacobian(self.model.full(x)) @ self.model.M
 
-    def mean_distance(x):
-        f = model.full(x)
-        return float(np.mean(np.abs(_pose(f[None], f[None, 10:], sign)[0][0] - z))) / size
+    def run(self, nfev: int) -> "_Fit":
+        """At most ``nfev`` more evaluations of Levenberg-Marquardt (nothing once converged or failed)."""
+        if self.converged or self.failed or nfev <= 0:
+            return self
+        try:
+            out = least_squares(self._residuals, self.x, jac=self._jacobian, method="lm", x_scale="jac",
+                                xtol=1e-13, ftol=1e-13, gtol=1e-13, max_nfev=nfev)
+        except (ValueError, np.linalg.LinAlgError):
+            self.failed = True
+            return self
+        if not np.all(np.isfinite(out.x)):
+            self.failed = True
+            return self
+        self.x, self.cost, self.converged = out.x, float(out.cost), out.status > 0
+        return self
 
-    try:
-        out = solve(model.x0, max_nfev)
-        x = out.x
-        # The paper's measure is the mean distance, not its square: reweight (IRLS) towards it
-        best = mean_distance(x)
-        for _ in range(irls_rounds if best > 1e-9 else 0):
-            f = model.full(x)
-            dist = np.abs(_pose(f[None], f[None, 10:], sign)[0][0] - z) / size
+    def distances(self, x) -> np.ndarray:
+        """Distance of the coupler point at each φ_i from its position, relative to the size."""
+        f = self.model.full(x)
+        e, A, *_, zeta = self.res._closure(f, f[10:])
+        return np.abs(A - complex(f[3], f[4]) * np.exp(1j * zeta) - self.problem.z) / self.size
+
+    def irls(self, rounds: int, nfev: int) -> "_Fit":
+        """Reweighted rounds (weights 1/sqrt(distance)) that turn the fit towards the paper's mean distance."""
+        if self.failed:
+            return self
+        best = float(np.mean(self.distances(self.x)))
+        for _ in range(rounds if best > 1e-9 else 0):
+            dist = self.distances(self.x)
             weights = 1 / np.sqrt(np.maximum(dist, 1e-3 * np.mean(dist)))
-            weights /= np.sqrt(np.mean(weights ** 2))
-            trial = solve(x, max_nfev // 2).x
-            if mean_distance(trial) >= best:
+            self.res.weights = weights / np.sqrt(np.mean(weights ** 2))
+            x, cost = self.x, self.cost
+            self.converged = False
+            self.run(nfev)
+            if self.failed:
+                self.failed, self.x, self.cost = False, x, cost
                 break
-            x, gain, best = trial, best - mean_distance(trial), mean_distance(trial)
+            trial = float(np.mean(self.distances(self.x)))
+            if trial >= best:
+                self.x, self.cost = x, cost
+                break
+            gain, best = best - trial, trial
             if gain < 0.005 * best:
                 break
-    except (ValueError, np.linalg.LinAlgError):
-        return None
-    if not np.all(np.isfinite(x)):
-        return None
-    new = model.fourbar(x)
-    if new.input.length <= 0 or new.output.length <= 0:
-        return None
-    circuits = new.circuits()
-    if not circuits:
-        return None
-    errs = [circuit_errors(c, z, problem.angles) for c in circuits]
-    scores = [e.mean_path_error / size + (e.max_angle_error or 0.0) for e in errs]
-    return new, int(np.argmin(scores)), errs
+        return self
+
+    def result(self):
+        """(FourBar, circuit, errors on every circuit) at the current unknowns, or None."""
+        if self.failed or not np.all(np.isfinite(self.x)):
+            return None
+        new = self.model.fourbar(self.x)
+        if new.input.length <= 0 or new.output.length <= 0:
+            return None
+        circuits = new.circuits()
+        if not circuits:
+            return None
+        errs = circuit_errors_many(circuits, self.problem.z, self.problem.angles)
+        scores = [e.mean_path_error / self.size + (e.max_angle_error or 0.0) for e in errs]
+        return new, int(np.argmin(scores)), errs
 
 
 def _extent(fourbar: FourBar) -> float:
@@ -545,7 +651,8 @@ def msp_starts(problem: Problem, result, sets) -> list[_Start]:
     return starts
 
 
-def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool = False):
+def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool = False,
+                  finalists: int | None = None, screen: int | None = None):
     """Refine the best ``candidates`` linkages of a result, and the MSP starts; keep what ranks better.
 
     A refined linkage replaces its start where it ranks better; one refined from
@@ -556,6 +663,14 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     """
     from .synthesis import _rank, rank_key
 
+    # with no pose the least squares crawl along flat valleys, and a few evaluations say little of
+    # where a start ends: every start is carried on (the alternation of refine_problem needs them)
+    path = problem.m == 0
+    if finalists is None:
+        finalists = PATH_FINALISTS if path else FINALISTS
+    if screen is None:
+        screen = MAX_NFEV if path else SCREEN_NFEV
+    race = np.inf if path else RACE_FACTOR
     size = result.frame.scale if result.frame is not None else 1.0
     z = problem.z
     span = abs(complex(np.ptp(z.real), np.ptp(z.imag)))
@@ -564,12 +679,31 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     if result.linkages and problem.n:
         every = all_sets or problem.mixed_constraints.count
         sets = range(len(result.orientation_sets)) if every else [result.best_set]
-        starts += [(None, s) for s in msp_starts(problem, result, sets)]
+        # an MSP input link far larger than the positions and the best linkage fits them by a
+        # near-straight coupler curve of an outsized linkage: no start for a sane one
+        limit = SIZE_LIMIT * max(span, _extent(result.best.fourbar))
+        starts += [(None, s) for s in msp_starts(problem, result, sets) if _extent(s.fourbar) <= limit]
+    # screen every start with a few evaluations, then carry the most promising on to convergence
+    fits = []
     for k, link in starts:
+        fit = _Fit.of(problem, link, size)
+        if fit is not None:
+            fits.append((k, link, fit.run(screen)))
+    fits.sort(key=lambda e: e[2].cost)
+    done: list[np.ndarray] = []
+    converged = getattr(result, "_converged", set())  # ids of refined linkages at a least-squares minimum
+    for k, link, fit in fits:
         top = min(out, key=rank_key) if out else None
         if top is not None and top.score < EXACT and _free(top):
             break  # met exactly, without defects: nothing left to gain
-        refined = refine_linkage(problem, link, size)
+        if len(done) >= finalists or fit.failed or fit.cost > race * fits[0][2].cost:
+            break
+        f = fit.model.full(fit.x)[:10]
+        if any(np.abs(f - g).max() < 1e-6 * size for g in done):
+            continue  # the same four-bar as one carried on already
+        fit.run(MAX_NFEV - screen)
+        done.append(fit.model.full(fit.x)[:10])
+        refined = fit.result()
         if refined is None:
             continue
         new = _as_linkage(result, link, *refined, span=span)
@@ -583,14 +717,17 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         else:
             continue
         _add_dyads(result, new)
+        if fit.converged:
+            converged.add(id(new))
     result.linkages = _rank(out, problem, result.frame, result.notes)
+    result._converged = converged
     result.notes.append(f"refined {len(starts)} start(s) by nonlinear least squares "
                         "(input order, one circuit, MIC and MOC kept)")
     return result
 
 
 def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds: int = 3, exact: float = EXACT,
-                   reparametrize_rounds: int = 4):
+                   reparametrize_rounds: int | None = None):
     """The whole refinement: :func:`reparametrize`, :func:`refine_result`, then alternate.
 
     After a refinement the best linkage's crank angles give new parameters t_i;
@@ -614,10 +751,15 @@ def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds:
 
     if result.linkages and result.best.score < exact and _free(result.best):
         return result  # the algebraic solve is exact already (five exact poses, say)
-    best = refine_result(problem, reparametrize(problem, result, solve, reparametrize_rounds), candidates)
+    rr = reparametrize_rounds
+    if rr is None:
+        rr = REPARAMETRIZE_ROUNDS if problem.m else PATH_REPARAMETRIZE_ROUNDS
+    best = refine_result(problem, reparametrize(problem, result, solve, rr), candidates)
     for _ in range(rounds if problem.n else 0):
         if not best.linkages or best.best.score < exact:
             break
+        if id(best.best) in getattr(best, "_converged", ()):
+            break  # a least-squares minimum: solved again at its crank angles, it is refined back to itself
         start = crank_parameters(best.best)
         if start is None:
             break
@@ -635,16 +777,17 @@ def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds:
         best = new
     if best.linkages and not _free(best.best):
         # no defect-free linkage yet: start from every candidate and every orientation set's input link
-        best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True)
+        best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True,
+                             finalists=None if problem.m == 0 else FALLBACK_FINALISTS)
     return polish(problem, best)
 
 
-def polish(problem: Problem, result, count: int = 2):
+def polish(problem: Problem, result, count: int | None = None):
     """Refit the best ``count`` RR-RR linkages to the paper's mean distance (IRLS), where not exact."""
     from .synthesis import _rank, rank_key
 
     size = result.frame.scale
-    for k, link in enumerate(result.linkages[:count]):
+    for k, link in enumerate(result.linkages[:POLISH_COUNT if count is None else count]):
         if link.score < 1e-9 or link.fourbar.output.type != "RR":
             continue
         refined = refine_linkage(problem, link, size, irls_rounds=IRLS_ROUNDS)

@@ -176,3 +176,52 @@ def test_random_refined_pure_path_synthesis():
     assert failures == 0 and rel <= 1e-4
     assert np.median(size) < 3 and size.max() < 10  # sane: a few times the curve, not many
     assert order.mean() >= 0.9
+
+
+def residual_model(seed, m=3, N=9, disturb=0.05):
+    """A _Residuals of random exact positions and a disturbed full vector f near its mechanism."""
+    from linkage_lab.refine import _Residuals
+
+    rng = np.random.default_rng(seed)
+    fb = random_grashof_fourbar(rng)
+    phi = 0.4 + np.linspace(0, 5.0, N)
+    point, zeta = fb.coupler_pose(phi, 1)
+    poses = set(rng.choice(N, m, replace=False).tolist())
+    p = Problem(tuple(Position(z.real, z.imag, float(zeta[k]) if k in poses else None) for k, z in enumerate(point)))
+    i, o = fb.input, fb.output
+    f = np.concatenate([[i.fixed_pivot.real, i.fixed_pivot.imag, i.length, i.moving_pivot.real, i.moving_pivot.imag,
+                         o.fixed_pivot.real, o.fixed_pivot.imag, o.moving_pivot.real, o.moving_pivot.imag, o.length],
+                        phi])
+    return _Residuals(p, 1.7, 1, 1), f + rng.normal(0, disturb, len(f)), rng
+
+
+def central_differences(res, f, h=1e-6):
+    eye = np.eye(len(f))
+    return np.array([(res(f + h * eye[k]) - res(f - h * eye[k])) / (2 * h) for k in range(len(f))]).T
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_analytic_jacobian_matches_central_differences(seed):
+    res, f, rng = residual_model(seed)
+    res.weights = rng.uniform(0.5, 2.0, res.N)  # IRLS weights enter the path rows
+    J, Jn = res.jacobian(f), central_differences(res, f)
+    assert J.shape == Jn.shape == (len(res(f)), len(f))
+    assert np.abs(J - Jn).max() < 1e-6 * max(1.0, np.abs(Jn).max())
+    assert np.all(res(f)[:2 * res.N] != 0)  # the path rows are live, not trivially zero
+
+
+def test_analytic_jacobian_where_the_penalties_act():
+    """Stretched links (no assembly at some φ), steps out of order and more than one turn."""
+    res, f, _ = residual_model(4, disturb=0.0)
+    f = f.copy()
+    f[9] *= 1.6  # output link too long at part of the motion
+    f[10 + 3], f[10 + 4] = f[10 + 4], f[10 + 3]  # two positions out of input order
+    f[-1] += 2.0  # the last angle past one turn from the first
+    r = res(f)
+    N = res.N
+    m = len(res.pose)
+    assembly, order, travel = r[2 * N + m:-N], r[-N:-1], r[-1]
+    assert np.any(assembly > 0) and np.any(assembly == 0) and np.any(order < 0) and travel > 0
+    # away from the kinks of the penalties, the analytic and numerical derivatives agree
+    J, Jn = res.jacobian(f), central_differences(res, f)
+    assert np.abs(J - Jn).max() < 1e-5 * max(1.0, np.abs(Jn).max())
