@@ -27,10 +27,19 @@ steps close the gap:
    fixed pivot, crank (length and direction at position 1) or coupler (the
    input moving pivot in the moving frame, -1/z1) is not an unknown. MOC stay
    exact: a pivot on a line moves only along it, a pivot at a point stays.
+   The Jacobian is analytic (:meth:`_Residuals.jacobian`): the coupler angle
+   ζ solves E cos ζ + F sin ζ = G (the closure equation of
+   :mod:`linkage_lab.fourbar`), so dζ follows by implicit differentiation.
+   Where the positions carry poses, every start first gets a few evaluations
+   and only the most promising (by cost, duplicates dropped) are carried on
+   to convergence (:func:`refine_result`); in pure path synthesis the least
+   squares crawl along flat valleys and every start is carried on.
 3. **Alternation and polish** (:func:`refine_problem`, :func:`polish`): the
    refined best linkage's crank angles give new t_i, the problem is solved and
-   refined again while it improves; last, the best linkages are refitted by
-   iteratively reweighted least squares towards the paper's *mean* distance.
+   refined again while it improves (not from a converged least-squares
+   minimum, which it would only find again); last, the best linkage is
+   refitted by iteratively reweighted least squares towards the paper's
+   *mean* distance.
 
 The refined linkage is scored and checked for defects by the same code as the
 algebraic ones (:func:`linkage_lab.metrics.circuit_errors`,
@@ -43,11 +52,11 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.optimize import least_squares
+from scipy.optimize import leastsq
 
 from .defects import linkage_defects
 from .dyads import Dyad, q_from_dyad
-from .fourbar import FourBar
+from .fourbar import FourBar, trace_circuits
 from .metrics import circuit_errors, circuit_errors_many, wrap_angle
 from .problem import MotionConstraint, Problem
 
@@ -59,7 +68,7 @@ IRLS_ROUNDS = 12  # reweighted rounds that turn the best linkage's least squares
 EXACT = 1e-12  # a score below this (relative path error + angle error) meets the positions exactly
 SIZE_LIMIT = 3.0  # a refined linkage may grow to this many times max(its start, the positions' extent)
 MAX_NFEV = 60  # evaluations of one least-squares refinement
-SCREEN_NFEV = 12  # evaluations every start gets before the most promising are carried on
+SCREEN_NFEV = 8  # evaluations every start gets before the most promising are carried on
 FINALISTS = 2  # starts carried on to convergence, by cost after screening
 PATH_FINALISTS = 64  # the same for pure path synthesis (every start)
 FALLBACK_FINALISTS = 4  # the same for the defect-free fallback over every candidate and set
@@ -514,15 +523,18 @@ class _Fit:
         if self.converged or self.failed or nfev <= 0:
             return self
         try:
-            out = least_squares(self._residuals, self.x, jac=self._jacobian, method="lm", x_scale="jac",
-                                xtol=1e-13, ftol=1e-13, gtol=1e-13, max_nfev=nfev)
+            # MINPACK's lmder, scaled by the Jacobian's columns: least_squares(method="lm",
+            # x_scale="jac") without its wrappers, which cost as much as the residuals here
+            x, _, info, _, ier = leastsq(self._residuals, self.x, Dfun=self._jacobian, full_output=True,
+                                         xtol=1e-13, ftol=1e-13, gtol=1e-13, maxfev=nfev)
         except (ValueError, np.linalg.LinAlgError):
             self.failed = True
             return self
-        if not np.all(np.isfinite(out.x)):
+        if not np.all(np.isfinite(x)):
             self.failed = True
             return self
-        self.x, self.cost, self.converged = out.x, float(out.cost), out.status > 0
+        r = info["fvec"]
+        self.x, self.cost, self.converged = x, 0.5 * float(r @ r), ier in (1, 2, 3, 4)
         return self
 
     def distances(self, x) -> np.ndarray:
@@ -627,7 +639,7 @@ def msp_starts(problem: Problem, result, sets) -> list[_Start]:
     frame = result.frame
     z, angles = problem.z, problem.angles
     size = frame.scale
-    starts = []
+    starts, pending = [], []
     for k in sets:
         msp = result.orientation_sets[k].msp
         if msp is None or msp.z1 == 0:
@@ -638,16 +650,18 @@ def msp_starts(problem: Problem, result, sets) -> list[_Start]:
         curve = result.orientation_sets[k].curve
         phi = np.angle(-msp.z3) + curve.omega * curve.t  # the crank turns uniformly in t (Eq. 16)
         for d, s in zip(result.dyads, result.dyad_sets):
-            if s != k or d.type != "RR":
-                continue
-            fb = FourBar(crank, d)
-            circuits = fb.circuits()
-            if not circuits:
-                continue
-            errs = [circuit_errors(c, z, angles) for c in circuits]
-            ci = int(np.argmin([e.mean_path_error / size + (e.max_angle_error or 0.0) for e in errs]))
-            miss = [np.sum(np.abs(fb.coupler_pose(phi, sign)[0] - z)) for sign in (1, -1)]
-            starts.append(_Start(fb, ci, errs[ci], k, phi, 1 if miss[0] <= miss[1] else -1))
+            if s == k and d.type == "RR":
+                pending.append((FourBar(crank, d), k, phi))
+    # every circuit of every start traced and scored in one stacked computation
+    traced = trace_circuits([fb for fb, _, _ in pending])
+    errors = iter(circuit_errors_many([c for cs in traced for c in cs], z, angles))
+    for (fb, k, phi), circuits in zip(pending, traced):
+        errs = [next(errors) for _ in circuits]
+        if not errs:
+            continue
+        ci = int(np.argmin([e.mean_path_error / size + (e.max_angle_error or 0.0) for e in errs]))
+        miss = [np.sum(np.abs(fb.coupler_pose(phi, sign)[0] - z)) for sign in (1, -1)]
+        starts.append(_Start(fb, ci, errs[ci], k, phi, 1 if miss[0] <= miss[1] else -1))
     return starts
 
 
