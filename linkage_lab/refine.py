@@ -76,6 +76,8 @@ RACE_FACTOR = 10.0  # a start whose cost after screening exceeds the best's this
 POLISH_COUNT = 1  # best linkages refitted to the mean distance
 REPARAMETRIZE_ROUNDS = 1  # re-solves at the crank angles before the first refinement
 PATH_REPARAMETRIZE_ROUNDS = 4  # the same for pure path synthesis
+ALT_CANDIDATES = 4  # candidates refined in each round of the alternation of pure path synthesis
+ALT_MSP = 0  # whether the alternation of pure path synthesis refines MSP starts too
 
 
 # -- re-parametrization -------------------------------------------------------------
@@ -290,6 +292,10 @@ class _Residuals:
         self.pose = np.flatnonzero(problem.pose_mask)
         self.angles = problem.angles[self.pose]
         self.weights = np.ones(N)
+        self._last = None  # (f, closure at f) of the last evaluation
+        # derivatives of c = b_m - a_m and of a_m by the ten link entries (and θ, column 10)
+        self._dc = np.array([0, 0, 0, -1, -1j, 0, 0, 1, 1j, 0, 0], dtype=complex)
+        self._dam = np.array([0, 0, 0, 1, 1j, 0, 0, 0, 0, 0, 0], dtype=complex)
         # the evaluation angles θ = Θ φ: the φ_i, then three between each φ_k and φ_(k+1)
         u = self.BETWEEN
         theta = np.zeros((N + 3 * (N - 1), N))
@@ -321,13 +327,23 @@ class _Residuals:
         G = lb * lb - (w.real ** 2 + w.imag ** 2) - (c.real ** 2 + c.imag ** 2)
         R = np.hypot(E, F)
         ratio = G / np.where(R > 0, R, 1e-300)
-        zeta = np.arctan2(F, E) + self.sign * np.arccos(np.clip(ratio, -1.0, 1.0))
+        zeta = np.arctan2(F, E) + self.sign * np.arccos(np.minimum(np.maximum(ratio, -1.0), 1.0))  # clipped
         return e, A, w, c, E, F, G, R, ratio, zeta
+
+    def _closure_at(self, f):
+        """:meth:`_closure` at the evaluation angles of ``f``, the last one kept (MINPACK asks for
+        the Jacobian where it has just evaluated the residuals)."""
+        last = self._last
+        if last is not None and np.array_equal(last[0], f):
+            return last[1]
+        out = self._closure(f, self.theta @ f[10:])
+        self._last = (f.copy(), out)
+        return out
 
     def __call__(self, f) -> np.ndarray:
         N = self.N
         phi = f[10:]
-        e, A, w, c, E, F, G, R, ratio, zeta = self._closure(f, self.theta @ phi)
+        e, A, w, c, E, F, G, R, ratio, zeta = self._closure_at(f)
         am = complex(f[3], f[4])
         d = self.weights * (A[:N] - am * np.exp(1j * zeta[:N]) - self.z) / self.size
         steps = self.step @ phi
@@ -347,44 +363,48 @@ class _Residuals:
         """
         N = self.N
         phi = f[10:]
-        e, A, w, c, E, F, G, R, ratio, zeta = self._closure(f, self.theta @ phi)
+        e, A, w, c, E, F, G, R, ratio, zeta = self._closure_at(f)
         am = complex(f[3], f[4])
         la, lb = f[2], f[9]
         T = len(e)
-        # derivatives of A, w (T, 11) and c, a_m (11,) by the ten link entries and θ (column 10)
-        dA = np.zeros((T, 11), dtype=complex)
+        over = np.flatnonzero(np.abs(ratio) > 1)  # evaluations where the assembly penalty acts
+        extra = over[over >= N]
+        sel = np.concatenate([np.arange(N), extra]) if len(extra) else slice(0, N)  # the rows differentiated
+        e, w, E, F, ratio_s = e[sel], w[sel], E[sel, None], F[sel, None], ratio[sel]
+        Rs = np.where(R[sel] > 0, R[sel], 1e-300)[:, None]
+        n = len(e)
+        # derivatives of A, w (n, 11) and c, a_m (11,) by the ten link entries and θ (column 10)
+        dA = np.zeros((n, 11), dtype=complex)
         dA[:, 0], dA[:, 1], dA[:, 2], dA[:, 10] = 1.0, 1j, e, 1j * la * e
         dw = dA.copy()
         dw[:, 5], dw[:, 6] = -1.0, -1j
-        dc = np.zeros(11, dtype=complex)
-        dc[3], dc[4], dc[7], dc[8] = -1.0, -1j, 1.0, 1j
-        dam = np.zeros(11, dtype=complex)
-        dam[3], dam[4] = 1.0, 1j
         wc = np.conj(w)[:, None]
-        dK = np.conj(dw) * c + wc * dc
+        dK = np.conj(dw) * c + wc * self._dc
         dE, dF = 2 * dK.real, -2 * dK.imag
-        dG = -2 * (wc * dw).real - 2 * (np.conj(c) * dc).real
+        dG = -2 * (wc * dw).real - 2 * (np.conj(c) * self._dc).real
         dG[:, 9] += 2 * lb
-        Rs = np.where(R > 0, R, 1e-300)[:, None]
-        dR = (E[:, None] * dE + F[:, None] * dF) / Rs
-        dratio = (dG - ratio[:, None] * dR) / Rs
-        inside = np.abs(ratio) < 1
-        cz, sz = np.cos(zeta)[:, None], np.sin(zeta)[:, None]
-        den = (F[:, None] * cz - E[:, None] * sz)
-        dalpha = (E[:, None] * dF - F[:, None] * dE) / (Rs * Rs)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            dzeta = np.where(inside[:, None], (dG - cz * dE - sz * dF) / np.where(inside[:, None], den, 1.0), dalpha)
-        ez = np.exp(1j * zeta[:N])[:, None]
-        dP = dA[:N] - ez * (dam + 1j * am * dzeta[:N])
+        # the coupler angle at the positions (the first N rows)
+        En, Fn, Rn, dEn, dFn, dGn = E[:N], F[:N], Rs[:N], dE[:N], dF[:N], dG[:N]
+        cz, sz = np.cos(zeta[:N])[:, None], np.sin(zeta[:N])[:, None]
+        dzeta = (En * dFn - Fn * dEn) / (Rn * Rn)  # where the ratio is clipped: d atan2(F, E)
+        np.divide(dGn - cz * dEn - sz * dFn, Fn * cz - En * sz, out=dzeta, where=(np.abs(ratio_s[:N]) < 1)[:, None])
+        dP = dA[:N] - (cz + 1j * sz) * (self._dam + 1j * am * dzeta)
         dP *= (self.weights / self.size)[:, None]
-        dabs = np.where(np.abs(ratio) > 1, np.sign(ratio), 0.0)[:, None] * dratio * ASSEMBLY_WEIGHT
-        V = np.concatenate([dP.real, dP.imag, ANGLE_WEIGHT * dzeta[self.pose], dabs])  # (rows, 11)
-        rows = len(V) + (N - 1) + 1
-        J = np.zeros((rows, 10 + N))
-        J[:len(V), :10] = V[:, :10]
-        J[:len(V), 10:] = V[:, 10:] * self.theta_rows
+        top = 2 * N + len(self.pose)  # the path and angle rows; then the assembly rows
+        J = np.zeros((top + T + N, 10 + N))
+        V = np.concatenate([dP.real, dP.imag, ANGLE_WEIGHT * dzeta[self.pose]])  # (top, 11)
+        J[:top, :10] = V[:, :10]
+        J[:top, 10:] = V[:, 10:] * self.theta_rows[:top]
+        if len(over):  # d|ratio| = sign(ratio) (dG - ratio dR) / R, dR = (E dE + F dF) / R
+            k = np.where(over < N, over, N + np.searchsorted(extra, over))  # their rows among sel
+            Eo, Fo, Ro, ro = E[k], F[k], Rs[k], ratio_s[k, None]
+            dR = (Eo * dE[k] + Fo * dF[k]) / Ro
+            d = (dG[k] - ro * dR) / Ro * (ASSEMBLY_WEIGHT * np.sign(ro))
+            J[top + over, :10] = d[:, :10]
+            J[top + over, 10:] = d[:, 10:] * self.theta[over]
         steps = self.step @ phi
-        J[len(V):len(V) + N - 1, 10:] = ORDER_WEIGHT * (steps < 0)[:, None] * self.step
+        if np.any(steps < 0):
+            J[top + T:top + T + N - 1, 10:] = ORDER_WEIGHT * (steps < 0)[:, None] * self.step
         travel = phi[-1] - phi[0]
         if abs(travel) > TWO_PI:
             J[-1, 10], J[-1, -1] = -np.sign(travel) * ASSEMBLY_WEIGHT, np.sign(travel) * ASSEMBLY_WEIGHT
@@ -666,7 +686,7 @@ def msp_starts(problem: Problem, result, sets) -> list[_Start]:
 
 
 def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool = False,
-                  finalists: int | None = None, screen: int | None = None):
+                  finalists: int | None = None, screen: int | None = None, msp: bool = True):
     """Refine the best ``candidates`` linkages of a result, and the MSP starts; keep what ranks better.
 
     A refined linkage replaces its start where it ranks better; one refined from
@@ -690,7 +710,7 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     span = abs(complex(np.ptp(z.real), np.ptp(z.imag)))
     out = list(result.linkages)
     starts = [(k, l) for k, l in enumerate(result.linkages) if l.fourbar.output.type == "RR"][:candidates]
-    if result.linkages and problem.n:
+    if result.linkages and problem.n and msp:
         every = all_sets or problem.mixed_constraints.count
         sets = range(len(result.orientation_sets)) if every else [result.best_set]
         # an MSP input link far larger than the positions and the best linkage fits them by a
@@ -784,7 +804,8 @@ def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds:
             break
         if not new.linkages:
             break
-        new = refine_result(problem, new, candidates)
+        new = refine_result(problem, new, ALT_CANDIDATES if problem.m == 0 else candidates,
+                            msp=ALT_MSP or problem.m > 0)
         if rank_key(new.best) >= rank_key(best.best):
             break
         new.notes.append("solved again at the crank angles of the refined linkage, and refined")
