@@ -225,3 +225,27 @@ def test_analytic_jacobian_where_the_penalties_act():
     # away from the kinks of the penalties, the analytic and numerical derivatives agree
     J, Jn = res.jacobian(f), central_differences(res, f)
     assert np.abs(J - Jn).max() < 1e-5 * max(1.0, np.abs(Jn).max())
+
+
+def test_msp_starts_are_scored_as_each_circuit_alone(examples_dir):
+    """The stacked scoring of the MSP starts picks, for each, the circuit that circuit_errors ranks best.
+
+    (The nearest-point search stops on the whole stack, so errors agree to round-off of its last step.)
+    """
+    from linkage_lab.refine import msp_starts
+
+    p = load_problem(examples_dir / "example1.json")
+    result = synthesize(p)
+    starts = msp_starts(p, result, range(len(result.orientation_sets)))
+    assert starts
+    size = result.frame.scale
+    for s in starts:
+        errs = [circuit_errors(c, p.z, p.angles) for c in s.fourbar.circuits()]
+        scores = [e.mean_path_error / size + e.max_angle_error for e in errs]
+        assert s.circuit == int(np.argmin(scores))
+        assert s.errors.mean_path_error == pytest.approx(errs[s.circuit].mean_path_error, rel=1e-9, abs=1e-12)
+        assert s.errors.max_angle_error == pytest.approx(errs[s.circuit].max_angle_error, rel=1e-9, abs=1e-12)
+        # the crank is the set's MSP input link: A0 = -z2 and |z3| (Eqs. 13-16), in the problem's coordinates
+        msp = result.orientation_sets[s.orientation_set].msp
+        assert abs(s.fourbar.input.fixed_pivot - result.frame.point_out(msp.fixed_pivot)) < 1e-12
+        assert s.fourbar.input.length == pytest.approx(abs(msp.z3) * size, rel=1e-12)
