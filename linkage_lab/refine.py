@@ -76,7 +76,6 @@ RACE_FACTOR = 10.0  # a start whose cost after screening exceeds the best's this
 POLISH_COUNT = 1  # best linkages refitted to the mean distance
 REPARAMETRIZE_ROUNDS = 1  # re-solves at the crank angles before the first refinement
 PATH_REPARAMETRIZE_ROUNDS = 4  # the same for pure path synthesis
-UNTIL_FREE = 1
 ALT_CANDIDATES = 4  # candidates refined in each round of the alternation of pure path synthesis
 ALT_MSP = 0  # whether the alternation of pure path synthesis refines MSP starts too
 
@@ -687,8 +686,7 @@ def msp_starts(problem: Problem, result, sets) -> list[_Start]:
 
 
 def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool = False,
-                  finalists: int | None = None, screen: int | None = None, msp: bool = True,
-                  until_free: bool = False):
+                  finalists: int | None = None, screen: int | None = None, msp: bool = True):
     """Refine the best ``candidates`` linkages of a result, and the MSP starts; keep what ranks better.
 
     A refined linkage replaces its start where it ranks better; one refined from
@@ -737,8 +735,6 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         top = min(out, key=rank_key) if out else None
         if top is not None and top.score < EXACT and _free(top):
             break  # met exactly, without defects: nothing left to gain
-        if until_free and top is not None and _free(top):
-            break  # the defect-free linkage looked for
         if len(done) >= finalists or fit.failed or (screen and fit.cost > race * fits[0][2].cost):
             break
         f = fit.model.full(fit.x)[:10]
@@ -822,7 +818,7 @@ def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds:
     if best.linkages and not _free(best.best):
         # no defect-free linkage yet: start from every candidate and every orientation set's input link
         best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True,
-                             finalists=None if problem.m == 0 else FALLBACK_FINALISTS, until_free=UNTIL_FREE)
+                             finalists=None if problem.m == 0 else FALLBACK_FINALISTS)
     return polish(problem, best)
 
 
