@@ -77,7 +77,7 @@ POLISH_COUNT = 1  # best linkages refitted to the mean distance
 REPARAMETRIZE_ROUNDS = 1  # re-solves at the crank angles before the first refinement
 PATH_REPARAMETRIZE_ROUNDS = 4  # the same for pure path synthesis
 ALT_CANDIDATES = 4  # candidates refined in each round of the alternation of pure path synthesis
-ALT_MSP = 0  # whether the alternation of pure path synthesis refines MSP starts too
+ALT_MSP = False  # whether the alternation of pure path synthesis refines MSP starts too
 
 
 # -- re-parametrization -------------------------------------------------------------
@@ -273,7 +273,7 @@ def _unit(q):
 
 
 class _Residuals:
-    """The residuals of :func:`refine_linkage` and their analytic Jacobian, as functions of the full vector f.
+    """The residuals of :func:`refine_linkage` and their analytic Jacobian, functions of the full vector f.
 
     ``f`` is :meth:`_Model.full` (A0, l_a, a_m, B0, b_m, l_b, φ_1..φ_N). The rows
     are, in order: the coupler point minus each position (real parts, then
@@ -315,7 +315,7 @@ class _Residuals:
         self.step = step  # sense (φ_(k+1) - φ_k) = step @ φ
 
     def _closure(self, f, theta):
-        """A, w, c, E, F, G, R, ratio, ζ and e^{jζ} at the evaluation angles θ (Eq. of the module text)."""
+        """e^{jθ}, A, w, c, E, F, G, R = √(E² + F²), G / R and ζ at the angles θ (see :meth:`jacobian`)."""
         A0, am, B0, bm = complex(f[0], f[1]), complex(f[3], f[4]), complex(f[5], f[6]), complex(f[7], f[8])
         la, lb = f[2], f[9]
         e = np.exp(1j * theta)
