@@ -167,17 +167,108 @@ def solve_msp(curve: TaskCurve, pose_index, pose_angles, mic: MixedConstraints =
     return MSP(complex(z1), complex(z2), complex(z3), case, residual)
 
 
+def lm_batch(fun, x0, max_iter: int = 400, xtol: float = 1e-12, ftol: float = 1e-12, escaped=None):
+    """Levenberg-Marquardt on a stack of independent least-squares problems at once.
+
+    ``fun(x)`` maps starts x of shape (S, k) to residuals f (S, N) and their
+    Jacobian J (S, N, k). Every start takes its own damped Gauss-Newton step
+    (J^T J + λ I) δ = -J^T f from one stacked solve; a step is kept when it
+    lowers |f|^2, and λ follows the gain ratio (Nielsen's rule). A start stops
+    when its step or its relative decrease of |f|^2 falls below the
+    tolerances, or when no step helps any more, or when ``escaped(x)`` (a
+    mask of the starts) says it has left the region of interest; the others
+    go on.
+
+    The damping λ I, unlike a per-variable scaling, turns with the variables,
+    so the minima reached are independent of how the problem is rotated.
+
+    Returns
+    -------
+    x : (S, k) array
+        The minima, one per start.
+    f : (S, N) array
+        Their residuals.
+
+    Examples
+    --------
+    Two starts of the Rosenbrock problem f = (10 (x2 - x1^2), 1 - x1):
+
+    >>> def fun(x):
+    ...     f = np.stack([10 * (x[:, 1] - x[:, 0] ** 2), 1 - x[:, 0]], axis=1)
+    ...     J = np.zeros((len(x), 2, 2))
+    ...     J[:, 0, 0], J[:, 0, 1], J[:, 1, 0] = -20 * x[:, 0], 10, -1
+    ...     return f, J
+    >>> x, f = lm_batch(fun, np.array([[-1.2, 1.0], [3.0, -2.0]]))
+    >>> x.round(9).tolist()
+    [[1.0, 1.0], [1.0, 1.0]]
+    """
+    x_out = np.array(x0, dtype=float)
+    f, J = fun(x_out)
+    f_out = f.copy()
+    eye = np.eye(x_out.shape[1])
+    # the working set: starts still moving, with their x, f, cost, J^T J, J^T f, λ and ν
+    idx = np.flatnonzero(np.isfinite(f).all(axis=1) & np.isfinite(J).all(axis=(1, 2)))
+    x, f, J = x_out[idx], f[idx], J[idx]
+    cost = 0.5 * np.einsum("sn,sn->s", f, f)
+    Jt = J.transpose(0, 2, 1)
+    A, g = Jt @ J, (Jt @ f[:, :, None])[:, :, 0]
+    lam = 1e-3 * np.diagonal(A, axis1=1, axis2=2).max(axis=1, initial=0.0) + 1e-300
+    nu = np.full(len(idx), 2.0)
+    for _ in range(max_iter):
+        if not len(idx):
+            break
+        lam = np.maximum(lam, 1e-12 * np.diagonal(A, axis1=1, axis2=2).max(axis=1))  # A + λI stays invertible
+        step = -np.linalg.solve(A + lam[:, None, None] * eye, g[:, :, None])[:, :, 0]
+        x_new = x + step
+        f_new, J_new = fun(x_new)
+        cost_new = 0.5 * np.einsum("sn,sn->s", f_new, f_new)
+        predicted = 0.5 * np.einsum("sk,sk->s", step, lam[:, None] * step - g)
+        actual = cost - cost_new
+        ok = np.isfinite(cost_new) & (actual > 0) & np.isfinite(J_new).all(axis=(1, 2))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rho = np.where(ok & (predicted > 0), actual / predicted, 0.0)
+        lam = np.where(ok, lam * np.maximum(1 / 3, 1 - (2 * rho - 1) ** 3), lam * nu)
+        nu = np.where(ok, 2.0, 2 * nu)
+        done = ((np.linalg.norm(step, axis=1) <= xtol * (np.linalg.norm(x, axis=1) + xtol))
+                | (ok & (actual <= ftol * cost) & (predicted <= ftol * cost)) | (lam > 1e100))
+        x = np.where(ok[:, None], x_new, x)
+        f = np.where(ok[:, None], f_new, f)
+        cost = np.where(ok, cost_new, cost)
+        Jt_new = J_new.transpose(0, 2, 1)
+        A = np.where(ok[:, None, None], Jt_new @ J_new, A)
+        g = np.where(ok[:, None], (Jt_new @ f_new[:, :, None])[:, :, 0], g)
+        done |= cost == 0
+        if escaped is not None:
+            done |= escaped(x)
+        if done.any():
+            x_out[idx[done]], f_out[idx[done]] = x[done], f[done]
+            go = ~done
+            idx, x, f, cost, A, g, lam, nu = idx[go], x[go], f[go], cost[go], A[go], g[go], lam[go], nu[go]
+    x_out[idx], f_out[idx] = x, f
+    return x_out, f_out
+
+
+ESCAPE = 100.0
+
+
 def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), samples: int = 64,
              keep: int = 3) -> list[MSP]:
     """MSP for pure path synthesis: make |P(t) + z2 + z3 exp(jωt)| constant.
 
-    The four real unknowns of z2 and z3 (fewer when a MIC fixes one) and the
-    radius r are fitted by nonlinear least squares over ``samples`` points of
-    the task curve, from an algebraic start (the squared relation made linear
-    by treating z2 conj(z3) as an unknown) and a ring of starts around the
-    curve. Distinct local minima are returned, best first, at most ``keep``:
-    each is a different choice of input link. z1 = 1 / r; its phase is free and
-    set to zero, so orientations are measured from the direction A -> P.
+    With no poses, Eq. 16 only says that the bracket z2 + z3 exp(jωt) + P(t),
+    the vector A(t) -> P(t), has the constant length r = 1 / |z1|. The four
+    real unknowns of z2 and z3 (fewer when a MIC fixes one) and the radius r
+    are fitted by nonlinear least squares over ``samples`` points of the task
+    curve, all starts at once (:func:`lm_batch`): an algebraic start (the
+    squared relation made linear by treating z2 conj(z3) as an unknown) and a
+    ring of 24 starts around the curve. Distinct local minima are returned,
+    best first, at most ``keep``: each is a different choice of input link.
+    z1 = 1 / r; its phase is free and set to zero (or to the phase of a given
+    z1), so orientations are measured from the direction A -> P.
+
+    The fit is done with the curve centred and scaled to unit RMS size, and
+    the ring turns with the curve, so the minima do not depend on where the
+    problem is placed.
 
     Examples
     --------
@@ -196,92 +287,96 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
     e = np.exp(1j * curve.omega * t)
     center = P.mean()
     size = np.sqrt(np.mean(np.abs(P - center) ** 2))
-    z1_fixed, z2_fixed, z3_fixed = mic.z1, mic.z2, mic.z3
-    r_fixed = None if z1_fixed is None else 1.0 / abs(z1_fixed)
+    Q = (P - center) / size  # the curve in units of its size, about its centre
+    # the five real unknowns (z2, z3, r) in those units; a MIC fixes some of them
+    fixed = np.full(5, np.nan)
+    if mic.z2 is not None:
+        z2f = (mic.z2 + center) / size
+        fixed[:2] = z2f.real, z2f.imag
+    if mic.z3 is not None:
+        fixed[2:4] = mic.z3.real / size, mic.z3.imag / size
+    if mic.z1 is not None:
+        fixed[4] = 1.0 / abs(mic.z1) / size
+    free = np.isnan(fixed)
+    X0 = np.array([[s.real, s.imag, c.real, c.imag, r] for s, c, r in _path_starts(Q, e, curve.descriptor(1) / size)])
+    X0[:, ~free] = fixed[~free]
 
-    def unpack(x):
-        i = 0
-        if z2_fixed is None:
-            z2 = complex(x[0], x[1]); i = 2
-        else:
-            z2 = z2_fixed
-        if z3_fixed is None:
-            z3 = complex(x[i], x[i + 1]); i += 2
-        else:
-            z3 = z3_fixed
-        r = x[i] if r_fixed is None else r_fixed
-        return z2, z3, r
+    def residuals(X):
+        """|Q + z2 + z3 e| - r for all starts, and its Jacobian in the free unknowns."""
+        w = Q + (X[:, 0] + 1j * X[:, 1])[:, None] + (X[:, 2] + 1j * X[:, 3])[:, None] * e
+        m = np.abs(w)
+        u = np.conj(w) / np.maximum(m, 1e-300)  # d|w| = Re(u dw)
+        ue = u * e
+        J = np.stack([u.real, -u.imag, ue.real, -ue.imag, -np.ones_like(m)], axis=2)
+        return m - X[:, 4:5], J[:, :, free]
 
-    def pack(z2, z3, r):
-        x = []
-        if z2_fixed is None:
-            x += [z2.real, z2.imag]
-        if z3_fixed is None:
-            x += [z3.real, z3.imag]
-        if r_fixed is None:
-            x.append(r)
-        return np.array(x, dtype=float)
-
-    def residuals(x):
-        z2, z3, r = unpack(x)
-        return (np.abs(P + z2 + z3 * e) - r) / size
-
-    def jacobian(x):
-        z2, z3, r = unpack(x)
-        w = P + z2 + z3 * e
-        u = np.conj(w) / np.maximum(np.abs(w), 1e-300)  # d|w| = Re(u dw)
-        cols = []
-        if z2_fixed is None:
-            cols += [u.real, (1j * u).real]
-        if z3_fixed is None:
-            cols += [(u * e).real, (1j * u * e).real]
-        if r_fixed is None:
-            cols.append(-np.ones_like(t))
-        return np.column_stack(cols) / size
-
-    starts = []
-    # Algebraic start: |P + z2 + z3 e|^2 = r^2 is linear in (z2, z3, K = z2 conj z3, c).
-    a = np.column_stack([2 * P.real, 2 * P.imag,
-                         2 * (P * np.conj(e)).real, 2 * (P * np.conj(e)).imag,
-                         2 * np.conj(e).real, -2 * np.conj(e).imag, -np.ones_like(t)])
-    sol, *_ = np.linalg.lstsq(a, -np.abs(P) ** 2, rcond=None)
-    z2a, z3a = complex(sol[0], sol[1]), complex(sol[2], sol[3])
-    ra = float(np.mean(np.abs(P + z2a + z3a * e)))
-    starts.append((z2a, z3a, ra))
-    P1 = curve.descriptor(1)
-    # the ring turns with the task (its first point seen from the centre), so that the starts,
-    # and the minima they reach, do not depend on how the problem is turned
-    ref = P[0] - center
-    ref = ref / abs(ref) if abs(ref) > 1e-12 * size else 1.0
-    for ring in (1.0, 2.0):
-        for k in range(6):
-            A0 = center + ring * size * ref * np.exp(2j * np.pi * (k + 0.5 * (ring > 1)) / 6)
-            for scale in (0.5, 1.0):
-                z3 = -scale * P1 if abs(P1) > 1e-12 else -0.5 * size
-                r0 = float(np.mean(np.abs(P - A0 + z3 * e)))
-                starts.append((-A0, z3, r0))
+    if free.any():
+        X = X0.copy()
+        escaped = lambda x: (lambda X: (np.hypot(X[:, 0], X[:, 1]) > ESCAPE) | (X[:, 4] > ESCAPE))(_with(fixed, free, x))
+        X[:, free], f = lm_batch(lambda x: residuals(_with(fixed, free, x)), X0[:, free], escaped=escaped)
+    else:
+        X, (f, _) = X0, residuals(X0)
+    cost = np.sqrt(np.mean(f ** 2, axis=1))
+    z2, z3, r = X[:, 0] + 1j * X[:, 1], X[:, 2] + 1j * X[:, 3], X[:, 4]
+    good = np.isfinite(cost) & (r > 0) & (np.abs(z2) <= 50) & (r <= 50)
+    phase = 1.0 if mic.z1 is None else mic.z1 / abs(mic.z1)
     found: list[MSP] = []
-    costs = []
-    for z2s, z3s, r0 in starts:
-        z2s = z2s if z2_fixed is None else z2_fixed
-        z3s = z3s if z3_fixed is None else z3_fixed
-        x0 = pack(z2s, z3s, r0 if r_fixed is None else r_fixed)
-        if x0.size == 0:
-            res = residuals(x0)
-            cost, x = float(np.sqrt(np.mean(res**2))), x0
-        else:
-            out = least_squares(residuals, x0, jac=jacobian, method="lm", xtol=1e-12, ftol=1e-12, max_nfev=400)
-            cost, x = float(np.sqrt(np.mean(out.fun ** 2))), out.x
-        z2, z3, r = unpack(x)
-        if not (np.isfinite(cost) and r > 0) or abs(z2 + center) > 50 * size or r > 50 * size:
+    kept: list[int] = []
+    for i in np.flatnonzero(good):
+        if any(abs(z2[i] - z2[j]) < 1e-3 and abs(z3[i] - z3[j]) < 1e-3 for j in kept):
             continue
-        if any(abs(z2 - f.z2) < 1e-3 * size and abs(z3 - f.z3) < 1e-3 * size for f in found):
-            continue
-        phase = 1.0 if z1_fixed is None else z1_fixed / abs(z1_fixed)
-        found.append(MSP(phase / r, complex(z2), complex(z3), "path", cost))
-        costs.append(cost)
+        kept.append(i)
+        found.append(MSP(phase / (r[i] * size), complex(z2[i] * size - center), complex(z3[i] * size), "path",
+                         float(cost[i])))
     if not found:
         raise UnderconstrainedError("pure path synthesis found no input link: the path is too far from any "
                                     "four-bar coupler curve (check the order of the points)", m=0, n=len(curve.t))
-    order = np.argsort(costs)
+    order = np.argsort(cost[kept], kind="stable")
     return [found[i] for i in order[:keep]]
+
+
+def _with(fixed: np.ndarray, free: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Rows of the unknowns: the fixed values, with the free columns taken from x."""
+    X = np.broadcast_to(fixed, (len(x), len(fixed))).copy()
+    X[:, free] = x
+    return X
+
+
+def _path_starts(Q: np.ndarray, e: np.ndarray, P1: complex) -> list[tuple[complex, complex, float]]:
+    """Starts (z2, z3, r) for :func:`path_msp`, for a curve Q centred and of unit RMS size.
+
+    First the algebraic start: |Q + z2 + z3 e|^2 = r^2 (Eq. 16) is linear in
+    (z2, z3, K = z2 conj z3, c = |z2|^2 + |z3|^2 - r^2) once K and c are taken
+    as unknowns of their own. Then 24 starts: fixed pivots on rings of radius 1
+    and 2 about the centre, six on each, turning with the curve's first point,
+    and cranks of half and all of the first descriptor P1 (Eq. 18).
+
+    Examples
+    --------
+    On a point at distance 2 from a crank of length 0.5 turning about the
+    centre, the algebraic start is exact:
+
+    >>> t = np.linspace(0, 0.9, 64)
+    >>> e = np.exp(2j * np.pi * t)
+    >>> Q = 0.5 * e + 2 * np.exp(0.3j * np.sin(2 * np.pi * t))
+    >>> starts = _path_starts(Q, e, 0.5)
+    >>> z2, z3, r = starts[0]
+    >>> len(starts), round(r, 6), bool(np.ptp(np.abs(Q + z2 + z3 * e)) < 1e-9)
+    (25, 2.0, True)
+    """
+    a = np.column_stack([2 * Q.real, 2 * Q.imag,
+                         2 * (Q * np.conj(e)).real, 2 * (Q * np.conj(e)).imag,
+                         2 * np.conj(e).real, -2 * np.conj(e).imag, -np.ones_like(Q.real)])
+    sol, *_ = np.linalg.lstsq(a, -np.abs(Q) ** 2, rcond=None)
+    z2a, z3a = complex(sol[0], sol[1]), complex(sol[2], sol[3])
+    starts = [(z2a, z3a, float(np.mean(np.abs(Q + z2a + z3a * e))))]
+    # the ring turns with the task (its first point seen from the centre), so that the starts,
+    # and the minima they reach, do not depend on how the problem is turned
+    ref = Q[0] / abs(Q[0]) if abs(Q[0]) > 1e-12 else 1.0
+    for ring in (1.0, 2.0):
+        for k in range(6):
+            A0 = ring * ref * np.exp(2j * np.pi * (k + 0.5 * (ring > 1)) / 6)
+            for scale in (0.5, 1.0):
+                z3 = -scale * P1 if abs(P1) > 1e-12 else -0.5 * ref
+                starts.append((-A0, z3, float(np.mean(np.abs(Q - A0 + z3 * e)))))
+    return starts
