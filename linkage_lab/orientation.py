@@ -170,8 +170,9 @@ def solve_msp(curve: TaskCurve, pose_index, pose_angles, mic: MixedConstraints =
 def lm_batch(fun, x0, max_iter: int = 400, xtol: float = 1e-12, ftol: float = 1e-12, escaped=None):
     """Levenberg-Marquardt on a stack of independent least-squares problems at once.
 
-    ``fun(x)`` maps starts x of shape (S, k) to residuals f (S, N) and their
-    Jacobian J (S, N, k). Every start takes its own damped Gauss-Newton step
+    ``fun(x)`` maps starts x of shape (S, k) to residuals f (S, N) and the
+    transposed Jacobian Jt (S, k, N), Jt[s, i, n] = d f[s, n] / d x[s, i]
+    (finite wherever f is). Every start takes its own damped Gauss-Newton step
     (J^T J + λ I) δ = -J^T f from one stacked solve; a step is kept when it
     lowers |f|^2, and λ follows the gain ratio (Nielsen's rule). A start stops
     when its step or its relative decrease of |f|^2 falls below the
@@ -195,60 +196,62 @@ def lm_batch(fun, x0, max_iter: int = 400, xtol: float = 1e-12, ftol: float = 1e
 
     >>> def fun(x):
     ...     f = np.stack([10 * (x[:, 1] - x[:, 0] ** 2), 1 - x[:, 0]], axis=1)
-    ...     J = np.zeros((len(x), 2, 2))
-    ...     J[:, 0, 0], J[:, 0, 1], J[:, 1, 0] = -20 * x[:, 0], 10, -1
-    ...     return f, J
+    ...     Jt = np.zeros((len(x), 2, 2))
+    ...     Jt[:, 0, 0], Jt[:, 1, 0], Jt[:, 0, 1] = -20 * x[:, 0], 10, -1
+    ...     return f, Jt
     >>> x, f = lm_batch(fun, np.array([[-1.2, 1.0], [3.0, -2.0]]))
     >>> x.round(9).tolist()
     [[1.0, 1.0], [1.0, 1.0]]
     """
     x_out = np.array(x0, dtype=float)
-    f, J = fun(x_out)
+    f, Jt = fun(x_out)
     f_out = f.copy()
     eye = np.eye(x_out.shape[1])
     # the working set: starts still moving, with their x, f, cost, J^T J, J^T f, λ and ν
-    idx = np.flatnonzero(np.isfinite(f).all(axis=1) & np.isfinite(J).all(axis=(1, 2)))
-    x, f, J = x_out[idx], f[idx], J[idx]
     cost = 0.5 * np.einsum("sn,sn->s", f, f)
-    Jt = J.transpose(0, 2, 1)
-    A, g = Jt @ J, (Jt @ f[:, :, None])[:, :, 0]
-    lam = 1e-3 * np.diagonal(A, axis1=1, axis2=2).max(axis=1, initial=0.0) + 1e-300
+    idx = np.flatnonzero(np.isfinite(cost))
+    x, f, Jt, cost = x_out[idx], f[idx], Jt[idx], cost[idx]
+    A, g = Jt @ Jt.transpose(0, 2, 1), np.einsum("skn,sn->sk", Jt, f)
+    floor = 1e-12 * np.einsum("skk->s", A)  # keeps A + λI invertible
+    lam = 1e-3 * np.diagonal(A, axis1=1, axis2=2).max(axis=1, initial=0.0)
     nu = np.full(len(idx), 2.0)
     for _ in range(max_iter):
         if not len(idx):
             break
-        lam = np.maximum(lam, 1e-12 * np.diagonal(A, axis1=1, axis2=2).max(axis=1))  # A + λI stays invertible
-        step = -np.linalg.solve(A + lam[:, None, None] * eye, g[:, :, None])[:, :, 0]
+        damp = np.maximum(lam, floor)
+        step = np.linalg.solve(A + damp[:, None, None] * eye, -g[:, :, None])[:, :, 0]
         x_new = x + step
-        f_new, J_new = fun(x_new)
+        f_new, Jt_new = fun(x_new)
         cost_new = 0.5 * np.einsum("sn,sn->s", f_new, f_new)
-        predicted = 0.5 * np.einsum("sk,sk->s", step, lam[:, None] * step - g)
         actual = cost - cost_new
-        ok = np.isfinite(cost_new) & (actual > 0) & np.isfinite(J_new).all(axis=(1, 2))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            rho = np.where(ok & (predicted > 0), actual / predicted, 0.0)
-        lam = np.where(ok, lam * np.maximum(1 / 3, 1 - (2 * rho - 1) ** 3), lam * nu)
+        ok = actual > 0  # False for a NaN cost
+        predicted = 0.5 * np.einsum("sk,sk->s", step, damp[:, None] * step - g)  # > 0 unless the step is 0
+        rho = np.divide(actual, predicted, out=np.zeros_like(actual), where=ok)
+        lam = np.where(ok, damp * np.maximum(1 / 3, 1 - (2 * rho - 1) ** 3), damp * nu)
         nu = np.where(ok, 2.0, 2 * nu)
-        done = ((np.linalg.norm(step, axis=1) <= xtol * (np.linalg.norm(x, axis=1) + xtol))
+        done = ((np.sqrt(np.einsum("sk,sk->s", step, step)) <= xtol * (np.sqrt(np.einsum("sk,sk->s", x, x)) + xtol))
                 | (ok & (actual <= ftol * cost) & (predicted <= ftol * cost)) | (lam > 1e100))
-        x = np.where(ok[:, None], x_new, x)
-        f = np.where(ok[:, None], f_new, f)
-        cost = np.where(ok, cost_new, cost)
-        Jt_new = J_new.transpose(0, 2, 1)
-        A = np.where(ok[:, None, None], Jt_new @ J_new, A)
-        g = np.where(ok[:, None], (Jt_new @ f_new[:, :, None])[:, :, 0], g)
+        A_new, g_new = Jt_new @ Jt_new.transpose(0, 2, 1), np.einsum("skn,sn->sk", Jt_new, f_new)
+        if ok.all():
+            x, f, cost, A, g = x_new, f_new, cost_new, A_new, g_new
+            floor = 1e-12 * np.einsum("skk->s", A)
+        else:
+            x, f, cost = np.where(ok[:, None], x_new, x), np.where(ok[:, None], f_new, f), np.where(ok, cost_new, cost)
+            A, g = np.where(ok[:, None, None], A_new, A), np.where(ok[:, None], g_new, g)
+            floor = np.where(ok, 1e-12 * np.einsum("skk->s", A), floor)
         done |= cost == 0
         if escaped is not None:
             done |= escaped(x)
         if done.any():
             x_out[idx[done]], f_out[idx[done]] = x[done], f[done]
             go = ~done
-            idx, x, f, cost, A, g, lam, nu = idx[go], x[go], f[go], cost[go], A[go], g[go], lam[go], nu[go]
+            idx, x, f, cost, A, g, lam, nu, floor = (idx[go], x[go], f[go], cost[go], A[go], g[go], lam[go], nu[go],
+                                                     floor[go])
     x_out[idx], f_out[idx] = x, f
     return x_out, f_out
 
 
-ESCAPE = 100.0
+ESCAPE = 50.0  # starts whose fixed pivot or radius runs past this many sizes are rejected
 
 
 def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), samples: int = 64,
@@ -264,7 +267,8 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
     ring of 24 starts around the curve. Distinct local minima are returned,
     best first, at most ``keep``: each is a different choice of input link.
     z1 = 1 / r; its phase is free and set to zero (or to the phase of a given
-    z1), so orientations are measured from the direction A -> P.
+    z1), so orientations are measured from the direction A -> P. Minima with
+    the fixed pivot or r farther than 50 sizes of the curve are rejected.
 
     The fit is done with the curve centred and scaled to unit RMS size, and
     the ring turns with the curve, so the minima do not depend on where the
@@ -288,7 +292,8 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
     center = P.mean()
     size = np.sqrt(np.mean(np.abs(P - center) ** 2))
     Q = (P - center) / size  # the curve in units of its size, about its centre
-    # the five real unknowns (z2, z3, r) in those units; a MIC fixes some of them
+    # The unknowns X = (Re z2, Im z2, Re z3, Im z3, r) in those units; a MIC fixes some of them.
+    # The bracket w = Q + z2 + z3 e is affine in the free ones among the first four: w = W0 + x @ B.
     fixed = np.full(5, np.nan)
     if mic.z2 is not None:
         z2f = (mic.z2 + center) / size
@@ -298,27 +303,41 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
     if mic.z1 is not None:
         fixed[4] = 1.0 / abs(mic.z1) / size
     free = np.isnan(fixed)
-    X0 = np.array([[s.real, s.imag, c.real, c.imag, r] for s, c, r in _path_starts(Q, e, curve.descriptor(1) / size)])
-    X0[:, ~free] = fixed[~free]
+    B = np.stack([np.ones_like(e), 1j * np.ones_like(e), e, 1j * e])
+    W0 = Q + np.nan_to_num(fixed[:4]) @ B
+    Br, Bi = B[free[:4]].real.copy(), B[free[:4]].imag.copy()
+    kz, r_free = len(Br), bool(free[4])
 
-    def residuals(X):
-        """|Q + z2 + z3 e| - r for all starts, and its Jacobian in the free unknowns."""
-        w = Q + (X[:, 0] + 1j * X[:, 1])[:, None] + (X[:, 2] + 1j * X[:, 3])[:, None] * e
-        m = np.abs(w)
-        u = np.conj(w) / np.maximum(m, 1e-300)  # d|w| = Re(u dw)
-        ue = u * e
-        J = np.stack([u.real, -u.imag, ue.real, -ue.imag, -np.ones_like(m)], axis=2)
-        return m - X[:, 4:5], J[:, :, free]
+    def residuals(x):
+        """|w| - r for all starts (rows of the free unknowns x), and its transposed Jacobian."""
+        a = W0.real + x[:, :kz] @ Br
+        b = W0.imag + x[:, :kz] @ Bi
+        m = np.sqrt(a * a + b * b)
+        mm = np.maximum(m, 1e-300)  # d|w| = (a da + b db) / |w|
+        Jt = np.empty((len(x), x.shape[1], len(Q)))
+        np.multiply((a / mm)[:, None, :], Br, out=Jt[:, :kz])
+        Jt[:, :kz] += (b / mm)[:, None, :] * Bi
+        if r_free:
+            Jt[:, kz] = -1.0
+            return m - x[:, kz:], Jt
+        return m - fixed[4], Jt
 
+    def escaped(x):
+        """Starts whose fixed pivot or radius has run off: they would be rejected."""
+        out = x[:, kz] > ESCAPE if r_free else np.zeros(len(x), dtype=bool)
+        if free[0]:
+            out |= x[:, 0] ** 2 + x[:, 1] ** 2 > ESCAPE ** 2
+        return out
+
+    X = np.array([[s.real, s.imag, c.real, c.imag, r] for s, c, r in _path_starts(Q, e, curve.descriptor(1) / size)])
+    X[:, ~free] = fixed[~free]
     if free.any():
-        X = X0.copy()
-        escaped = lambda x: (lambda X: (np.hypot(X[:, 0], X[:, 1]) > ESCAPE) | (X[:, 4] > ESCAPE))(_with(fixed, free, x))
-        X[:, free], f = lm_batch(lambda x: residuals(_with(fixed, free, x)), X0[:, free], escaped=escaped)
+        X[:, free], f = lm_batch(residuals, X[:, free], escaped=escaped)
     else:
-        X, (f, _) = X0, residuals(X0)
+        f = np.abs(W0) - fixed[4] + np.zeros((len(X), 1))
     cost = np.sqrt(np.mean(f ** 2, axis=1))
     z2, z3, r = X[:, 0] + 1j * X[:, 1], X[:, 2] + 1j * X[:, 3], X[:, 4]
-    good = np.isfinite(cost) & (r > 0) & (np.abs(z2) <= 50) & (r <= 50)
+    good = np.isfinite(cost) & (r > 0) & (np.abs(z2) <= ESCAPE) & (r <= ESCAPE)
     phase = 1.0 if mic.z1 is None else mic.z1 / abs(mic.z1)
     found: list[MSP] = []
     kept: list[int] = []
@@ -333,13 +352,6 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
                                     "four-bar coupler curve (check the order of the points)", m=0, n=len(curve.t))
     order = np.argsort(cost[kept], kind="stable")
     return [found[i] for i in order[:keep]]
-
-
-def _with(fixed: np.ndarray, free: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Rows of the unknowns: the fixed values, with the free columns taken from x."""
-    X = np.broadcast_to(fixed, (len(x), len(fixed))).copy()
-    X[:, free] = x
-    return X
 
 
 def _path_starts(Q: np.ndarray, e: np.ndarray, P1: complex) -> list[tuple[complex, complex, float]]:
