@@ -207,10 +207,10 @@ def lm_batch(fun, x0, max_iter: int = 400, xtol: float = 1e-12, ftol: float = 1e
     f, Jt = fun(x_out)
     f_out = f.copy()
     eye = np.eye(x_out.shape[1])
-    # the working set: starts still moving, with their x, f, cost, J^T J, J^T f, λ and ν
-    cost = 0.5 * np.einsum("sn,sn->s", f, f)
-    idx = np.flatnonzero(np.isfinite(cost))
-    x, f, Jt, cost = x_out[idx], f[idx], Jt[idx], cost[idx]
+    # the working set: starts still moving, with their x, f, |f|^2, J^T J, J^T f, λ and ν
+    ss = np.einsum("sn,sn->s", f, f)
+    idx = np.flatnonzero(np.isfinite(ss))
+    x, f, Jt, ss = x_out[idx], f[idx], Jt[idx], ss[idx]
     A, g = Jt @ Jt.transpose(0, 2, 1), np.einsum("skn,sn->sk", Jt, f)
     floor = 1e-12 * np.einsum("skk->s", A)  # keeps A + λI invertible
     lam = 1e-3 * np.diagonal(A, axis1=1, axis2=2).max(axis=1, initial=0.0)
@@ -219,34 +219,31 @@ def lm_batch(fun, x0, max_iter: int = 400, xtol: float = 1e-12, ftol: float = 1e
         if not len(idx):
             break
         damp = np.maximum(lam, floor)
-        step = np.linalg.solve(A + damp[:, None, None] * eye, -g[:, :, None])[:, :, 0]
-        x_new = x + step
+        step = np.linalg.solve(A + damp[:, None, None] * eye, g[:, :, None])[:, :, 0]  # minus the LM step
+        x_new = x - step
         f_new, Jt_new = fun(x_new)
-        cost_new = 0.5 * np.einsum("sn,sn->s", f_new, f_new)
-        actual = cost - cost_new
-        ok = actual > 0  # False for a NaN cost
-        predicted = 0.5 * np.einsum("sk,sk->s", step, damp[:, None] * step - g)  # > 0 unless the step is 0
-        rho = np.divide(actual, predicted, out=np.zeros_like(actual), where=ok)
+        ss_new = np.einsum("sn,sn->s", f_new, f_new)
+        actual = ss - ss_new  # the decrease of |f|^2, and its prediction by the linear model
+        predicted = np.einsum("sk,sk->s", step, damp[:, None] * step + g)  # > 0 unless the step is 0
+        ok = actual > 0  # False for a NaN
+        rho = actual / np.maximum(predicted, 1e-300)
         lam = np.where(ok, damp * np.maximum(1 / 3, 1 - (2 * rho - 1) ** 3), damp * nu)
         nu = np.where(ok, 2.0, 2 * nu)
-        done = ((np.sqrt(np.einsum("sk,sk->s", step, step)) <= xtol * (np.sqrt(np.einsum("sk,sk->s", x, x)) + xtol))
-                | (ok & (actual <= ftol * cost) & (predicted <= ftol * cost)) | (lam > 1e100))
+        done = ((np.einsum("sk,sk->s", step, step) <= (xtol * (np.sqrt(np.einsum("sk,sk->s", x, x)) + xtol)) ** 2)
+                | (np.maximum(np.abs(actual), predicted) <= ftol * ss))
         A_new, g_new = Jt_new @ Jt_new.transpose(0, 2, 1), np.einsum("skn,sn->sk", Jt_new, f_new)
         if ok.all():
-            x, f, cost, A, g = x_new, f_new, cost_new, A_new, g_new
-            floor = 1e-12 * np.einsum("skk->s", A)
+            x, f, ss, A, g = x_new, f_new, ss_new, A_new, g_new
         else:
-            x, f, cost = np.where(ok[:, None], x_new, x), np.where(ok[:, None], f_new, f), np.where(ok, cost_new, cost)
+            x, f, ss = np.where(ok[:, None], x_new, x), np.where(ok[:, None], f_new, f), np.where(ok, ss_new, ss)
             A, g = np.where(ok[:, None, None], A_new, A), np.where(ok[:, None], g_new, g)
-            floor = np.where(ok, 1e-12 * np.einsum("skk->s", A), floor)
-        done |= cost == 0
         if escaped is not None:
             done |= escaped(x)
         if done.any():
             x_out[idx[done]], f_out[idx[done]] = x[done], f[done]
             go = ~done
-            idx, x, f, cost, A, g, lam, nu, floor = (idx[go], x[go], f[go], cost[go], A[go], g[go], lam[go], nu[go],
-                                                     floor[go])
+            idx, x, f, ss, A, g, lam, nu, floor = (idx[go], x[go], f[go], ss[go], A[go], g[go], lam[go], nu[go],
+                                                   floor[go])
     x_out[idx], f_out[idx] = x, f
     return x_out, f_out
 
@@ -305,13 +302,13 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
     free = np.isnan(fixed)
     B = np.stack([np.ones_like(e), 1j * np.ones_like(e), e, 1j * e])
     W0 = Q + np.nan_to_num(fixed[:4]) @ B
-    Br, Bi = B[free[:4]].real.copy(), B[free[:4]].imag.copy()
+    W0r, W0i, Br, Bi = W0.real.copy(), W0.imag.copy(), B[free[:4]].real.copy(), B[free[:4]].imag.copy()
     kz, r_free = len(Br), bool(free[4])
 
     def residuals(x):
         """|w| - r for all starts (rows of the free unknowns x), and its transposed Jacobian."""
-        a = W0.real + x[:, :kz] @ Br
-        b = W0.imag + x[:, :kz] @ Bi
+        a = W0r + x[:, :kz] @ Br
+        b = W0i + x[:, :kz] @ Bi
         m = np.sqrt(a * a + b * b)
         mm = np.maximum(m, 1e-300)  # d|w| = (a da + b db) / |w|
         Jt = np.empty((len(x), x.shape[1], len(Q)))
@@ -322,12 +319,11 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
             return m - x[:, kz:], Jt
         return m - fixed[4], Jt
 
+    run_off = ([0, 1] if free[0] else []) + ([kz] if r_free else [])  # the columns of Re z2, Im z2 and r in x
+
     def escaped(x):
-        """Starts whose fixed pivot or radius has run off: they would be rejected."""
-        out = x[:, kz] > ESCAPE if r_free else np.zeros(len(x), dtype=bool)
-        if free[0]:
-            out |= x[:, 0] ** 2 + x[:, 1] ** 2 > ESCAPE ** 2
-        return out
+        """Starts whose fixed pivot or radius has run off (out of a box about the rejection circle)."""
+        return np.abs(x[:, run_off]).max(axis=1, initial=0.0) > ESCAPE
 
     X = np.array([[s.real, s.imag, c.real, c.imag, r] for s, c, r in _path_starts(Q, e, curve.descriptor(1) / size)])
     X[:, ~free] = fixed[~free]
