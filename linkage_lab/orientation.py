@@ -171,8 +171,8 @@ def lm_batch(fun, x0, max_iter: int = 400, xtol: float = 1e-12, ftol: float = 1e
     """Levenberg-Marquardt on a stack of independent least-squares problems at once.
 
     ``fun(x)`` maps starts x of shape (S, k) to residuals f (S, N) and the
-    transposed Jacobian Jt (S, k, N), Jt[s, i, n] = d f[s, n] / d x[s, i]
-    (finite wherever f is). Every start takes its own damped Gauss-Newton step
+    normal equations of their Jacobian J: A = J^T J (S, k, k) and g = J^T f
+    (S, k), finite wherever f is. Every start takes its own damped Gauss-Newton step
     (J^T J + λ I) δ = -J^T f from one stacked solve; a step is kept when it
     lowers |f|^2, and λ follows the gain ratio (Nielsen's rule). A start stops
     when its step or its relative decrease of |f|^2 falls below the
@@ -196,22 +196,21 @@ def lm_batch(fun, x0, max_iter: int = 400, xtol: float = 1e-12, ftol: float = 1e
 
     >>> def fun(x):
     ...     f = np.stack([10 * (x[:, 1] - x[:, 0] ** 2), 1 - x[:, 0]], axis=1)
-    ...     Jt = np.zeros((len(x), 2, 2))
-    ...     Jt[:, 0, 0], Jt[:, 1, 0], Jt[:, 0, 1] = -20 * x[:, 0], 10, -1
-    ...     return f, Jt
+    ...     J = np.zeros((len(x), 2, 2))
+    ...     J[:, 0, 0], J[:, 0, 1], J[:, 1, 0] = -20 * x[:, 0], 10, -1
+    ...     return f, J.transpose(0, 2, 1) @ J, np.einsum("sni,sn->si", J, f)
     >>> x, f = lm_batch(fun, np.array([[-1.2, 1.0], [3.0, -2.0]]))
     >>> x.round(9).tolist()
     [[1.0, 1.0], [1.0, 1.0]]
     """
     x_out = np.array(x0, dtype=float)
-    f, Jt = fun(x_out)
+    f, A, g = fun(x_out)
     f_out = f.copy()
     eye = np.eye(x_out.shape[1])
     # the working set: starts still moving, with their x, f, |f|^2, J^T J, J^T f, λ and ν
     ss = np.einsum("sn,sn->s", f, f)
     idx = np.flatnonzero(np.isfinite(ss))
-    x, f, Jt, ss = x_out[idx], f[idx], Jt[idx], ss[idx]
-    A, g = Jt @ Jt.transpose(0, 2, 1), np.einsum("skn,sn->sk", Jt, f)
+    x, f, A, g, ss = x_out[idx], f[idx], A[idx], g[idx], ss[idx]
     floor = 1e-12 * np.einsum("skk->s", A)  # keeps A + λI invertible
     lam = 1e-3 * np.diagonal(A, axis1=1, axis2=2).max(axis=1, initial=0.0)
     nu = np.full(len(idx), 2.0)
@@ -221,7 +220,7 @@ def lm_batch(fun, x0, max_iter: int = 400, xtol: float = 1e-12, ftol: float = 1e
         damp = np.maximum(lam, floor)
         step = np.linalg.solve(A + damp[:, None, None] * eye, g[:, :, None])[:, :, 0]  # minus the LM step
         x_new = x - step
-        f_new, Jt_new = fun(x_new)
+        f_new, A_new, g_new = fun(x_new)
         ss_new = np.einsum("sn,sn->s", f_new, f_new)
         actual = ss - ss_new  # the decrease of |f|^2, and its prediction by the linear model
         predicted = np.einsum("sk,sk->s", step, damp[:, None] * step + g)  # > 0 unless the step is 0
@@ -231,7 +230,6 @@ def lm_batch(fun, x0, max_iter: int = 400, xtol: float = 1e-12, ftol: float = 1e
         nu = np.where(ok, 2.0, 2 * nu)
         done = ((np.einsum("sk,sk->s", step, step) <= (xtol * (np.sqrt(np.einsum("sk,sk->s", x, x)) + xtol)) ** 2)
                 | (np.maximum(np.abs(actual), predicted) <= ftol * ss))
-        A_new, g_new = Jt_new @ Jt_new.transpose(0, 2, 1), np.einsum("skn,sn->sk", Jt_new, f_new)
         if ok.all():
             x, f, ss, A, g = x_new, f_new, ss_new, A_new, g_new
         else:
@@ -300,24 +298,29 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
     if mic.z1 is not None:
         fixed[4] = 1.0 / abs(mic.z1) / size
     free = np.isnan(fixed)
-    B = np.stack([np.ones_like(e), 1j * np.ones_like(e), e, 1j * e])
+    B = np.stack([np.ones_like(e), 1j * np.ones_like(e), e, 1j * e])  # dw / d(Re z2, Im z2, Re z3, Im z3)
     W0 = Q + np.nan_to_num(fixed[:4]) @ B
-    W0r, W0i, Br, Bi = W0.real.copy(), W0.imag.copy(), B[free[:4]].real.copy(), B[free[:4]].imag.copy()
-    kz, r_free = len(Br), bool(free[4])
+    Bz = B[free[:4]]
+    kz, r_free, k = len(Bz), bool(free[4]), int(free.sum())
+    M, Ac = _normal_map(e)
+    sel = np.flatnonzero(np.outer(free, free))
+    # J^T J = Re([u^2, u] @ M) + c, and J^T f = (Re(f u @ Bz^T), -sum f): real products with the interleaved
+    # real and imaginary parts of [u^2, u] and of [f u, f]
+    N = len(Q)
+    M = np.stack([M[:, sel].real, -M[:, sel].imag], axis=1).reshape(4 * N, k * k)
+    G = np.zeros((4 * N, k))
+    G[:2 * N, :kz] = np.stack([Bz.T.real, -Bz.T.imag], axis=1).reshape(2 * N, kz)
+    G[2 * N::2, kz:] = -1.0
+    Ac = Ac[sel]
 
     def residuals(x):
-        """|w| - r for all starts (rows of the free unknowns x), and its transposed Jacobian."""
-        a = W0r + x[:, :kz] @ Br
-        b = W0i + x[:, :kz] @ Bi
-        m = np.sqrt(a * a + b * b)
-        mm = np.maximum(m, 1e-300)  # d|w| = (a da + b db) / |w|
-        Jt = np.empty((len(x), x.shape[1], len(Q)))
-        np.multiply((a / mm)[:, None, :], Br, out=Jt[:, :kz])
-        Jt[:, :kz] += (b / mm)[:, None, :] * Bi
-        if r_free:
-            Jt[:, kz] = -1.0
-            return m - x[:, kz:], Jt
-        return m - fixed[4], Jt
+        """|w| - r for all starts (rows of the free unknowns x), and its normal equations J^T J, J^T f."""
+        w = W0 + x[:, :kz] @ Bz
+        m = np.abs(w)
+        u = np.conj(w) / np.maximum(m, 1e-300)  # d|w| = Re(u dw)
+        f = m - (x[:, kz:] if r_free else fixed[4])
+        A = (np.concatenate([u * u, u], axis=1).view(float) @ M + Ac).reshape(len(x), k, k)
+        return f, A, np.concatenate([f * u, f], axis=1).view(float) @ G
 
     run_off = ([0, 1] if free[0] else []) + ([kz] if r_free else [])  # the columns of Re z2, Im z2 and r in x
 
@@ -330,7 +333,7 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
     if free.any():
         X[:, free], f = lm_batch(residuals, X[:, free], escaped=escaped)
     else:
-        f = np.abs(W0) - fixed[4] + np.zeros((len(X), 1))
+        f = np.abs(W0) - fixed[4] + np.zeros((len(X), 1))  # nothing to fit: every start is the same
     cost = np.sqrt(np.mean(f ** 2, axis=1))
     z2, z3, r = X[:, 0] + 1j * X[:, 1], X[:, 2] + 1j * X[:, 3], X[:, 4]
     good = np.isfinite(cost) & (r > 0) & (np.abs(z2) <= ESCAPE) & (r <= ESCAPE)
@@ -348,6 +351,54 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
                                     "four-bar coupler curve (check the order of the points)", m=0, n=len(curve.t))
     order = np.argsort(cost[kept], kind="stable")
     return [found[i] for i in order[:keep]]
+
+
+def _normal_map(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """J^T J of r(t) = |w(t)| - r, w = Q + z2 + z3 e, from moments of u = conj(w) / |w|.
+
+    The Jacobian rows in (Re z2, Im z2, Re z3, Im z3, r) are (Re u, -Im u,
+    Re ue, -Im ue, -1) (Eq. 16: d|w| = Re(u dw)). Their products summed over
+    the samples need, since |u| = 1, only the moments sum u^2 e^i (i = 0, 1, 2)
+    and sum u e^i (i = 0, 1), and the constants N and sum e: J^T J flattened
+    is Re([u^2, u] @ M) + c, a fixed linear map of u that costs one product.
+
+    Examples
+    --------
+    >>> e = np.exp(2j * np.pi * np.linspace(0, 0.8, 16))
+    >>> u = np.exp(1j * np.random.default_rng(0).uniform(0, 7, (2, 16)))
+    >>> J = np.stack([u.real, -u.imag, (u * e).real, -(u * e).imag, -np.ones((2, 16))], axis=2)
+    >>> M, c = _normal_map(e)
+    >>> A = (np.concatenate([u * u, u], axis=1) @ M).real + c
+    >>> bool(np.allclose(A.reshape(2, 5, 5), J.transpose(0, 2, 1) @ J))
+    True
+    """
+    N, E1 = len(e), e.sum()
+
+    def normal(S0, S1, S2, V2, V3):
+        """J^T J from the moments S_i = sum u^2 e^i, V2 = sum u, V3 = sum u e (arrays of probes)."""
+        P, C, V = [[S0, S1], [S1, S2]], [[N, np.conj(E1)], [E1, N]], [V2, V3]  # sums of v_k v_l, v_k conj(v_l)
+        A = np.zeros(S0.shape + (5, 5))
+        for k in range(2):
+            for l in range(2):
+                p, c = P[k][l], C[k][l]  # Re a Re b = Re(ab + a conj b) / 2, and so on
+                A[..., 2 * k, 2 * l] = 0.5 * np.real(p + c)
+                A[..., 2 * k, 2 * l + 1] = -0.5 * np.imag(p - c)
+                A[..., 2 * k + 1, 2 * l] = -0.5 * np.imag(p + c)
+                A[..., 2 * k + 1, 2 * l + 1] = 0.5 * np.real(c - p)
+            A[..., 2 * k, 4] = A[..., 4, 2 * k] = -np.real(V[k])
+            A[..., 2 * k + 1, 4] = A[..., 4, 2 * k + 1] = np.imag(V[k])
+        A[..., 4, 4] = N
+        return A.reshape(S0.shape + (25,))
+
+    # J^T J is affine in the real and imaginary parts of the five moments: probe it with each
+    probes = np.zeros((11, 5), dtype=complex)
+    probes[1 + 2 * np.arange(5), np.arange(5)] = 1
+    probes[2 + 2 * np.arange(5), np.arange(5)] = 1j
+    A = normal(*probes.T)
+    c, L = A[0], A[1:] - A[0]
+    Lc = L[0::2] - 1j * L[1::2]  # Re(F) L_re + Im(F) L_im = Re(F (L_re - j L_im))
+    E = np.stack([np.ones_like(e), e, e * e], axis=1)
+    return np.vstack([E @ Lc[:3], E[:, :2] @ Lc[3:]]), c
 
 
 def _path_starts(Q: np.ndarray, e: np.ndarray, P1: complex) -> list[tuple[complex, complex, float]]:
