@@ -69,3 +69,144 @@ def test_pure_path_synthesis_finds_a_constant_radius_input_link():
     best = path_msp(fit_task_curve(P, t=t, t_max=0.9))[0]
     # the relative spread of |P - A| is small: a near-exact crank was found
     assert best.residual < 1e-2
+
+
+# -- pure path synthesis: the batched least squares of path_msp ------------------------------------------------
+def path_objective(curve, samples=64):
+    """The residuals of path_msp in the caller's coordinates, for scipy: (|P + z2 + z3 e| - r) / size."""
+    t = np.linspace(0, curve.t_max, samples)
+    P, e = curve(t), np.exp(1j * curve.omega * t)
+    size = np.sqrt(np.mean(np.abs(P - P.mean()) ** 2))
+    return (lambda x: (np.abs(P + complex(x[0], x[1]) + complex(x[2], x[3]) * e) - x[4]) / size), P, e, size
+
+
+def noisy_curve(seed, n=12, noise=0.02):
+    """A task curve through n points near a random four-bar's coupler curve: minima of nonzero residual."""
+    from linkage_lab.mechanisms import sample_problem
+
+    rng = np.random.default_rng(seed)
+    p = sample_problem(random_grashof_fourbar(rng), 0, n, rng)
+    z = p.z + noise * np.sqrt(np.mean(np.abs(p.z - p.z.mean()) ** 2)) * (rng.normal(size=n) + 1j * rng.normal(size=n))
+    return fit_task_curve(z, 2 * np.pi if seed % 2 else -2 * np.pi)
+
+
+def test_lm_batch_matches_least_squares_start_by_start():
+    """Each start of the stack ends where scipy's Levenberg-Marquardt ends from it (a curve fit y = a exp(b s) + c)."""
+    from scipy.optimize import least_squares
+
+    from linkage_lab.orientation import lm_batch
+
+    s = np.linspace(0, 2, 30)
+    y = 1.5 * np.exp(-0.8 * s) + 0.3 + 0.01 * np.sin(7 * s)  # not exactly of the model: a nonzero minimum
+
+    def fun(x):
+        a, b, c = x[:, :1], x[:, 1:2], x[:, 2:]
+        f = a * np.exp(b * s) + c - y
+        J = np.stack([np.exp(b * s), a * s * np.exp(b * s), np.ones_like(f)], axis=2)
+        return f, J.transpose(0, 2, 1) @ J, np.einsum("sni,sn->si", J, f)
+
+    starts = np.array([[1.5, -0.8, 0.3], [1.0, -0.5, 0.0], [2.0, -1.5, 1.0], [0.5, -0.1, 0.5]])
+    x, f = lm_batch(fun, starts)
+    for x0, xi, fi in zip(starts, x, f):
+        ref = least_squares(lambda v: fun(v[None])[0][0], x0, method="lm", xtol=1e-14, ftol=1e-14)
+        assert xi == pytest.approx(ref.x, abs=1e-8)
+        assert np.sum(fi ** 2) == pytest.approx(np.sum(ref.fun ** 2), rel=1e-10)
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("sense", [1, -1])
+def test_path_msp_finds_the_input_crank_of_a_four_bar(seed, sense):
+    """On a four-bar's exact coupler curve the design crank (Eqs. 13-15) is a minimum of zero residual."""
+    fb = random_grashof_fourbar(np.random.default_rng(seed))
+    curve, P, zeta, (z1, z2, z3) = traced(fb, sense=sense)
+    size = np.sqrt(np.mean(np.abs(P - P.mean()) ** 2))
+    found = path_msp(curve)
+    # (the Fourier fit of the traced curve is exact to about 1e-7; the cognate's crank is a second zero minimum)
+    hit = [m for m in found if abs(m.z2 - z2) < 1e-6 * size and abs(m.z3 - z3) < 1e-6 * size]
+    assert hit and hit[0].r == pytest.approx(1 / abs(z1), rel=1e-6) and hit[0].residual < 1e-6
+    assert found[0].residual < 1e-6
+
+
+def test_path_msp_reaches_the_crank_when_a_mic_fixes_part_of_it():
+    """Given the true fixed pivot, crank or radius (each MIC), the rest of the design crank is found; with all
+    three given there is nothing to fit and the residual is the spread of |P - A| itself."""
+    fb = random_grashof_fourbar(np.random.default_rng(7))
+    curve, P, zeta, (z1, z2, z3) = traced(fb)
+    size = np.sqrt(np.mean(np.abs(P - P.mean()) ** 2))
+    r, phi0 = 1 / abs(z1), np.angle(-z3)
+    mics = [MixedConstraints(fixed_pivot=(-z2.real, -z2.imag)),
+            MixedConstraints(crank=Crank(abs(z3), theta1=0.0, phi0=phi0)),
+            MixedConstraints(coupler=Coupler(r, alpha=0.0, delta=0.4)),
+            MixedConstraints(fixed_pivot=(-z2.real, -z2.imag), crank=Crank(abs(z3), theta1=0.0, phi0=phi0))]
+    for mic in mics:
+        best = path_msp(curve, mic)[0]
+        assert abs(best.z2 - z2) < 1e-6 * size and abs(best.z3 - z3) < 1e-6 * size and best.residual < 1e-6
+        assert best.r == pytest.approx(r, rel=1e-6)
+    assert np.angle(path_msp(curve, mics[2])[0].z1) == pytest.approx(0.4)  # the given z1 keeps its phase
+    fun, *_ = path_objective(curve)
+    off = MixedConstraints(fixed_pivot=(-z2.real + 0.1 * size, -z2.imag), crank=Crank(abs(z3), 0.0, phi0),
+                           coupler=Coupler(r, 0.0, 0.0))
+    (only,) = path_msp(curve, off)
+    x = [z2.real - 0.1 * size, z2.imag, z3.real, z3.imag, r]
+    assert only.residual == pytest.approx(np.sqrt(np.mean(fun(x) ** 2)), rel=1e-9)
+    assert (only.z2, only.z3, only.r) == pytest.approx((x[0] + 1j * x[1], z3, r), rel=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_path_msp_minima_are_those_of_least_squares(seed):
+    """On curves no four-bar traces exactly, every minimum returned is one where scipy's least_squares stays
+    put (up to the flat valleys of far pivots), with the residual reported; and none of scipy's runs from the
+    same 25 starts ends lower."""
+    from scipy.optimize import least_squares
+
+    from linkage_lab.orientation import _path_starts
+
+    curve = noisy_curve(seed)
+    fun, P, e, size = path_objective(curve)
+    found = path_msp(curve)
+    assert 1 <= len(found) <= 3 and [m.residual for m in found] == sorted(m.residual for m in found)
+    for m in found:
+        x = np.array([m.z2.real, m.z2.imag, m.z3.real, m.z3.imag, m.r])
+        assert np.sqrt(np.mean(fun(x) ** 2)) == pytest.approx(m.residual, rel=1e-9)
+        ref = least_squares(fun, x, method="lm", xtol=1e-14, ftol=1e-14)
+        assert np.abs(ref.x - x).max() < 1e-4 * size  # the same minimum (path_msp merges those within 1e-3)
+        assert np.sqrt(np.mean(ref.fun ** 2)) == pytest.approx(m.residual, rel=1e-9)
+    center = P.mean()
+    best_scipy = np.inf
+    for z2s, z3s, rs in _path_starts((P - center) / size, e, curve.descriptor(1) / size):
+        x0 = np.array([(z2s * size - center).real, (z2s * size - center).imag, (z3s * size).real,
+                       (z3s * size).imag, rs * size])
+        ref = least_squares(fun, x0, method="lm", xtol=1e-12, ftol=1e-12, max_nfev=400)
+        z2 = complex(ref.x[0], ref.x[1])
+        if ref.x[4] > 0 and abs(z2 + center) <= 50 * size and ref.x[4] <= 50 * size:
+            best_scipy = min(best_scipy, np.sqrt(np.mean(ref.fun ** 2)))
+    assert found[0].residual <= best_scipy * (1 + 1e-6) + 1e-12
+
+
+@pytest.mark.parametrize("scale, turn, shift", [(1e3, 0.7, 5 - 2j), (1e-2, -2.0, 1e3 + 1e3j)])
+def test_path_msp_does_not_depend_on_where_the_curve_is(scale, turn, shift):
+    """Moving the task by a similarity moves the minima with it (z2 -> s R z2 - c, z3 -> s R z3, r -> s r)."""
+    curve = noisy_curve(3)
+    z = curve(curve.t)
+    R = scale * np.exp(1j * turn)
+    moved = fit_task_curve(R * z + shift, curve.omega, t=curve.t, t_max=curve.t_max)
+    a, b = path_msp(curve), path_msp(moved)
+    assert len(a) == len(b)
+    size = np.sqrt(np.mean(np.abs(z - z.mean()) ** 2))
+    for m, n in zip(a, b):
+        assert n.residual == pytest.approx(m.residual, rel=1e-7, abs=1e-12)
+        assert abs(n.z2 - (R * m.z2 - shift)) < 1e-6 * scale * (size + abs(m.z2))
+        assert abs(n.z3 - R * m.z3) < 1e-6 * scale * size and n.r == pytest.approx(scale * m.r, rel=1e-6)
+
+
+def test_path_msp_rejects_fixed_pivots_beyond_50_sizes():
+    """A fixed pivot given 40 sizes (RMS radius of the sampled curve) from its centre is kept; at 60 sizes every
+    minimum is rejected and path synthesis refuses."""
+    curve = noisy_curve(1)
+    zs = curve.sample(64)
+    size = np.sqrt(np.mean(np.abs(zs - zs.mean()) ** 2))
+    near, far = zs.mean() + 40 * size, zs.mean() + 60 * size
+    kept = path_msp(curve, MixedConstraints(fixed_pivot=(near.real, near.imag)))[0]
+    assert kept.fixed_pivot == pytest.approx(near, abs=1e-12) and kept.r > 30 * size
+    with pytest.raises(UnderconstrainedError, match="found no input link"):
+        path_msp(curve, MixedConstraints(fixed_pivot=(far.real, far.imag)))
