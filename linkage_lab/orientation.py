@@ -328,7 +328,8 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
         """Starts whose fixed pivot or radius has run off (out of a box about the rejection circle)."""
         return np.abs(x[:, run_off]).max(axis=1, initial=0.0) > ESCAPE
 
-    X = np.array([[s.real, s.imag, c.real, c.imag, r] for s, c, r in _path_starts(Q, e, curve.descriptor(1) / size)])
+    z2, z3, r = _path_starts(Q, e, curve.descriptor(1) / size)
+    X = np.column_stack([z2.real, z2.imag, z3.real, z3.imag, r])
     X[:, ~free] = fixed[~free]
     if free.any():
         X[:, free], f = lm_batch(residuals, X[:, free], escaped=escaped)
@@ -372,43 +373,57 @@ def _normal_map(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     >>> bool(np.allclose(A.reshape(2, 5, 5), J.transpose(0, 2, 1) @ J))
     True
     """
-    N, E1 = len(e), e.sum()
-
-    def normal(S0, S1, S2, V2, V3):
-        """J^T J from the moments S_i = sum u^2 e^i, V2 = sum u, V3 = sum u e (arrays of probes)."""
-        P, C, V = [[S0, S1], [S1, S2]], [[N, np.conj(E1)], [E1, N]], [V2, V3]  # sums of v_k v_l, v_k conj(v_l)
-        A = np.zeros(S0.shape + (5, 5))
-        for k in range(2):
-            for l in range(2):
-                p, c = P[k][l], C[k][l]  # Re a Re b = Re(ab + a conj b) / 2, and so on
-                A[..., 2 * k, 2 * l] = 0.5 * np.real(p + c)
-                A[..., 2 * k, 2 * l + 1] = -0.5 * np.imag(p - c)
-                A[..., 2 * k + 1, 2 * l] = -0.5 * np.imag(p + c)
-                A[..., 2 * k + 1, 2 * l + 1] = 0.5 * np.real(c - p)
-            A[..., 2 * k, 4] = A[..., 4, 2 * k] = -np.real(V[k])
-            A[..., 2 * k + 1, 4] = A[..., 4, 2 * k + 1] = np.imag(V[k])
-        A[..., 4, 4] = N
-        return A.reshape(S0.shape + (25,))
-
-    # J^T J is affine in the real and imaginary parts of the five moments: probe it with each
-    probes = np.zeros((11, 5), dtype=complex)
-    probes[1 + 2 * np.arange(5), np.arange(5)] = 1
-    probes[2 + 2 * np.arange(5), np.arange(5)] = 1j
-    A = normal(*probes.T)
-    c, L = A[0], A[1:] - A[0]
-    Lc = L[0::2] - 1j * L[1::2]  # Re(F) L_re + Im(F) L_im = Re(F (L_re - j L_im))
+    Lc, c = _NORMAL_MOMENTS
     E = np.stack([np.ones_like(e), e, e * e], axis=1)
-    return np.vstack([E @ Lc[:3], E[:, :2] @ Lc[3:]]), c
+    E1 = e.sum()
+    return np.vstack([E @ Lc[:3], E[:, :2] @ Lc[3:]]), len(e) * c[0] + E1.real * c[1] + E1.imag * c[2]
 
 
-def _path_starts(Q: np.ndarray, e: np.ndarray, P1: complex) -> list[tuple[complex, complex, float]]:
-    """Starts (z2, z3, r) for :func:`path_msp`, for a curve Q centred and of unit RMS size.
+def _normal_from_moments(S0, S1, S2, V2, V3, N, E1) -> np.ndarray:
+    """J^T J (flattened) of :func:`_normal_map` from the moments S_i = sum u^2 e^i, V2 = sum u, V3 = sum u e,
+    N and E1 = sum e (arrays, one row a probe)."""
+    P, C, V = [[S0, S1], [S1, S2]], [[N, np.conj(E1)], [E1, N]], [V2, V3]  # sums of v_k v_l, v_k conj(v_l)
+    A = np.zeros(S0.shape + (5, 5))
+    for k in range(2):
+        for l in range(2):
+            p, c = P[k][l], C[k][l]  # Re a Re b = Re(ab + a conj b) / 2, and so on
+            A[..., 2 * k, 2 * l] = 0.5 * np.real(p + c)
+            A[..., 2 * k, 2 * l + 1] = -0.5 * np.imag(p - c)
+            A[..., 2 * k + 1, 2 * l] = -0.5 * np.imag(p + c)
+            A[..., 2 * k + 1, 2 * l + 1] = 0.5 * np.real(c - p)
+        A[..., 2 * k, 4] = A[..., 4, 2 * k] = -np.real(V[k])
+        A[..., 2 * k + 1, 4] = A[..., 4, 2 * k + 1] = np.imag(V[k])
+    A[..., 4, 4] = N
+    return A.reshape(S0.shape + (25,))
+
+
+def _probe_normal() -> tuple[np.ndarray, np.ndarray]:
+    """J^T J is linear in the real and imaginary parts of the five moments and of (N, E1): probe it with each.
+
+    Returns Lc (5, 25), J^T J = Re(moments @ Lc) + the constant part, and that part for N = 1, E1 = 1, E1 = j.
+    """
+    probes = np.zeros((13, 5), dtype=complex)
+    probes[3 + 2 * np.arange(5), np.arange(5)] = 1
+    probes[4 + 2 * np.arange(5), np.arange(5)] = 1j
+    N = np.array([1.0, 0, 0] + [0] * 10)
+    E1 = np.array([0, 1.0, 1j] + [0] * 10)
+    A = _normal_from_moments(*probes.T, N, E1)
+    L = A[3:]
+    return L[0::2] - 1j * L[1::2], A[:3]  # Re(F) L_re + Im(F) L_im = Re(F (L_re - j L_im))
+
+
+_NORMAL_MOMENTS = _probe_normal()
+
+
+def _path_starts(Q: np.ndarray, e: np.ndarray, P1: complex) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Starts z2, z3, r (arrays of 25) for :func:`path_msp`, for a curve Q centred and of unit RMS size.
 
     First the algebraic start: |Q + z2 + z3 e|^2 = r^2 (Eq. 16) is linear in
     (z2, z3, K = z2 conj z3, c = |z2|^2 + |z3|^2 - r^2) once K and c are taken
     as unknowns of their own. Then 24 starts: fixed pivots on rings of radius 1
     and 2 about the centre, six on each, turning with the curve's first point,
-    and cranks of half and all of the first descriptor P1 (Eq. 18).
+    and cranks of half and all of the first descriptor P1 (Eq. 18). Each r is
+    the mean of |Q + z2 + z3 e|.
 
     Examples
     --------
@@ -418,24 +433,21 @@ def _path_starts(Q: np.ndarray, e: np.ndarray, P1: complex) -> list[tuple[comple
     >>> t = np.linspace(0, 0.9, 64)
     >>> e = np.exp(2j * np.pi * t)
     >>> Q = 0.5 * e + 2 * np.exp(0.3j * np.sin(2 * np.pi * t))
-    >>> starts = _path_starts(Q, e, 0.5)
-    >>> z2, z3, r = starts[0]
-    >>> len(starts), round(r, 6), bool(np.ptp(np.abs(Q + z2 + z3 * e)) < 1e-9)
+    >>> z2, z3, r = _path_starts(Q, e, 0.5)
+    >>> len(r), round(float(r[0]), 6), bool(np.ptp(np.abs(Q + z2[0] + z3[0] * e)) < 1e-9)
     (25, 2.0, True)
     """
     a = np.column_stack([2 * Q.real, 2 * Q.imag,
                          2 * (Q * np.conj(e)).real, 2 * (Q * np.conj(e)).imag,
                          2 * np.conj(e).real, -2 * np.conj(e).imag, -np.ones_like(Q.real)])
     sol, *_ = np.linalg.lstsq(a, -np.abs(Q) ** 2, rcond=None)
-    z2a, z3a = complex(sol[0], sol[1]), complex(sol[2], sol[3])
-    starts = [(z2a, z3a, float(np.mean(np.abs(Q + z2a + z3a * e))))]
     # the ring turns with the task (its first point seen from the centre), so that the starts,
     # and the minima they reach, do not depend on how the problem is turned
     ref = Q[0] / abs(Q[0]) if abs(Q[0]) > 1e-12 else 1.0
-    for ring in (1.0, 2.0):
-        for k in range(6):
-            A0 = ring * ref * np.exp(2j * np.pi * (k + 0.5 * (ring > 1)) / 6)
-            for scale in (0.5, 1.0):
-                z3 = -scale * P1 if abs(P1) > 1e-12 else -0.5 * ref
-                starts.append((-A0, z3, float(np.mean(np.abs(Q - A0 + z3 * e)))))
-    return starts
+    ring = np.repeat([1.0, 2.0], 12)
+    k = np.tile(np.repeat(np.arange(6), 2), 2)
+    scale = np.tile([0.5, 1.0], 12)
+    A0 = ring * ref * np.exp(2j * np.pi * (k + 0.5 * (ring > 1)) / 6)
+    z2 = np.concatenate([[complex(sol[0], sol[1])], -A0])
+    z3 = np.concatenate([[complex(sol[2], sol[3])], -scale * (P1 if abs(P1) > 1e-12 else 0.5 * ref)])
+    return z2, z3, np.abs(Q + z2[:, None] + z3[:, None] * e).mean(axis=1)

@@ -173,7 +173,7 @@ def test_path_msp_minima_are_those_of_least_squares(seed):
         assert np.sqrt(np.mean(ref.fun ** 2)) == pytest.approx(m.residual, rel=1e-9)
     center = P.mean()
     best_scipy = np.inf
-    for z2s, z3s, rs in _path_starts((P - center) / size, e, curve.descriptor(1) / size):
+    for z2s, z3s, rs in zip(*_path_starts((P - center) / size, e, curve.descriptor(1) / size)):
         x0 = np.array([(z2s * size - center).real, (z2s * size - center).imag, (z3s * size).real,
                        (z3s * size).imag, rs * size])
         ref = least_squares(fun, x0, method="lm", xtol=1e-12, ftol=1e-12, max_nfev=400)
