@@ -186,7 +186,7 @@ def lm_batch(fun, x0, max_iter: int = 400, xtol: float = 1e-12, ftol: float = 1e
     Returns
     -------
     x : (S, k) array
-        The minima, one per start.
+        Where each start stopped: its minimum, unless it ran off or used up ``max_iter``.
     f : (S, N) array
         Their residuals.
 
@@ -302,16 +302,16 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
     W0 = Q + np.nan_to_num(fixed[:4]) @ B
     Bz = B[free[:4]]
     kz, r_free, k = len(Bz), bool(free[4]), int(free.sum())
-    M, Ac = _normal_map(e)
+    # J^T J = Re([u^2, u] @ Mc) + c and J^T f = (Re(f u @ Bz^T), -sum f), for the free unknowns: real products
+    # of the interleaved real and imaginary parts of [u^2, u] with M and of [f u, f] with G
+    Mc, c = _normal_map(e)
     sel = np.flatnonzero(np.outer(free, free))
-    # J^T J = Re([u^2, u] @ M) + c, and J^T f = (Re(f u @ Bz^T), -sum f): real products with the interleaved
-    # real and imaginary parts of [u^2, u] and of [f u, f]
     N = len(Q)
-    M = np.stack([M[:, sel].real, -M[:, sel].imag], axis=1).reshape(4 * N, k * k)
+    M = np.stack([Mc[:, sel].real, -Mc[:, sel].imag], axis=1).reshape(4 * N, k * k)
     G = np.zeros((4 * N, k))
     G[:2 * N, :kz] = np.stack([Bz.T.real, -Bz.T.imag], axis=1).reshape(2 * N, kz)
     G[2 * N::2, kz:] = -1.0
-    Ac = Ac[sel]
+    c = c[sel]
 
     def residuals(x):
         """|w| - r for all starts (rows of the free unknowns x), and its normal equations J^T J, J^T f."""
@@ -319,7 +319,7 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
         m = np.abs(w)
         u = np.conj(w) / np.maximum(m, 1e-300)  # d|w| = Re(u dw)
         f = m - (x[:, kz:] if r_free else fixed[4])
-        A = (np.concatenate([u * u, u], axis=1).view(float) @ M + Ac).reshape(len(x), k, k)
+        A = (np.concatenate([u * u, u], axis=1).view(float) @ M + c).reshape(len(x), k, k)
         return f, A, np.concatenate([f * u, f], axis=1).view(float) @ G
 
     run_off = ([0, 1] if free[0] else []) + ([kz] if r_free else [])  # the columns of Re z2, Im z2 and r in x
@@ -361,7 +361,9 @@ def _normal_map(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     Re ue, -Im ue, -1) (Eq. 16: d|w| = Re(u dw)). Their products summed over
     the samples need, since |u| = 1, only the moments sum u^2 e^i (i = 0, 1, 2)
     and sum u e^i (i = 0, 1), and the constants N and sum e: J^T J flattened
-    is Re([u^2, u] @ M) + c, a fixed linear map of u that costs one product.
+    is Re([u^2, u] @ M) + c, a fixed linear map of u that costs one product
+    (a sample with w = 0, where u is 0 and the derivative undefined, is
+    counted as |u| = 1).
 
     Examples
     --------
