@@ -167,17 +167,107 @@ def solve_msp(curve: TaskCurve, pose_index, pose_angles, mic: MixedConstraints =
     return MSP(complex(z1), complex(z2), complex(z3), case, residual)
 
 
+def lm_batch(fun, x0, max_iter: int = 400, xtol: float = 1e-12, ftol: float = 1e-12, escaped=None):
+    """Levenberg-Marquardt on a stack of independent least-squares problems at once.
+
+    ``fun(x)`` maps starts x of shape (S, k) to residuals f (S, N) and the
+    normal equations of their Jacobian J: A = J^T J (S, k, k) and g = J^T f
+    (S, k), finite wherever f is. Every start takes its own damped Gauss-Newton step
+    (J^T J + λ I) δ = -J^T f from one stacked solve; a step is kept when it
+    lowers |f|^2, and λ follows the gain ratio (Nielsen's rule). A start stops
+    when its step or its relative decrease of |f|^2 falls below the
+    tolerances, or when no step helps any more, or when ``escaped(x)`` (a
+    mask of the starts) says it has left the region of interest; the others
+    go on.
+
+    The damping λ I, unlike a per-variable scaling, turns with the variables,
+    so the minima reached are independent of how the problem is rotated.
+
+    Returns
+    -------
+    x : (S, k) array
+        Where each start stopped: its minimum, unless it ran off or used up ``max_iter``.
+    f : (S, N) array
+        Their residuals.
+
+    Examples
+    --------
+    Two starts of the Rosenbrock problem f = (10 (x2 - x1^2), 1 - x1):
+
+    >>> def fun(x):
+    ...     f = np.stack([10 * (x[:, 1] - x[:, 0] ** 2), 1 - x[:, 0]], axis=1)
+    ...     J = np.zeros((len(x), 2, 2))
+    ...     J[:, 0, 0], J[:, 0, 1], J[:, 1, 0] = -20 * x[:, 0], 10, -1
+    ...     return f, J.transpose(0, 2, 1) @ J, np.einsum("sni,sn->si", J, f)
+    >>> x, f = lm_batch(fun, np.array([[-1.2, 1.0], [3.0, -2.0]]))
+    >>> x.round(9).tolist()
+    [[1.0, 1.0], [1.0, 1.0]]
+    """
+    x_out = np.array(x0, dtype=float)
+    f, A, g = fun(x_out)
+    f_out = f.copy()
+    eye = np.eye(x_out.shape[1])
+    # the working set: starts still moving, with their x, f, |f|^2, J^T J, J^T f, λ and ν
+    ss = np.einsum("sn,sn->s", f, f)
+    idx = np.flatnonzero(np.isfinite(ss))
+    x, f, A, g, ss = x_out[idx], f[idx], A[idx], g[idx], ss[idx]
+    floor = 1e-12 * np.einsum("skk->s", A)  # keeps A + λI invertible
+    lam = 1e-3 * np.diagonal(A, axis1=1, axis2=2).max(axis=1, initial=0.0)
+    nu = np.full(len(idx), 2.0)
+    for _ in range(max_iter):
+        if not len(idx):
+            break
+        damp = np.maximum(lam, floor)
+        step = np.linalg.solve(A + damp[:, None, None] * eye, g[:, :, None])[:, :, 0]  # minus the LM step
+        x_new = x - step
+        f_new, A_new, g_new = fun(x_new)
+        ss_new = np.einsum("sn,sn->s", f_new, f_new)
+        actual = ss - ss_new  # the decrease of |f|^2, and its prediction by the linear model
+        predicted = np.einsum("sk,sk->s", step, damp[:, None] * step + g)  # > 0 unless the step is 0
+        ok = actual > 0  # False for a NaN
+        rho = actual / np.maximum(predicted, 1e-300)
+        lam = np.where(ok, damp * np.maximum(1 / 3, 1 - (2 * rho - 1) ** 3), damp * nu)
+        nu = np.where(ok, 2.0, 2 * nu)
+        done = ((np.einsum("sk,sk->s", step, step) <= (xtol * (np.sqrt(np.einsum("sk,sk->s", x, x)) + xtol)) ** 2)
+                | (np.maximum(np.abs(actual), predicted) <= ftol * ss))
+        if ok.all():
+            x, f, ss, A, g = x_new, f_new, ss_new, A_new, g_new
+        else:
+            x, f, ss = np.where(ok[:, None], x_new, x), np.where(ok[:, None], f_new, f), np.where(ok, ss_new, ss)
+            A, g = np.where(ok[:, None, None], A_new, A), np.where(ok[:, None], g_new, g)
+        if escaped is not None:
+            done |= escaped(x)
+        if done.any():
+            x_out[idx[done]], f_out[idx[done]] = x[done], f[done]
+            go = ~done
+            idx, x, f, ss, A, g, lam, nu, floor = (idx[go], x[go], f[go], ss[go], A[go], g[go], lam[go], nu[go],
+                                                   floor[go])
+    x_out[idx], f_out[idx] = x, f
+    return x_out, f_out
+
+
+ESCAPE = 50.0  # starts whose fixed pivot or radius runs past this many sizes are rejected
+
+
 def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), samples: int = 64,
              keep: int = 3) -> list[MSP]:
     """MSP for pure path synthesis: make |P(t) + z2 + z3 exp(jωt)| constant.
 
-    The four real unknowns of z2 and z3 (fewer when a MIC fixes one) and the
-    radius r are fitted by nonlinear least squares over ``samples`` points of
-    the task curve, from an algebraic start (the squared relation made linear
-    by treating z2 conj(z3) as an unknown) and a ring of starts around the
-    curve. Distinct local minima are returned, best first, at most ``keep``:
-    each is a different choice of input link. z1 = 1 / r; its phase is free and
-    set to zero, so orientations are measured from the direction A -> P.
+    With no poses, Eq. 16 only says that the bracket z2 + z3 exp(jωt) + P(t),
+    the vector A(t) -> P(t), has the constant length r = 1 / |z1|. The four
+    real unknowns of z2 and z3 (fewer when a MIC fixes one) and the radius r
+    are fitted by nonlinear least squares over ``samples`` points of the task
+    curve, all starts at once (:func:`lm_batch`): an algebraic start (the
+    squared relation made linear by treating z2 conj(z3) as an unknown) and a
+    ring of 24 starts around the curve. Distinct local minima are returned,
+    best first, at most ``keep``: each is a different choice of input link.
+    z1 = 1 / r; its phase is free and set to zero (or to the phase of a given
+    z1), so orientations are measured from the direction A -> P. Minima with
+    the fixed pivot or r farther than 50 sizes of the curve are rejected.
+
+    The fit is done with the curve centred and scaled to unit RMS size, and
+    the ring turns with the curve, so the minima do not depend on where the
+    problem is placed.
 
     Examples
     --------
@@ -196,92 +286,170 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
     e = np.exp(1j * curve.omega * t)
     center = P.mean()
     size = np.sqrt(np.mean(np.abs(P - center) ** 2))
-    z1_fixed, z2_fixed, z3_fixed = mic.z1, mic.z2, mic.z3
-    r_fixed = None if z1_fixed is None else 1.0 / abs(z1_fixed)
-
-    def unpack(x):
-        i = 0
-        if z2_fixed is None:
-            z2 = complex(x[0], x[1]); i = 2
-        else:
-            z2 = z2_fixed
-        if z3_fixed is None:
-            z3 = complex(x[i], x[i + 1]); i += 2
-        else:
-            z3 = z3_fixed
-        r = x[i] if r_fixed is None else r_fixed
-        return z2, z3, r
-
-    def pack(z2, z3, r):
-        x = []
-        if z2_fixed is None:
-            x += [z2.real, z2.imag]
-        if z3_fixed is None:
-            x += [z3.real, z3.imag]
-        if r_fixed is None:
-            x.append(r)
-        return np.array(x, dtype=float)
+    Q = (P - center) / size  # the curve in units of its size, about its centre
+    # The unknowns X = (Re z2, Im z2, Re z3, Im z3, r) in those units; a MIC fixes some of them.
+    # The bracket w = Q + z2 + z3 e is affine in the free ones among the first four: w = W0 + x @ B.
+    fixed = np.full(5, np.nan)
+    if mic.z2 is not None:
+        z2f = (mic.z2 + center) / size
+        fixed[:2] = z2f.real, z2f.imag
+    if mic.z3 is not None:
+        fixed[2:4] = mic.z3.real / size, mic.z3.imag / size
+    if mic.z1 is not None:
+        fixed[4] = 1.0 / abs(mic.z1) / size
+    free = np.isnan(fixed)
+    B = np.stack([np.ones_like(e), 1j * np.ones_like(e), e, 1j * e])  # dw / d(Re z2, Im z2, Re z3, Im z3)
+    W0 = Q + np.nan_to_num(fixed[:4]) @ B
+    Bz = B[free[:4]]
+    kz, r_free, k = len(Bz), bool(free[4]), int(free.sum())
+    # J^T J = Re([u^2, u] @ Mc) + c and J^T f = (Re(f u @ Bz^T), -sum f), for the free unknowns: real products
+    # of the interleaved real and imaginary parts of [u^2, u] with M and of [f u, f] with G
+    Mc, c = _normal_map(e)
+    sel = np.flatnonzero(np.outer(free, free))
+    N = len(Q)
+    M = np.stack([Mc[:, sel].real, -Mc[:, sel].imag], axis=1).reshape(4 * N, k * k)
+    G = np.zeros((4 * N, k))
+    G[:2 * N, :kz] = np.stack([Bz.T.real, -Bz.T.imag], axis=1).reshape(2 * N, kz)
+    G[2 * N::2, kz:] = -1.0
+    c = c[sel]
 
     def residuals(x):
-        z2, z3, r = unpack(x)
-        return (np.abs(P + z2 + z3 * e) - r) / size
+        """|w| - r for all starts (rows of the free unknowns x), and its normal equations J^T J, J^T f."""
+        w = W0 + x[:, :kz] @ Bz
+        m = np.abs(w)
+        u = np.conj(w) / np.maximum(m, 1e-300)  # d|w| = Re(u dw)
+        f = m - (x[:, kz:] if r_free else fixed[4])
+        A = (np.concatenate([u * u, u], axis=1).view(float) @ M + c).reshape(len(x), k, k)
+        return f, A, np.concatenate([f * u, f], axis=1).view(float) @ G
 
-    def jacobian(x):
-        z2, z3, r = unpack(x)
-        w = P + z2 + z3 * e
-        u = np.conj(w) / np.maximum(np.abs(w), 1e-300)  # d|w| = Re(u dw)
-        cols = []
-        if z2_fixed is None:
-            cols += [u.real, (1j * u).real]
-        if z3_fixed is None:
-            cols += [(u * e).real, (1j * u * e).real]
-        if r_fixed is None:
-            cols.append(-np.ones_like(t))
-        return np.column_stack(cols) / size
+    run_off = ([0, 1] if free[0] else []) + ([kz] if r_free else [])  # the columns of Re z2, Im z2 and r in x
 
-    starts = []
-    # Algebraic start: |P + z2 + z3 e|^2 = r^2 is linear in (z2, z3, K = z2 conj z3, c).
-    a = np.column_stack([2 * P.real, 2 * P.imag,
-                         2 * (P * np.conj(e)).real, 2 * (P * np.conj(e)).imag,
-                         2 * np.conj(e).real, -2 * np.conj(e).imag, -np.ones_like(t)])
-    sol, *_ = np.linalg.lstsq(a, -np.abs(P) ** 2, rcond=None)
-    z2a, z3a = complex(sol[0], sol[1]), complex(sol[2], sol[3])
-    ra = float(np.mean(np.abs(P + z2a + z3a * e)))
-    starts.append((z2a, z3a, ra))
-    P1 = curve.descriptor(1)
-    # the ring turns with the task (its first point seen from the centre), so that the starts,
-    # and the minima they reach, do not depend on how the problem is turned
-    ref = P[0] - center
-    ref = ref / abs(ref) if abs(ref) > 1e-12 * size else 1.0
-    for ring in (1.0, 2.0):
-        for k in range(6):
-            A0 = center + ring * size * ref * np.exp(2j * np.pi * (k + 0.5 * (ring > 1)) / 6)
-            for scale in (0.5, 1.0):
-                z3 = -scale * P1 if abs(P1) > 1e-12 else -0.5 * size
-                r0 = float(np.mean(np.abs(P - A0 + z3 * e)))
-                starts.append((-A0, z3, r0))
+    def escaped(x):
+        """Starts whose fixed pivot or radius has run off (out of a box about the rejection circle)."""
+        return np.abs(x[:, run_off]).max(axis=1, initial=0.0) > ESCAPE
+
+    z2, z3, r = _path_starts(Q, e, curve.descriptor(1) / size)
+    X = np.column_stack([z2.real, z2.imag, z3.real, z3.imag, r])
+    X[:, ~free] = fixed[~free]
+    if free.any():
+        X[:, free], f = lm_batch(residuals, X[:, free], escaped=escaped)
+    else:
+        f = np.abs(W0) - fixed[4] + np.zeros((len(X), 1))  # nothing to fit: every start is the same
+    cost = np.sqrt(np.mean(f ** 2, axis=1))
+    z2, z3, r = X[:, 0] + 1j * X[:, 1], X[:, 2] + 1j * X[:, 3], X[:, 4]
+    good = np.isfinite(cost) & (r > 0) & (np.abs(z2) <= ESCAPE) & (r <= ESCAPE)
+    phase = 1.0 if mic.z1 is None else mic.z1 / abs(mic.z1)
     found: list[MSP] = []
-    costs = []
-    for z2s, z3s, r0 in starts:
-        z2s = z2s if z2_fixed is None else z2_fixed
-        z3s = z3s if z3_fixed is None else z3_fixed
-        x0 = pack(z2s, z3s, r0 if r_fixed is None else r_fixed)
-        if x0.size == 0:
-            res = residuals(x0)
-            cost, x = float(np.sqrt(np.mean(res**2))), x0
-        else:
-            out = least_squares(residuals, x0, jac=jacobian, method="lm", xtol=1e-12, ftol=1e-12, max_nfev=400)
-            cost, x = float(np.sqrt(np.mean(out.fun ** 2))), out.x
-        z2, z3, r = unpack(x)
-        if not (np.isfinite(cost) and r > 0) or abs(z2 + center) > 50 * size or r > 50 * size:
+    kept: list[int] = []
+    for i in np.flatnonzero(good):
+        if any(abs(z2[i] - z2[j]) < 1e-3 and abs(z3[i] - z3[j]) < 1e-3 for j in kept):
             continue
-        if any(abs(z2 - f.z2) < 1e-3 * size and abs(z3 - f.z3) < 1e-3 * size for f in found):
-            continue
-        phase = 1.0 if z1_fixed is None else z1_fixed / abs(z1_fixed)
-        found.append(MSP(phase / r, complex(z2), complex(z3), "path", cost))
-        costs.append(cost)
+        kept.append(i)
+        found.append(MSP(phase / (r[i] * size), complex(z2[i] * size - center), complex(z3[i] * size), "path",
+                         float(cost[i])))
     if not found:
         raise UnderconstrainedError("pure path synthesis found no input link: the path is too far from any "
                                     "four-bar coupler curve (check the order of the points)", m=0, n=len(curve.t))
-    order = np.argsort(costs)
+    order = np.argsort(cost[kept], kind="stable")
     return [found[i] for i in order[:keep]]
+
+
+def _normal_map(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """J^T J of r(t) = |w(t)| - r, w = Q + z2 + z3 e, from moments of u = conj(w) / |w|.
+
+    The Jacobian rows in (Re z2, Im z2, Re z3, Im z3, r) are (Re u, -Im u,
+    Re ue, -Im ue, -1) (Eq. 16: d|w| = Re(u dw)). Their products summed over
+    the samples need, since |u| = 1, only the moments sum u^2 e^i (i = 0, 1, 2)
+    and sum u e^i (i = 0, 1), and the constants N and sum e: J^T J flattened
+    is Re([u^2, u] @ M) + c, a fixed linear map of u that costs one product
+    (a sample with w = 0, where u is 0 and the derivative undefined, is
+    counted as |u| = 1).
+
+    Examples
+    --------
+    >>> e = np.exp(2j * np.pi * np.linspace(0, 0.8, 16))
+    >>> u = np.exp(1j * np.random.default_rng(0).uniform(0, 7, (2, 16)))
+    >>> J = np.stack([u.real, -u.imag, (u * e).real, -(u * e).imag, -np.ones((2, 16))], axis=2)
+    >>> M, c = _normal_map(e)
+    >>> A = (np.concatenate([u * u, u], axis=1) @ M).real + c
+    >>> bool(np.allclose(A.reshape(2, 5, 5), J.transpose(0, 2, 1) @ J))
+    True
+    """
+    Lc, c = _NORMAL_MOMENTS
+    E = np.stack([np.ones_like(e), e, e * e], axis=1)
+    E1 = e.sum()
+    return np.vstack([E @ Lc[:3], E[:, :2] @ Lc[3:]]), len(e) * c[0] + E1.real * c[1] + E1.imag * c[2]
+
+
+def _normal_from_moments(S0, S1, S2, V2, V3, N, E1) -> np.ndarray:
+    """J^T J (flattened) of :func:`_normal_map` from the moments S_i = sum u^2 e^i, V2 = sum u, V3 = sum u e,
+    N and E1 = sum e (arrays, one row a probe)."""
+    P, C, V = [[S0, S1], [S1, S2]], [[N, np.conj(E1)], [E1, N]], [V2, V3]  # sums of v_k v_l, v_k conj(v_l)
+    A = np.zeros(S0.shape + (5, 5))
+    for k in range(2):
+        for l in range(2):
+            p, c = P[k][l], C[k][l]  # Re a Re b = Re(ab + a conj b) / 2, and so on
+            A[..., 2 * k, 2 * l] = 0.5 * np.real(p + c)
+            A[..., 2 * k, 2 * l + 1] = -0.5 * np.imag(p - c)
+            A[..., 2 * k + 1, 2 * l] = -0.5 * np.imag(p + c)
+            A[..., 2 * k + 1, 2 * l + 1] = 0.5 * np.real(c - p)
+        A[..., 2 * k, 4] = A[..., 4, 2 * k] = -np.real(V[k])
+        A[..., 2 * k + 1, 4] = A[..., 4, 2 * k + 1] = np.imag(V[k])
+    A[..., 4, 4] = N
+    return A.reshape(S0.shape + (25,))
+
+
+def _probe_normal() -> tuple[np.ndarray, np.ndarray]:
+    """J^T J is linear in the real and imaginary parts of the five moments and of (N, E1): probe it with each.
+
+    Returns Lc (5, 25), J^T J = Re(moments @ Lc) + the constant part, and that part for N = 1, E1 = 1, E1 = j.
+    """
+    probes = np.zeros((13, 5), dtype=complex)
+    probes[3 + 2 * np.arange(5), np.arange(5)] = 1
+    probes[4 + 2 * np.arange(5), np.arange(5)] = 1j
+    N = np.array([1.0, 0, 0] + [0] * 10)
+    E1 = np.array([0, 1.0, 1j] + [0] * 10)
+    A = _normal_from_moments(*probes.T, N, E1)
+    L = A[3:]
+    return L[0::2] - 1j * L[1::2], A[:3]  # Re(F) L_re + Im(F) L_im = Re(F (L_re - j L_im))
+
+
+_NORMAL_MOMENTS = _probe_normal()
+
+
+def _path_starts(Q: np.ndarray, e: np.ndarray, P1: complex) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Starts z2, z3, r (arrays of 25) for :func:`path_msp`, for a curve Q centred and of unit RMS size.
+
+    First the algebraic start: |Q + z2 + z3 e|^2 = r^2 (Eq. 16) is linear in
+    (z2, z3, K = z2 conj z3, c = |z2|^2 + |z3|^2 - r^2) once K and c are taken
+    as unknowns of their own. Then 24 starts: fixed pivots on rings of radius 1
+    and 2 about the centre, six on each, turning with the curve's first point,
+    and cranks of half and all of the first descriptor P1 (Eq. 18). Each r is
+    the mean of |Q + z2 + z3 e|.
+
+    Examples
+    --------
+    On a point at distance 2 from a crank of length 0.5 turning about the
+    centre, the algebraic start is exact:
+
+    >>> t = np.linspace(0, 0.9, 64)
+    >>> e = np.exp(2j * np.pi * t)
+    >>> Q = 0.5 * e + 2 * np.exp(0.3j * np.sin(2 * np.pi * t))
+    >>> z2, z3, r = _path_starts(Q, e, 0.5)
+    >>> len(r), round(float(r[0]), 6), bool(np.ptp(np.abs(Q + z2[0] + z3[0] * e)) < 1e-9)
+    (25, 2.0, True)
+    """
+    a = np.column_stack([2 * Q.real, 2 * Q.imag,
+                         2 * (Q * np.conj(e)).real, 2 * (Q * np.conj(e)).imag,
+                         2 * np.conj(e).real, -2 * np.conj(e).imag, -np.ones_like(Q.real)])
+    sol, *_ = np.linalg.lstsq(a, -np.abs(Q) ** 2, rcond=None)
+    # the ring turns with the task (its first point seen from the centre), so that the starts,
+    # and the minima they reach, do not depend on how the problem is turned
+    ref = Q[0] / abs(Q[0]) if abs(Q[0]) > 1e-12 else 1.0
+    ring = np.repeat([1.0, 2.0], 12)
+    k = np.tile(np.repeat(np.arange(6), 2), 2)
+    scale = np.tile([0.5, 1.0], 12)
+    A0 = ring * ref * np.exp(2j * np.pi * (k + 0.5 * (ring > 1)) / 6)
+    z2 = np.concatenate([[complex(sol[0], sol[1])], -A0])
+    z3 = np.concatenate([[complex(sol[2], sol[3])], -scale * (P1 if abs(P1) > 1e-12 else 0.5 * ref)])
+    return z2, z3, np.abs(Q + z2[:, None] + z3[:, None] * e).mean(axis=1)
