@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fourbar import Circuit, FourBar
+from .fourbar import Circuit, CircuitBatch, FourBar
 from .metrics import CircuitErrors
 
 ORDER_TOL = 1e-9  # loop-parameter slack when deciding order and dead-centre crossings
@@ -113,55 +113,57 @@ def loop_order(s) -> tuple[bool, int, float]:
     >>> loop_order([0.1, 0.3, 0.2, 0.6])[:2]    # out of order
     (False, 0)
     """
-    s = np.mod(np.asarray(s, dtype=float), 1.0)
-    if s.size < 2:
-        return True, 1, 0.0
-    for direction in (1, -1):
-        steps = np.mod(direction * np.diff(s), 1.0)
-        steps = np.where(steps > 1 - ORDER_TOL, 0.0, steps)  # a repeated position is no step back
-        if steps.sum() < 1 - ORDER_TOL:
-            return True, direction, round(float(steps.sum()), 12)
-    return False, 0, float(np.sum(np.minimum(np.mod(np.diff(s), 1.0), np.mod(-np.diff(s), 1.0))))
+    in_order, direction, travel = _loop_orders(np.atleast_1d(np.asarray(s, dtype=float))[None, :])
+    return bool(in_order[0]), int(direction[0]), travel[0]
 
 
-def _motion(circuit: Circuit, s, in_order: bool, direction: int, per_step: int | None = None) -> np.ndarray:
-    """Loop parameters of the motion from each position to the next: one row a step.
+def _loop_orders(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[float]]:
+    """:func:`loop_order` of each row of ``s`` (linkages, positions): two arrays and a list."""
+    s = np.mod(s, 1.0)
+    if s.shape[1] < 2:
+        return np.ones(len(s), dtype=bool), np.ones(len(s), dtype=int), [0.0] * len(s)
+    ds = np.diff(s, axis=1)
+    ahead, back = np.mod(ds, 1.0), np.mod(-ds, 1.0)
+    # a repeated position is no step back
+    sums = [np.where(w > 1 - ORDER_TOL, 0.0, w).sum(axis=1) for w in (ahead, back)]
+    ok = [t < 1 - ORDER_TOL for t in sums]
+    direction = np.where(ok[0], 1, np.where(ok[1], -1, 0))
+    shorter = np.minimum(ahead, back).sum(axis=1)
+    travel = [round(t, 12) if d else u for t, d, u in
+              zip(np.where(ok[0], *sums).tolist(), direction.tolist(), shorter.tolist())]
+    return ok[0] | ok[1], direction, travel
+
+
+def _motion(s: np.ndarray, in_order: np.ndarray, direction: np.ndarray, per_step: int | None = None) -> np.ndarray:
+    """Loop parameters of the motion from each position to the next: (linkages, steps, samples).
 
     24 samples a step, fewer (at least 2) when there are so many positions that the
     motion would need more than about 4000 samples: the steps are short then.
     """
-    s = np.mod(np.asarray(s, dtype=float), 1.0)
+    s = np.mod(s, 1.0)
     if per_step is None:
-        per_step = int(np.clip(4000 // max(len(s) - 1, 1), 2, 24))
-    a, b = s[:-1], s[1:]
-    if in_order:
-        d = np.full(a.shape, float(direction))
-    else:
-        d = np.where(np.mod(b - a, 1.0) <= np.mod(a - b, 1.0), 1.0, -1.0)
+        per_step = int(np.clip(4000 // max(s.shape[1] - 1, 1), 2, 24))
+    a, b = s[:, :-1], s[:, 1:]
+    d = np.where(in_order[:, None], direction[:, None].astype(float),
+                 np.where(np.mod(b - a, 1.0) <= np.mod(a - b, 1.0), 1.0, -1.0))
     length = np.mod(d * (b - a), 1.0)
-    return a[:, None] + (d * length)[:, None] * np.linspace(0.0, 1.0, per_step)[None, :]
+    return a[..., None] + (d * length)[..., None] * np.linspace(0.0, 1.0, per_step)
 
 
-def _crosses_dead_centre(circuit: Circuit, steps: np.ndarray) -> bool:
+def _crosses_dead_centre(rocking: np.ndarray, steps: np.ndarray) -> np.ndarray:
     """Whether a rocking input's motion passes an end of its arc (s = 0 or 1/2) strictly inside a step."""
-    if circuit.arc is None or len(steps) == 0:
-        return False
-    lo = np.minimum(steps[:, 0], steps[:, -1])[:, None]
-    hi = np.maximum(steps[:, 0], steps[:, -1])[:, None]
-    ends = np.array([0.0, 0.5, 1.0, 1.5, -0.5, -1.0])[None, :]
-    return bool(np.any((lo + ORDER_TOL < ends) & (ends < hi - ORDER_TOL)))
+    lo = np.minimum(steps[..., 0], steps[..., -1])[..., None]
+    hi = np.maximum(steps[..., 0], steps[..., -1])[..., None]
+    ends = np.array([0.0, 0.5, 1.0, 1.5, -0.5, -1.0])
+    return rocking & np.any((lo + ORDER_TOL < ends) & (ends < hi - ORDER_TOL), axis=(1, 2))
 
 
-def _output_drives(fourbar: FourBar, circuit: Circuit, steps) -> bool:
-    """Whether an RR output's angle runs one way over the whole motion (no dead centre of its own)."""
-    out = fourbar.output
-    if out.type != "RR" or len(steps) == 0:
-        return False
-    phi, sign = circuit.parameters(steps.ravel())
-    B = fourbar.pivots(phi, sign)["moving"][1]
-    turn = np.diff(np.unwrap(np.angle(B - out.fixed_pivot)))
+def _output_drives(B: np.ndarray, B0: np.ndarray) -> np.ndarray:
+    """Whether each RR output's angle (moving pivots B, one row a linkage) runs one way over the motion."""
+    turn = np.diff(np.unwrap(np.angle(B - B0[:, None]), axis=1), axis=1)
     tol = 1e-12
-    return bool(np.all(turn >= -tol) or np.all(turn <= tol)) and abs(np.sum(turn)) < 2 * np.pi
+    return ((np.all(turn >= -tol, axis=1) | np.all(turn <= tol, axis=1))
+            & (np.abs(np.sum(turn, axis=1)) < 2 * np.pi))
 
 
 def transmission_angles(fourbar: FourBar, circuit: Circuit, s, driver: str = "input") -> np.ndarray | None:
@@ -178,19 +180,27 @@ def transmission_angles(fourbar: FourBar, circuit: Circuit, s, driver: str = "in
     >>> bool(0 < mu.min() < mu.max() < np.pi)
     True
     """
-    out = fourbar.output
-    if out.type == "RP":
+    if fourbar.output.type == "RP":
         return None
-    phi, sign = circuit.parameters(np.asarray(s, dtype=float))
-    conf = fourbar.pivots(phi, sign)
-    A, B = conf["moving"]
-    coupler = B - A
-    if driver == "output" and out.type == "RR":
-        coupler, link = A - B, A - fourbar.input.fixed_pivot
-    elif out.type == "RR":
-        link = B - out.fixed_pivot
-    else:  # PR: measured from the normal of the slider's line
-        link = complex(out.line[0], out.line[1]) * np.ones_like(coupler)
+    s = np.asarray(s, dtype=float)
+    A, B = CircuitBatch([circuit]).moving_pivots(s.reshape(1, -1))
+    return _transmission([fourbar], A, B, np.array([driver == "output"]))[0].reshape(s.shape)
+
+
+def _transmission(fourbars, A: np.ndarray, B: np.ndarray, by_output: np.ndarray) -> np.ndarray:
+    """μ of each linkage (rows) from its moving pivots A, B; roles swapped where ``by_output`` (RR only).
+
+    Rows of RP outputs are meaningless (NaN or any value): μ is not defined there.
+    """
+    out = [fb.output for fb in fourbars]
+    kind = np.array([o.type for o in out])
+    A0 = np.array([fb.input.fixed_pivot for fb in fourbars], dtype=complex)[:, None]
+    B0 = np.array([0j if o.fixed_pivot is None else o.fixed_pivot for o in out], dtype=complex)[:, None]
+    normal = np.array([complex(*o.line[:2]) if o.type == "PR" else 0j for o in out], dtype=complex)[:, None]
+    swap = (by_output & (kind == "RR"))[:, None]
+    coupler = np.where(swap, A - B, B - A)
+    # PR: measured from the normal of the slider's line
+    link = np.where(swap, A - A0, np.where((kind == "PR")[:, None], normal, B - B0))
     cos = np.real(coupler * np.conj(link)) / np.maximum(np.abs(coupler) * np.abs(link), 1e-300)
     return np.arccos(np.clip(cos, -1.0, 1.0))
 
@@ -225,25 +235,84 @@ def linkage_defects(fourbar: FourBar, circuit_index: int, circuit_errors: list[C
     >>> linkage_defects(fb, 0, [circuit_errors(c[0], point[[0, 2, 1, 3]], zeta[[0, 2, 1, 3]]), errs[1]], 1.0).in_order
     False
     """
-    circuits = fourbar.circuits()
-    circuit = circuits[circuit_index]
+    return linkage_defects_many([(fourbar, circuit_index, circuit_errors)], size)[0]
 
-    def cost(e: CircuitErrors) -> np.ndarray:
-        return e.path_errors / size + np.nan_to_num(np.abs(e.angle_errors))
 
-    costs = np.array([cost(e) for e in circuit_errors])
-    own = costs[circuit_index]
-    nearest = np.argmin(costs, axis=0)
+def linkage_defects_many(linkages, size: float) -> list[Defects]:
+    """:func:`linkage_defects` of many linkages at once, in stacked arrays.
+
+    Parameters
+    ----------
+    linkages : sequence of (FourBar, int, list of CircuitErrors)
+        Each linkage's four-bar, the index of the circuit it is scored on, and the
+        errors on every one of its circuits (the arguments of :func:`linkage_defects`).
+    size : float
+        The positions' size (RMS radius).
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> from linkage_lab.metrics import circuit_errors_many
+    >>> fb = example1_mechanism()
+    >>> point, zeta = fb.circuits()[0].at(np.array([0.1, 0.3, 0.5, 0.7]))
+    >>> errs = circuit_errors_many(fb.circuits(), point, zeta)
+    >>> [d.position_circuits for d in linkage_defects_many([(fb, 0, errs), (fb, 1, errs)], 1.0)]
+    [(0, 0, 0, 0), (0, 0, 0, 0)]
+    """
+    linkages = list(linkages)
+    rows: dict[int, list[int]] = {}  # linkages by number of positions: each group is one stack
+    for i, (_, ci, errs) in enumerate(linkages):
+        rows.setdefault(len(errs[ci].parameters), []).append(i)
+    out: list[Defects] = [None] * len(linkages)  # type: ignore[list-item]
+    for group in rows.values():
+        for i, d in zip(group, _stacked_defects([linkages[i] for i in group], size)):
+            out[i] = d
+    return out
+
+
+def _stacked_defects(linkages: list, size: float) -> list[Defects]:
+    """:func:`linkage_defects_many` of linkages with the same number of positions."""
+    fourbars = [fb for fb, _, _ in linkages]
+    index = np.array([ci for _, ci, _ in linkages])
+    # the cost of each position on each circuit, one row per distinct CircuitErrors (+ a row of inf)
+    rows: dict[int, int] = {}
+    errors: list[CircuitErrors] = []
+    table = []
+    for _, _, errs in linkages:
+        table.append([rows.setdefault(id(e), len(rows)) for e in errs])
+        if len(rows) > len(errors):
+            errors += [e for e in errs if rows[id(e)] >= len(errors)]
+    N = len(errors[0].parameters)
+    cost = np.vstack([np.array([e.path_errors for e in errors]).reshape(-1, N) / size
+                      + np.nan_to_num(np.abs(np.array([e.angle_errors for e in errors]).reshape(-1, N))),
+                      np.full((1, N), np.inf)])
+    width = max(len(t) for t in table)
+    table = np.array([t + [-1] * (width - len(t)) for t in table])
+    costs = cost[table]  # (linkages, circuits, positions)
+    own = costs[np.arange(len(linkages)), index]
     # a position as near to this circuit as to any other (to rounding) counts as on it
-    on = own <= costs.min(axis=0) * (1 + 1e-9) + 1e-12
-    position_circuits = tuple(int(circuit_index if ok else k) for ok, k in zip(on, nearest))
-    s = circuit_errors[circuit_index].parameters
-    in_order, direction, travel = loop_order(s)
-    steps = _motion(circuit, s, in_order, direction)
-    driver = "input"
-    if _crosses_dead_centre(circuit, steps):
-        driver = "output" if _output_drives(fourbar, circuit, steps) else None
-    mu = transmission_angles(fourbar, circuit, steps.ravel(), driver or "input") if len(steps) else None
-    mu_range = None if mu is None or mu.size == 0 else (float(mu.min()), float(mu.max()))
-    return Defects(circuit_index, position_circuits, bool(on.all()), driver is None, bool(in_order),
-                   int(direction), float(travel), mu_range, driver)
+    on = own <= costs.min(axis=1) * (1 + 1e-9) + 1e-12
+    position_circuits = np.where(on, index[:, None], np.argmin(costs, axis=1))
+    s = np.array([errs[ci].parameters for _, ci, errs in linkages]).reshape(-1, N)
+    in_order, direction, travel = _loop_orders(s)
+    steps = _motion(s, in_order, direction)
+    circuits = [fb.circuits()[ci] for fb, ci, _ in linkages]
+    rocking = np.array([c.arc is not None for c in circuits])
+    dead = _crosses_dead_centre(rocking, steps) if steps.size else np.zeros(len(linkages), dtype=bool)
+    flat = steps.reshape(len(linkages), -1)
+    kind = np.array([fb.output.type for fb in fourbars])
+    mu, by_output = None, np.zeros(len(linkages), dtype=bool)
+    if flat.shape[1]:
+        A, B = CircuitBatch(circuits).moving_pivots(flat)
+        rr = np.flatnonzero(dead & (kind == "RR"))
+        by_output[rr] = _output_drives(B[rr], np.array([fourbars[i].output.fixed_pivot for i in rr], dtype=complex))
+        mu = _transmission(fourbars, A, B, by_output)
+        mu_lo, mu_hi = mu.min(axis=1).tolist(), mu.max(axis=1).tolist()
+    driver = np.where(dead, np.where(by_output, "output", ""), "input")
+    out = []
+    for i, ci in enumerate(index.tolist()):
+        drv = str(driver[i]) or None
+        mu_range = None if mu is None or kind[i] == "RP" else (mu_lo[i], mu_hi[i])
+        out.append(Defects(ci, tuple(position_circuits[i].tolist()), bool(on[i].all()), drv is None,
+                           bool(in_order[i]), int(direction[i]), float(travel[i]), mu_range, drv))
+    return out

@@ -105,24 +105,27 @@ class FourBar:
 
     def _coefficients(self, phi):
         A = self.input_pivot(phi)
-        a_m = self.input.moving_pivot
-        out = self.output
-        if out.type == "RR":
-            c = out.moving_pivot - a_m
-            w = A - out.fixed_pivot
-            K = np.conj(w) * c
-            G = out.length**2 - np.abs(w) ** 2 - abs(c) ** 2
-            return A, 2 * K.real, -2 * K.imag, G
-        if out.type == "PR":
-            L1, L2, L3 = out.line
-            c = out.moving_pivot - a_m
-            K = complex(L1, -L2) * c
-            return A, K.real * np.ones_like(A.real), -K.imag * np.ones_like(A.real), -(L1 * A.real + L2 * A.imag + L3)
-        M1, M2, M3 = out.line  # RP
-        v = out.fixed_pivot - A
-        K = np.conj(v) * complex(M1, M2)
-        G = -(M1 * a_m.real + M2 * a_m.imag + M3)
-        return A, K.real, -K.imag, G * np.ones_like(A.real)
+        return (A, *_dyad_closure(self.output.type, A, self.closure_constants()))
+
+    def closure_constants(self) -> tuple:
+        """Constants of the closure equation for the output's type: (P, Q, r1, r2, r3).
+
+        RR: (B0, b_m - a_m, l_B², |b_m - a_m|², 0); PR: (0, (L1 - j L2)(b_m - a_m), L1, L2, L3);
+        RP: (B0, M1 + j M2, -(M1 Re a_m + M2 Im a_m + M3), 0, 0). See :func:`_dyad_closure`.
+        """
+        if "closure" not in self._cache:
+            a_m, out = self.input.moving_pivot, self.output
+            if out.type == "RR":
+                c = out.moving_pivot - a_m
+                k = (out.fixed_pivot, c, out.length**2, abs(c) ** 2, 0.0)
+            elif out.type == "PR":
+                L1, L2, L3 = out.line
+                k = (0j, complex(L1, -L2) * (out.moving_pivot - a_m), L1, L2, L3)
+            else:
+                M1, M2, M3 = out.line
+                k = (out.fixed_pivot, complex(M1, M2), -(M1 * a_m.real + M2 * a_m.imag + M3), 0.0, 0.0)
+            self._cache["closure"] = k
+        return self._cache["closure"]
 
     def discriminant(self, phi) -> np.ndarray:
         """E² + F² - G²: non-negative where the linkage can be assembled at φ."""
@@ -132,8 +135,7 @@ class FourBar:
     def coupler_pose(self, phi, sign):
         """Coupler point and angle ζ at input angle φ on assembly sign ±1."""
         A, E, F, G = self._coefficients(phi)
-        R = np.hypot(E, F)
-        zeta = np.arctan2(F, E) + sign * np.arccos(np.clip(G / np.where(R > 0, R, 1), -1, 1))
+        zeta = _coupler_angle(E, F, G, sign)
         return A - self.input.moving_pivot * np.exp(1j * zeta), zeta
 
     def pivots(self, phi, sign):
@@ -229,6 +231,31 @@ class FourBar:
                 "coupler": "double-rocker", "output": "rocker-crank"}[shortest]
 
 
+def _dyad_closure(kind: str, A, k):
+    """E, F, G of the closure equation E cos ζ + F sin ζ = G at input moving pivot A, by output type.
+
+    ``k`` is :meth:`FourBar.closure_constants`: scalars for one linkage, or arrays
+    broadcasting against A for many linkages whose outputs are of one type (the
+    same arithmetic either way, so the same values to the last bit).
+    """
+    P, Q, r1, r2, r3 = k
+    if kind == "RR":  # |A + (b_m - a_m) exp(jζ) - B0| = l_B
+        w = A - P
+        K = np.conj(w) * Q
+        return 2 * K.real, -2 * K.imag, r1 - np.abs(w) ** 2 - r2
+    ones = np.ones_like(A.real)
+    if kind == "PR":  # the slider's point on the line L1 x + L2 y + L3 = 0
+        return Q.real * ones, -Q.imag * ones, -(r1 * A.real + r2 * A.imag + r3)
+    K = np.conj(P - A) * Q  # RP: the moving line through the fixed point
+    return K.real, -K.imag, r1 * ones
+
+
+def _coupler_angle(E, F, G, sign):
+    """ζ = atan2(F, E) ± acos(G / √(E²+F²)) on assembly sign ±1 (clipped where the linkage cannot assemble)."""
+    R = np.hypot(E, F)
+    return np.arctan2(F, E) + sign * np.arccos(np.clip(G / np.where(R > 0, R, 1), -1, 1))
+
+
 # -- many linkages at once ------------------------------------------------------------
 def _coefficient_arrays(fourbars) -> tuple[np.ndarray, ...]:
     """:meth:`FourBar.coefficients` of each linkage, stacked: nine arrays of shape (F,)."""
@@ -280,8 +307,7 @@ def _closure_real(k, cos_phi, sin_phi):
 def _pose(k, phi, sign):
     """Coupler point and angle ζ at input angle φ on assembly sign ±1."""
     A, E, F, G = _closure(k, phi)
-    R = np.hypot(E, F)
-    zeta = np.arctan2(F, E) + sign * np.arccos(np.clip(G / np.where(R > 0, R, 1), -1, 1))
+    zeta = _coupler_angle(E, F, G, sign)
     return A - k[2] * np.exp(1j * zeta), zeta
 
 
@@ -489,6 +515,30 @@ class CircuitBatch:
         s = np.asarray(s, dtype=float)
         phi, sign = self.parameters(s)
         return _pose(self._k, phi, sign)
+
+    def moving_pivots(self, s):
+        """Moving pivots of the input and output dyads (fixed frame) at loop parameters s (circuits, k).
+
+        In the arithmetic of :meth:`FourBar.pivots` (the closure by output type), so
+        the same as it to the last bit; the output's is NaN for an RP output (it has none).
+        """
+        phi, sign = self.parameters(s)
+        A_in, A_out = np.empty(phi.shape, dtype=complex), np.empty(phi.shape, dtype=complex)
+        fourbars = [c.linkage for c in self.circuits]
+        kinds = np.array([fb.output.type for fb in fourbars])
+        for kind in np.unique(kinds).tolist():
+            rows = np.flatnonzero(kinds == kind)
+            fbs = [fourbars[r] for r in rows]
+            k = tuple(np.array(v)[:, None] for v in zip(*[fb.closure_constants() for fb in fbs]))
+            A0, length, a_m, b_m = (np.array(v)[:, None] for v in zip(*[
+                (fb.input.fixed_pivot, fb.input.length, fb.input.moving_pivot,
+                 np.nan if fb.output.moving_pivot is None else fb.output.moving_pivot) for fb in fbs]))
+            A = A0 + length * np.exp(1j * phi[rows])
+            zeta = _coupler_angle(*_dyad_closure(kind, A, k), sign[rows])
+            rot = np.exp(1j * zeta)
+            point = A - a_m * rot
+            A_in[rows], A_out[rows] = point + rot * a_m, point + rot * b_m
+        return A_in, A_out
 
     def _sample_points(self, count: int):
         """Coupler points (x, y), each (circuits, count), at s = i / count.

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .defects import Defects, linkage_defects
+from .defects import Defects, linkage_defects_many
 from .dyads import Dyad, dyad_from_q, meets_constraint, motion_constraint_rows, q_from_dyad
 from .errors import ProblemError, UnderconstrainedError
 from .fourbar import FourBar, trace_circuits
@@ -568,13 +568,16 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
     # every circuit of every pair is traced and scored in one stacked computation
     traced = trace_circuits([fb for _, fb in pairs])
     errors = iter(circuit_errors_many([c for cs in traced for c in cs], z, angles))
+    scored = []  # (dyads, four-bar, circuit, errors on each of its circuits)
     for ((ia, ib), fb), circuits in zip(pairs, traced):
         errs = [next(errors) for _ in circuits]
-        for ci, err in enumerate(errs):
-            conf = _configuration(fb, err.points[0], err.angles[0])
-            score = err.mean_path_error / size + (err.max_angle_error or 0.0)
-            linkages.append(Linkage((ia, ib), dyad_sets[ia], fb, ci, err, fb.grashof(), conf, float(score),
-                                    linkage_defects(fb, ci, errs, size)))
+        scored += [((ia, ib), fb, ci, errs) for ci in range(len(errs))]
+    defects = linkage_defects_many([(fb, ci, errs) for _, fb, ci, errs in scored], size)
+    for ((ia, ib), fb, ci, errs), d in zip(scored, defects):
+        err = errs[ci]
+        conf = _configuration(fb, err.points[0], err.angles[0])
+        score = err.mean_path_error / size + (err.max_angle_error or 0.0)
+        linkages.append(Linkage((ia, ib), dyad_sets[ia], fb, ci, err, fb.grashof(), conf, float(score), d))
     linkages = _rank(linkages, problem, frame, notes)
     if not linkages:
         notes.append(f"no linkage: {_plural(len(dyads), 'real dyad')} found, and no two of them assemble "
