@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fourbar import Circuit, CircuitBatch, FourBar
+from .fourbar import Circuit, CircuitBatch, FourBar, frac
 from .metrics import CircuitErrors
 
 ORDER_TOL = 1e-9  # loop-parameter slack when deciding order and dead-centre crossings
@@ -119,11 +119,11 @@ def loop_order(s) -> tuple[bool, int, float]:
 
 def _loop_orders(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[float]]:
     """:func:`loop_order` of each row of ``s`` (linkages, positions): two arrays and a list."""
-    s = np.mod(s, 1.0)
+    s = frac(s)
     if s.shape[1] < 2:
         return np.ones(len(s), dtype=bool), np.ones(len(s), dtype=int), [0.0] * len(s)
     ds = np.diff(s, axis=1)
-    ahead, back = np.mod(ds, 1.0), np.mod(-ds, 1.0)
+    ahead, back = frac(ds), frac(-ds)
     # a repeated position is no step back
     sums = [np.where(w > 1 - ORDER_TOL, 0.0, w).sum(axis=1) for w in (ahead, back)]
     ok = [t < 1 - ORDER_TOL for t in sums]
@@ -140,13 +140,13 @@ def _motion(s: np.ndarray, in_order: np.ndarray, direction: np.ndarray, per_step
     24 samples a step, fewer (at least 2) when there are so many positions that the
     motion would need more than about 4000 samples: the steps are short then.
     """
-    s = np.mod(s, 1.0)
+    s = frac(s)
     if per_step is None:
         per_step = int(np.clip(4000 // max(s.shape[1] - 1, 1), 2, 24))
     a, b = s[:, :-1], s[:, 1:]
     d = np.where(in_order[:, None], direction[:, None].astype(float),
-                 np.where(np.mod(b - a, 1.0) <= np.mod(a - b, 1.0), 1.0, -1.0))
-    length = np.mod(d * (b - a), 1.0)
+                 np.where(frac(b - a) <= frac(a - b), 1.0, -1.0))
+    length = frac(d * (b - a))
     return a[..., None] + (d * length)[..., None] * np.linspace(0.0, 1.0, per_step)
 
 

@@ -30,6 +30,21 @@ keep_heap_slack()  # stacked temporaries would otherwise fault their pages in on
 TWO_PI = 2 * np.pi
 
 
+def frac(s) -> np.ndarray:
+    """s mod 1: the value of ``np.mod(s, 1.0)`` to the last bit, many times faster.
+
+    The fractional part of a double is exact, so s - floor(s) rounds only where
+    np.mod's fmod + 1 does (negative s), to the same number.
+
+    Examples
+    --------
+    >>> frac([1.25, -0.25, -2.0]).tolist()
+    [0.25, 0.75, 0.0]
+    """
+    s = np.asarray(s, dtype=float)
+    return s - np.floor(s)
+
+
 @dataclass(frozen=True)
 class Circuit:
     """One closed circuit of a four-bar, parametrized by s in [0, 1).
@@ -45,7 +60,7 @@ class Circuit:
 
     def parameters(self, s):
         """Input angle φ and assembly sign at loop parameter s (array)."""
-        s = np.mod(np.asarray(s, dtype=float), 1.0)
+        s = frac(s)
         if self.arc is None:
             return TWO_PI * s, np.full(s.shape, self.sign)
         a, b = self.arc
@@ -490,6 +505,8 @@ class CircuitBatch:
         arcs = np.array([c.arc if c.arc is not None else (0.0, 0.0) for c in self.circuits], dtype=float)
         arcs = arcs.reshape(-1, 2)
         self._a, self._b = arcs[:, :1], arcs[:, 1:]
+        self._arc_rows = np.flatnonzero(~self._full[:, 0])
+        self._a_arc, self._b_arc = self._a[self._arc_rows], self._b[self._arc_rows]
         # the full-turn circuits' linkages, each once (a linkage's two circuits share its closure)
         rows = np.flatnonzero(self._full[:, 0])
         first: dict[int, int] = {}
@@ -503,11 +520,14 @@ class CircuitBatch:
 
     def parameters(self, s):
         """Input angle φ and assembly sign at loop parameters s, shape (circuits, k)."""
-        s = np.mod(np.asarray(s, dtype=float), 1.0)
-        u = np.where(s < 0.5, 2 * s, 2 - 2 * s)
-        arc = self._a + (self._b - self._a) * (1 - np.cos(np.pi * u)) / 2
-        phi = np.where(self._full, TWO_PI * s, arc)
-        sign = np.where(self._full, self._sign, np.where(s < 0.5, 1.0, -1.0))
+        s = frac(s)
+        phi = TWO_PI * s
+        sign = np.broadcast_to(self._sign, s.shape).copy()
+        if len(self._arc_rows):  # the rocking circuits' arcs, as in Circuit.parameters
+            sa = s[..., self._arc_rows, :]
+            u = np.where(sa < 0.5, 2 * sa, 2 - 2 * sa)
+            phi[..., self._arc_rows, :] = self._a_arc + (self._b_arc - self._a_arc) * (1 - np.cos(np.pi * u)) / 2
+            sign[..., self._arc_rows, :] = np.where(sa < 0.5, 1.0, -1.0)
         return phi, sign
 
     def at(self, s):
@@ -592,4 +612,4 @@ class CircuitBatch:
             si = new
             if moved <= 1e-7:  # quadratic convergence: the next step would move s by ~1e-12
                 break
-        return np.mod(si, 1.0)
+        return frac(si)

@@ -14,7 +14,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .fourbar import Circuit, CircuitBatch
+from .fourbar import Circuit, CircuitBatch, frac
 
 
 def wrap_angle(a):
@@ -183,4 +183,4 @@ def _matching_branch(circuit: Circuit, z: np.ndarray, angles: np.ndarray, count:
         best = dist[c].min()
         tied = c[dist[c] <= best + 1e-9 * max(spread, abs(z[i]) * 1e-3, 1e-300)]
         out[i] = si[tied[np.argmin(miss[tied])]]
-    return np.mod(out, 1.0)
+    return frac(out)
