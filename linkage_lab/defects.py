@@ -184,13 +184,12 @@ def transmission_angles(fourbar: FourBar, circuit: Circuit, s, driver: str = "in
         return None
     s = np.asarray(s, dtype=float)
     A, B = CircuitBatch([circuit]).moving_pivots(s.reshape(1, -1))
-    return _transmission([fourbar], A, B, np.array([driver == "output"]))[0].reshape(s.shape)
+    return np.arccos(_transmission_cos([fourbar], A, B, np.array([driver == "output"]))[0].reshape(s.shape))
 
 
-def _transmission(fourbars, A: np.ndarray, B: np.ndarray, by_output: np.ndarray) -> np.ndarray:
-    """μ of each linkage (rows) from its moving pivots A, B; roles swapped where ``by_output`` (RR only).
-
-    Rows of RP outputs are meaningless (NaN or any value): μ is not defined there.
+def _transmission_cos(fourbars, A: np.ndarray, B: np.ndarray, by_output: np.ndarray) -> np.ndarray:
+    """cos μ (clipped to [-1, 1]) of each linkage (rows) from its moving pivots A, B; roles swapped
+    where ``by_output`` (RR only). Rows of RP outputs are meaningless: μ is not defined there.
     """
     out = [fb.output for fb in fourbars]
     kind = np.array([o.type for o in out])
@@ -202,7 +201,7 @@ def _transmission(fourbars, A: np.ndarray, B: np.ndarray, by_output: np.ndarray)
     # PR: measured from the normal of the slider's line
     link = np.where(swap, A - A0, np.where((kind == "PR")[:, None], normal, B - B0))
     cos = np.real(coupler * np.conj(link)) / np.maximum(np.abs(coupler) * np.abs(link), 1e-300)
-    return np.arccos(np.clip(cos, -1.0, 1.0))
+    return np.clip(cos, -1.0, 1.0)
 
 
 def linkage_defects(fourbar: FourBar, circuit_index: int, circuit_errors: list[CircuitErrors],
@@ -306,13 +305,15 @@ def _stacked_defects(linkages: list, size: float) -> list[Defects]:
         A, B = CircuitBatch(circuits).moving_pivots(flat)
         rr = np.flatnonzero(dead & (kind == "RR"))
         by_output[rr] = _output_drives(B[rr], np.array([fourbars[i].output.fixed_pivot for i in rr], dtype=complex))
-        mu = _transmission(fourbars, A, B, by_output)
-        mu_lo, mu_hi = mu.min(axis=1).tolist(), mu.max(axis=1).tolist()
-    driver = np.where(dead, np.where(by_output, "output", ""), "input")
+        cos = _transmission_cos(fourbars, A, B, by_output)
+        # μ = arccos(cos) decreases: its range over the motion from the extremes of cos
+        mu = np.arccos(np.stack([cos.max(axis=1), cos.min(axis=1)], axis=1)).tolist()
+    driver = np.where(dead, np.where(by_output, "output", ""), "input").tolist()
+    travel = [float(t) for t in travel]
     out = []
-    for i, ci in enumerate(index.tolist()):
-        drv = str(driver[i]) or None
-        mu_range = None if mu is None or kind[i] == "RP" else (mu_lo[i], mu_hi[i])
-        out.append(Defects(ci, tuple(position_circuits[i].tolist()), bool(on[i].all()), drv is None,
-                           bool(in_order[i]), int(direction[i]), float(travel[i]), mu_range, drv))
+    for i, (ci, pc, one, ordered, sense) in enumerate(zip(
+            index.tolist(), position_circuits.tolist(), on.all(axis=1).tolist(), in_order.tolist(), direction.tolist())):
+        drv = driver[i] or None
+        mu_range = None if mu is None or kind[i] == "RP" else tuple(mu[i])
+        out.append(Defects(ci, tuple(pc), one, drv is None, ordered, sense, travel[i], mu_range, drv))
     return out
