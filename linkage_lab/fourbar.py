@@ -469,13 +469,19 @@ _GRIDS: dict = {}
 
 
 def _sample_grid(count: int) -> dict:
-    """Per-sample constants of the loop parameter s = i / count (cached)."""
+    """Per-sample constants of the loop parameter s = i / count (cached).
+
+    A rocking circuit's first half runs its arc on one sign and the second half
+    returns over the same input angles on the other: sample i and count - i share
+    φ, so the arc is evaluated at ``w`` (i = 0 .. count // 2) only and ``mirror``
+    maps every sample to its angle there.
+    """
     if count not in _GRIDS:
-        s = np.arange(count) / count
-        phi = TWO_PI * s
-        u = np.where(s < 0.5, 2 * s, 2 - 2 * s)
-        _GRIDS[count] = {"cos": np.cos(phi), "sin": np.sin(phi), "w": (1 - np.cos(np.pi * u)) / 2,
-                         "arc_sign": np.where(s < 0.5, 1.0, -1.0)}
+        i = np.arange(count)
+        phi = TWO_PI * (i / count)
+        half = np.arange(count // 2 + 1)
+        _GRIDS[count] = {"cos": np.cos(phi), "sin": np.sin(phi), "w": (1 - np.cos(np.pi * (2 * half / count))) / 2,
+                         "mirror": np.minimum(i, count - i), "arc_sign": np.where(i / count < 0.5, 1.0, -1.0)}
     return _GRIDS[count]
 
 
@@ -579,7 +585,9 @@ class CircuitBatch:
         if arc.any():
             a, b = self._a[arc], self._b[arc]
             phi = a + (b - a) * grid["w"]
-            X[arc], Y[arc] = _points(tuple(c[arc] for c in self._k), np.cos(phi), np.sin(phi), grid["arc_sign"])
+            xb, xd, yb, yd = _point_halves(tuple(c[arc] for c in self._k), np.cos(phi), np.sin(phi))
+            j, sign = grid["mirror"], grid["arc_sign"]
+            X[arc], Y[arc] = xb[:, j] + sign * xd[:, j], yb[:, j] + sign * yd[:, j]
         return X, Y
 
     def nearest(self, z, count: int = 720, newton_steps: int = 6) -> np.ndarray:
