@@ -23,6 +23,7 @@ to unit RMS radius, so the answer does not depend on where the problem sits.
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -447,7 +448,8 @@ def _rank(linkages: list[Linkage], problem: Problem, frame: Frame, notes: list[s
     dropped with a note. Defect-free linkages (:mod:`linkage_lab.defects`) come
     first, each kind ranked so.
     """
-    finite = [l for l in linkages if np.isfinite(l.score) and np.all(np.isfinite(l.errors.path_errors))]
+    # path errors are distances (>= 0): one that is not finite makes their mean, so the score, not finite
+    finite = [l for l in linkages if math.isfinite(l.score)]
     if len(finite) < len(linkages):
         notes.append(f"dropped {_plural(len(linkages) - len(finite), 'linkage')} whose errors are not finite "
                      "(the coupler curve could not be traced)")
@@ -460,16 +462,19 @@ def _rank(linkages: list[Linkage], problem: Problem, frame: Frame, notes: list[s
         w = [(p - z[0]) * turn if p is not None else 0j for p in pts]
         return tuple(round(float(v), 6) for c in w for v in (c.real, c.imag))
 
+    def by_shape(group: list[Linkage]) -> list[Linkage]:
+        return sorted(group, key=shape) if len(group) > 1 else group
+
     def ranked(ls: list[Linkage]) -> list[Linkage]:
         ls.sort(key=lambda l: l.score)
         out: list[Linkage] = []
         group: list[Linkage] = []
         for l in ls:
             if group and l.score - group[-1].score > TIE:
-                out += sorted(group, key=shape)
+                out += by_shape(group)
                 group = []
             group.append(l)
-        return out + sorted(group, key=shape)
+        return out + by_shape(group)
 
     defective = [rank_key(l)[0] for l in finite]
     return (ranked([l for l, d in zip(finite, defective) if not d])
