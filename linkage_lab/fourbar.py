@@ -449,15 +449,16 @@ def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 2
     r = np.sqrt((ex * ex + ey * ey).max(axis=2))
     ex, ey = cx[:, None, :] - zx[:, :, None], cy[:, None, :] - zy[:, :, None]
     D = np.sqrt(ex * ex + ey * ey)  # (C, N, nb)
-    upper = (D + r[:, None, :]).min(axis=2)
+    upper = D.min(axis=2)  # the middle samples are samples: the nearest is no farther
     slack = 1e-9 * (1.0 + D.max(initial=0.0))  # round-off: only ever adds candidates
     ci, ni, bi = np.nonzero(D - r[:, None, :] <= upper[..., None] + slack)
-    dx = Xb[ci, bi] - zx[ci, ni, None]
-    dy = Yb[ci, bi] - zy[ci, ni, None]
+    group = ci * N + ni  # sorted, and every (curve, point) has a candidate
+    rows = ci * nb + bi  # candidate blocks as rows of (curves * blocks, block): whole-row gathers
+    dx = X.reshape(-1, block)[rows] - zx.reshape(-1)[group, None]
+    dy = Y.reshape(-1, block)[rows] - zy.reshape(-1)[group, None]
     d = dx * dx + dy * dy  # (candidates, block)
     k = np.argmin(d, axis=1)
     dmin = d[np.arange(len(k)), k]
-    group = ci * N + ni  # sorted, and every (curve, point) has a candidate
     starts = np.flatnonzero(np.r_[True, group[1:] != group[:-1]])
     best = np.minimum.reduceat(dmin, starts)
     sizes = np.diff(np.r_[starts, len(group)])
