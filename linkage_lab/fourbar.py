@@ -474,15 +474,12 @@ def _sample_grid(count: int) -> dict:
 
     A rocking circuit's first half runs its arc on one sign and the second half
     returns over the same input angles on the other: sample i and count - i share
-    φ, so the arc is evaluated at ``w`` (i = 0 .. count // 2) only and ``mirror``
-    maps every sample to its angle there.
+    φ, so the arc is evaluated at ``w`` (i = 0 .. count // 2) only.
     """
     if count not in _GRIDS:
-        i = np.arange(count)
-        phi = TWO_PI * (i / count)
+        phi = TWO_PI * (np.arange(count) / count)
         half = np.arange(count // 2 + 1)
-        _GRIDS[count] = {"cos": np.cos(phi), "sin": np.sin(phi), "w": (1 - np.cos(np.pi * (2 * half / count))) / 2,
-                         "mirror": np.minimum(i, count - i), "arc_sign": np.where(i / count < 0.5, 1.0, -1.0)}
+        _GRIDS[count] = {"cos": np.cos(phi), "sin": np.sin(phi), "w": (1 - np.cos(np.pi * (2 * half / count))) / 2}
     return _GRIDS[count]
 
 
@@ -582,13 +579,14 @@ class CircuitBatch:
             u, sign = self._full_of, self._sign[full]
             X[full] = xb[u] + sign * xd[u]
             Y[full] = yb[u] + sign * yd[u]
-        arc = ~full
-        if arc.any():
-            a, b = self._a[arc], self._b[arc]
-            phi = a + (b - a) * grid["w"]
+        arc = self._arc_rows
+        if len(arc):  # out on sign +1 for i < m, back on sign -1 at the angle of sample count - i
+            phi = self._a_arc + (self._b_arc - self._a_arc) * grid["w"]
             xb, xd, yb, yd = _point_halves(tuple(c[arc] for c in self._k), np.cos(phi), np.sin(phi))
-            j, sign = grid["mirror"], grid["arc_sign"]
-            X[arc], Y[arc] = xb[:, j] + sign * xd[:, j], yb[:, j] + sign * yd[:, j]
+            m = (count + 1) // 2
+            back = slice(count - m, 0, -1)
+            X[arc, :m], Y[arc, :m] = xb[:, :m] + xd[:, :m], yb[:, :m] + yd[:, :m]
+            X[arc, m:], Y[arc, m:] = xb[:, back] - xd[:, back], yb[:, back] - yd[:, back]
         return X, Y
 
     def nearest(self, z, count: int = 720, newton_steps: int = 6) -> np.ndarray:
