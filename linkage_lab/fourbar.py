@@ -299,12 +299,26 @@ _TRIG: dict = {}
 
 
 def _grid_discriminant(k, grid: int):
-    """The discriminant at φ = 2π i / grid, in real arithmetic from a cached table of cos φ, sin φ."""
+    """The discriminant at φ = 2π i / grid for each linkage: (linkages, grid).
+
+    With u = exp(jφ) and w = W0 + W1 u (W1 = wa l), E + jF = w conj(g), so
+    E² + F² = |g|² |w|², and |w|² and G are affine in cos φ, sin φ: the
+    discriminant is a trigonometric polynomial of degree 2, evaluated as one
+    product of its five coefficients with a cached table of 1, cos φ, sin φ,
+    cos 2φ, sin 2φ.
+    """
     if grid not in _TRIG:
         phi = np.arange(grid) * TWO_PI / grid
-        _TRIG[grid] = (np.cos(phi), np.sin(phi))
-    _, _, E, F, G = _closure_real(k, *_TRIG[grid])
-    return E * E + F * F - G * G
+        _TRIG[grid] = np.stack([np.ones(grid), np.cos(phi), np.sin(phi), np.cos(2 * phi), np.sin(2 * phi)])
+    A0, l, a_m, wa, wb, g, g0, gw, h = k
+    W0, W1 = wa * A0 + wb, wa * l
+    s0, s1, s2 = W0.real**2 + W0.imag**2 + W1**2, 2 * W1 * W0.real, 2 * W1 * W0.imag  # |w|²
+    G0 = g0 + gw * s0 + (h.real * A0.real + h.imag * A0.imag)
+    G1, G2 = gw * s1 + l * h.real, gw * s2 + l * h.imag
+    gg = g.real**2 + g.imag**2
+    d = np.stack([gg * s0 - G0**2 - (G1**2 + G2**2) / 2, gg * s1 - 2 * G0 * G1, gg * s2 - 2 * G0 * G2,
+                  (G2**2 - G1**2) / 2, -G1 * G2], axis=1)
+    return d @ _TRIG[grid]
 
 
 def _closure_real(k, cos_phi, sin_phi):
@@ -399,7 +413,7 @@ def trace_circuits(fourbars, grid: int = 720) -> list[list[Circuit]]:
     if todo:
         k = _coefficient_arrays(todo)
         phi = np.arange(grid) * TWO_PI / grid
-        ok = _grid_discriminant(tuple(c[:, None] for c in k), grid) >= 0
+        ok = _grid_discriminant(k, grid) >= 0
         full = ok.all(axis=1)
         # each change of sign between grid points i and i + 1, in the order of a walk once around
         # from the first grid point outside the arcs (so edges come in (on, off) pairs)
