@@ -211,7 +211,7 @@ class Frame:
             M1, M2, M3 = d.line
             out = Dyad("RP", None, fixed_pivot=self.point_out(d.fixed_pivot), line=(M1, M2, M3 * s))
         q = q_from_dyad(out)
-        return replace(out, q=q / np.linalg.norm(q))
+        return Dyad(out.type, q / np.linalg.norm(q), out.fixed_pivot, out.moving_pivot, out.length, out.line)
 
 
 # -- results -------------------------------------------------------------------------
