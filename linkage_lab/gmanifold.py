@@ -153,23 +153,40 @@ def _conic_points(D: np.ndarray, Q: np.ndarray, tol: float) -> list[np.ndarray]:
 
 
 def _solve3(J, b):
-    """x with J x = b for a 3x3 J (nested lists), Gaussian elimination with partial pivoting.
+    """x with J x = b for a 3x3 J (nested sequences), Gaussian elimination with partial pivoting.
 
     None if a pivot vanishes (as LAPACK's ``gesv`` refuses an exactly singular J).
+    Unrolled: each row keeps only the entries later steps read.
     """
-    M = [list(J[0]) + [b[0]], list(J[1]) + [b[1]], list(J[2]) + [b[2]]]
-    for c in range(3):
-        p = max(range(c, 3), key=lambda r: abs(M[r][c]))
-        if M[p][c] == 0.0:
-            return None
-        M[c], M[p] = M[p], M[c]
-        for r in range(c + 1, 3):
-            f = M[r][c] / M[c][c]
-            if f:
-                M[r] = [M[r][k] - f * M[c][k] for k in range(4)]
-    x2 = M[2][3] / M[2][2]
-    x1 = (M[1][3] - M[1][2] * x2) / M[1][1]
-    x0 = (M[0][3] - M[0][1] * x1 - M[0][2] * x2) / M[0][0]
+    r0, r1, r2 = (*J[0], b[0]), (*J[1], b[1]), (*J[2], b[2])
+    if abs(r1[0]) > abs(r0[0]):  # the first row of largest |pivot|, as max() picks it
+        if abs(r2[0]) > abs(r1[0]):
+            r0, r2 = r2, r0
+        else:
+            r0, r1 = r1, r0
+    elif abs(r2[0]) > abs(r0[0]):
+        r0, r2 = r2, r0
+    p = r0[0]
+    if p == 0.0:
+        return None
+    f = r1[0] / p
+    if f:
+        r1 = (0.0, r1[1] - f * r0[1], r1[2] - f * r0[2], r1[3] - f * r0[3])
+    f = r2[0] / p
+    if f:
+        r2 = (0.0, r2[1] - f * r0[1], r2[2] - f * r0[2], r2[3] - f * r0[3])
+    if abs(r2[1]) > abs(r1[1]):
+        r1, r2 = r2, r1
+    if r1[1] == 0.0:
+        return None
+    f = r2[1] / r1[1]
+    if f:
+        r2 = (0.0, 0.0, r2[2] - f * r1[2], r2[3] - f * r1[3])
+    if r2[2] == 0.0:
+        return None
+    x2 = r2[3] / r2[2]
+    x1 = (r1[3] - r1[2] * x2) / r1[1]
+    x0 = (r0[3] - r0[1] * x1 - r0[2] * x2) / r0[0]
     return x0, x1, x2
 
 
@@ -179,25 +196,28 @@ def _polish(x: np.ndarray, Q1: np.ndarray, Q2: np.ndarray, steps: int = 4) -> np
     A step is taken only while it lowers the residual: at a double root J is
     singular, so the better point is kept and the polish never steps away.
     """
-    A, B = Q1.tolist(), Q2.tolist()
+    (A0, A1, A2), (B0, B1, B2) = Q1.tolist(), Q2.tolist()
 
-    def residual(v):
-        a = [A[i][0] * v[0] + A[i][1] * v[1] + A[i][2] * v[2] for i in range(3)]
-        b = [B[i][0] * v[0] + B[i][1] * v[1] + B[i][2] * v[2] for i in range(3)]
-        return a, b, a[0] * v[0] + a[1] * v[1] + a[2] * v[2], b[0] * v[0] + b[1] * v[1] + b[2] * v[2]
+    def residual(v0, v1, v2):
+        a = (A0[0] * v0 + A0[1] * v1 + A0[2] * v2, A1[0] * v0 + A1[1] * v1 + A1[2] * v2,
+             A2[0] * v0 + A2[1] * v1 + A2[2] * v2)
+        b = (B0[0] * v0 + B0[1] * v1 + B0[2] * v2, B1[0] * v0 + B1[1] * v1 + B1[2] * v2,
+             B2[0] * v0 + B2[1] * v1 + B2[2] * v2)
+        return a, b, a[0] * v0 + a[1] * v1 + a[2] * v2, b[0] * v0 + b[1] * v1 + b[2] * v2
 
-    n = math.sqrt(sum(v * v for v in x.tolist()))
-    x = [v / n for v in x.tolist()]
-    a, b, f1, f2 = residual(x)
+    v0, v1, v2 = x.tolist()
+    n = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+    x = (v0 / n, v1 / n, v2 / n)
+    a, b, f1, f2 = residual(*x)
     best = math.hypot(f1, f2)
     for _ in range(steps):
-        dx = _solve3(([2 * v for v in a], [2 * v for v in b], x), (-f1, -f2, 0.0))
+        dx = _solve3(((2 * a[0], 2 * a[1], 2 * a[2]), (2 * b[0], 2 * b[1], 2 * b[2]), x), (-f1, -f2, 0.0))
         if dx is None:
             break
-        y = [x[i] + dx[i] for i in range(3)]
-        n = math.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2])
-        y = [v / n for v in y]
-        ya, yb, g1, g2 = residual(y)
+        y0, y1, y2 = x[0] + dx[0], x[1] + dx[1], x[2] + dx[2]
+        n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+        y = (y0 / n, y1 / n, y2 / n)
+        ya, yb, g1, g2 = residual(*y)
         r = math.hypot(g1, g2)
         if not r < best:
             break
