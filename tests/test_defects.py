@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from linkage_lab import load_problem
-from linkage_lab.defects import linkage_defects, loop_order, transmission_angles
+from linkage_lab.defects import linkage_defects, linkage_defects_many, loop_order, transmission_angles
+from linkage_lab.dyads import Dyad
+from linkage_lab.fourbar import CircuitBatch, FourBar
 from linkage_lab.mechanisms import example1_mechanism, fourbar_from_points
 from linkage_lab.metrics import circuit_errors
 from linkage_lab.synthesis import synthesize
@@ -123,3 +125,42 @@ def test_a_linkage_whose_input_passes_a_dead_centre_may_be_driven_by_its_output(
     again = linkage_defects(swapped, k, errs, 1.0)
     assert again.driver == "input" and again.defect_free
     assert again.transmission_angle == pytest.approx(d.transmission_angle, abs=1e-3)  # sampled motion
+
+
+def inverted_slider_crank():
+    """An RR crank with an RP output: the coupler's line through a fixed point."""
+    return FourBar(Dyad("RR", None, 0j, 0.5 - 0.2j, 1.0), Dyad("RP", None, fixed_pivot=2.5 + 0.3j, line=(0.6, 0.8, -0.4)))
+
+
+def test_stacked_moving_pivots_are_those_of_fourbar_pivots_to_the_last_bit():
+    rr = example1_mechanism()
+    B = rr.pivots(np.array([0.0]), 1)["moving"][1][0]  # a slider through the rocker's pin
+    pr = FourBar(rr.input, Dyad("PR", None, moving_pivot=rr.output.moving_pivot, line=(0.6, 0.8, -0.6 * B.real - 0.8 * B.imag)))
+    rocker = fourbar_from_points((0, 0), (0, 1.2), (1, 0), (1.0, 1.4), (0.5, 2.0))
+    fourbars = [rr, pr, inverted_slider_crank(), rocker]
+    circuits = [c for fb in fourbars for c in fb.circuits()]
+    assert {c.linkage.output.type for c in circuits} == {"RR", "PR", "RP"} and any(c.arc for c in circuits)
+    s = np.random.default_rng(3).uniform(-0.5, 1.5, (len(circuits), 40))
+    A, B = CircuitBatch(circuits).moving_pivots(s)
+    for i, c in enumerate(circuits):
+        a, b = c.linkage.pivots(*c.parameters(s[i]))["moving"]
+        assert np.array_equal(A[i], a)
+        assert np.isnan(B[i]).all() if b is None else np.array_equal(B[i], b)
+
+
+def test_stacked_defects_equal_one_linkage_at_a_time(examples_dir):
+    """One stack over linkages of several problems (different numbers of positions, output types)."""
+    items = []
+    problems = [load_problem(examples_dir / f"example{k}.json") for k in (1, 4)]
+    fb = inverted_slider_crank()
+    point, zeta = fb.circuits()[0].at(np.array([0.1, 0.25, 0.4, 0.6, 0.9]))
+    for fourbars, z, angles in [([l.fourbar for l in synthesize(p).linkages], p.z, p.angles) for p in problems] + [
+            ([fb], point, zeta)]:
+        for f in {id(f): f for f in fourbars}.values():
+            errs = [circuit_errors(c, z, angles) for c in f.circuits()]
+            items += [(f, k, errs) for k in range(len(errs))]
+    assert len({len(e[0].parameters) for _, _, e in items}) == 3
+    stacked = linkage_defects_many(items, 1.0)
+    assert stacked == [linkage_defects(f, k, errs, 1.0) for f, k, errs in items]
+    rp = [d for (f, _, _), d in zip(items, stacked) if f is fb]
+    assert rp and all(d.transmission_angle is None and d.defect_free for d in rp[:1])
