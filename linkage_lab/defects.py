@@ -196,10 +196,13 @@ def _transmission_cos(fourbars, A: np.ndarray, B: np.ndarray, by_output: np.ndar
     A0 = np.array([fb.input.fixed_pivot for fb in fourbars], dtype=complex)[:, None]
     B0 = np.array([0j if o.fixed_pivot is None else o.fixed_pivot for o in out], dtype=complex)[:, None]
     normal = np.array([complex(*o.line[:2]) if o.type == "PR" else 0j for o in out], dtype=complex)[:, None]
-    swap = (by_output & (kind == "RR"))[:, None]
-    coupler = np.where(swap, A - B, B - A)
-    # PR: measured from the normal of the slider's line
-    link = np.where(swap, A - A0, np.where((kind == "PR")[:, None], normal, B - B0))
+    coupler, link = B - A, B - B0
+    swap = np.flatnonzero(by_output & (kind == "RR"))
+    if len(swap):
+        coupler[swap], link[swap] = A[swap] - B[swap], A[swap] - A0[swap]
+    slider = np.flatnonzero(kind == "PR")
+    if len(slider):  # PR: measured from the normal of the slider's line
+        link[slider] = normal[slider]
     cos = np.real(coupler * np.conj(link)) / np.maximum(np.abs(coupler) * np.abs(link), 1e-300)
     return np.clip(cos, -1.0, 1.0)
 

@@ -561,12 +561,13 @@ class CircuitBatch:
         the same as it to the last bit; the output's is NaN for an RP output (it has none).
         """
         phi, sign = self.parameters(s)
-        A_in, A_out = np.empty(phi.shape, dtype=complex), np.empty(phi.shape, dtype=complex)
         fourbars = [c.linkage for c in self.circuits]
         kinds = np.array([fb.output.type for fb in fourbars])
-        for kind in np.unique(kinds).tolist():
-            rows = np.flatnonzero(kinds == kind)
-            fbs = [fourbars[r] for r in rows]
+        groups = np.unique(kinds).tolist()
+        out = None if len(groups) == 1 else (np.empty(phi.shape, dtype=complex), np.empty(phi.shape, dtype=complex))
+        for kind in groups:
+            rows = slice(None) if out is None else np.flatnonzero(kinds == kind)
+            fbs = fourbars if out is None else [fourbars[r] for r in rows]
             k = tuple(np.array(v)[:, None] for v in zip(*[fb.closure_constants() for fb in fbs]))
             A0, length, a_m, b_m = (np.array(v)[:, None] for v in zip(*[
                 (fb.input.fixed_pivot, fb.input.length, fb.input.moving_pivot,
@@ -575,8 +576,10 @@ class CircuitBatch:
             zeta = _coupler_angle(*_dyad_closure(kind, A, k), sign[rows])
             rot = np.exp(1j * zeta)
             point = A - a_m * rot
-            A_in[rows], A_out[rows] = point + rot * a_m, point + rot * b_m
-        return A_in, A_out
+            if out is None:  # one output type: no gathering
+                return point + rot * a_m, point + rot * b_m
+            out[0][rows], out[1][rows] = point + rot * a_m, point + rot * b_m
+        return out
 
     def _sample_points(self, count: int):
         """Coupler points (x, y), each (circuits, count), at s = i / count.
