@@ -298,27 +298,52 @@ def _discriminant(k, phi):
 _TRIG: dict = {}
 
 
+def _affine_closure(k):
+    """|w|² and G as affine functions of cos φ, sin φ: (W0, W1, (s0, s1, s2), (G0, G1, G2)).
+
+    With u = exp(jφ), A = A0 + l u and w = wa A + wb = W0 + W1 u (W1 = wa l), so
+    |w|² = |W0|² + W1² + 2 W1 Re(conj(W0) u) = s0 + s1 cos φ + s2 sin φ and
+    G = g0 + gw |w|² + Re(conj(h) A) = G0 + G1 cos φ + G2 sin φ.
+    """
+    A0, l, a_m, wa, wb, g, g0, gw, h = k
+    W0, W1 = wa * A0 + wb, wa * l
+    s = W0.real**2 + W0.imag**2 + W1**2, 2 * W1 * W0.real, 2 * W1 * W0.imag
+    G = g0 + gw * s[0] + (h.real * A0.real + h.imag * A0.imag), gw * s[1] + l * h.real, gw * s[2] + l * h.imag
+    return W0, W1, s, G
+
+
 def _grid_discriminant(k, grid: int):
     """The discriminant at φ = 2π i / grid for each linkage: (linkages, grid).
 
-    With u = exp(jφ) and w = W0 + W1 u (W1 = wa l), E + jF = w conj(g), so
-    E² + F² = |g|² |w|², and |w|² and G are affine in cos φ, sin φ: the
-    discriminant is a trigonometric polynomial of degree 2, evaluated as one
-    product of its five coefficients with a cached table of 1, cos φ, sin φ,
-    cos 2φ, sin 2φ.
+    E + jF = w conj(g), so E² + F² = |g|² |w|²; with |w|² and G affine in cos φ,
+    sin φ (:func:`_affine_closure`) the discriminant is a trigonometric
+    polynomial of degree 2, evaluated as one product of its five coefficients
+    with a cached table of 1, cos φ, sin φ, cos 2φ, sin 2φ.
     """
     if grid not in _TRIG:
         phi = np.arange(grid) * TWO_PI / grid
         _TRIG[grid] = np.stack([np.ones(grid), np.cos(phi), np.sin(phi), np.cos(2 * phi), np.sin(2 * phi)])
-    A0, l, a_m, wa, wb, g, g0, gw, h = k
-    W0, W1 = wa * A0 + wb, wa * l
-    s0, s1, s2 = W0.real**2 + W0.imag**2 + W1**2, 2 * W1 * W0.real, 2 * W1 * W0.imag  # |w|²
-    G0 = g0 + gw * s0 + (h.real * A0.real + h.imag * A0.imag)
-    G1, G2 = gw * s1 + l * h.real, gw * s2 + l * h.imag
+    _, _, (s0, s1, s2), (G0, G1, G2) = _affine_closure(k)
+    g = k[5]
     gg = g.real**2 + g.imag**2
     d = np.stack([gg * s0 - G0**2 - (G1**2 + G2**2) / 2, gg * s1 - 2 * G0 * G1, gg * s2 - 2 * G0 * G2,
                   (G2**2 - G1**2) / 2, -G1 * G2], axis=1)
     return d @ _TRIG[grid]
+
+
+def _closure_matrix(k) -> np.ndarray:
+    """ax, ay, E, F, G of :func:`_closure_real` as affine functions of (1, cos φ, sin φ): (linkages, 5, 3).
+
+    A = A0 + l exp(jφ), E + jF = w conj(g) with w = W0 + W1 exp(jφ), and G from
+    :func:`_affine_closure`: on a grid shared by many linkages the closure is
+    one matrix product.
+    """
+    A0, l, g = k[0], k[1], k[5]
+    W0, W1, _, G = _affine_closure(k)
+    zero = np.zeros_like(l)
+    return np.stack([A0.real, l, zero, A0.imag, zero, l,
+                     W0.real * g.real + W0.imag * g.imag, W1 * g.real, W1 * g.imag,
+                     W0.imag * g.real - W0.real * g.imag, -W1 * g.imag, W1 * g.real, *G], axis=-1).reshape(-1, 5, 3)
 
 
 def _closure_real(k, cos_phi, sin_phi):
@@ -357,8 +382,11 @@ def _point_halves(k, cos_phi, sin_phi):
     A - a_m (e + jf)(c + j sign sqrt(1 - c²)); the two signs share everything but
     the last product, so a full-turn linkage's two circuits cost little more than one.
     """
-    a_m = k[2]
-    ax, ay, E, F, G = _closure_real(k, cos_phi, sin_phi)
+    return _halves(k[2], *_closure_real(k, cos_phi, sin_phi))
+
+
+def _halves(a_m, ax, ay, E, F, G):
+    """:func:`_point_halves` from the closure's A = (ax, ay), E, F, G."""
     R = np.sqrt(E * E + F * F)
     R = np.where(R > 0, R, 1.0)
     c = np.clip(G / R, -1.0, 1.0)
@@ -493,7 +521,8 @@ def _sample_grid(count: int) -> dict:
     if count not in _GRIDS:
         phi = TWO_PI * (np.arange(count) / count)
         half = np.arange(count // 2 + 1)
-        _GRIDS[count] = {"cos": np.cos(phi), "sin": np.sin(phi), "w": (1 - np.cos(np.pi * (2 * half / count))) / 2}
+        _GRIDS[count] = {"basis": np.stack([np.ones(count), np.cos(phi), np.sin(phi)]),
+                         "w": (1 - np.cos(np.pi * (2 * half / count))) / 2}
     return _GRIDS[count]
 
 
@@ -585,21 +614,25 @@ class CircuitBatch:
         """Coupler points (x, y), each (circuits, count), at s = i / count.
 
         The grid's trigonometry is shared: cos φ and sin φ of a full-turn circuit
-        come from one table, and only the rocking arcs take their own.
+        come from one table, and only the rocking arcs take their own; the closure
+        is affine in them (:func:`_closure_matrix`), one matrix product a stack.
         """
         grid = _sample_grid(count)
         C = len(self.circuits)
         X, Y = np.empty((C, count)), np.empty((C, count))
         full = self._full[:, 0]
         if full.any():  # each full-turn linkage once, then its circuits by sign
-            xb, xd, yb, yd = _point_halves(self._full_k, grid["cos"], grid["sin"])
+            M = _closure_matrix(tuple(c[:, 0] for c in self._full_k))
+            xb, xd, yb, yd = _halves(self._full_k[2], *(M @ grid["basis"]).transpose(1, 0, 2))
             u, sign = self._full_of, self._sign[full]
             X[full] = xb[u] + sign * xd[u]
             Y[full] = yb[u] + sign * yd[u]
         arc = self._arc_rows
         if len(arc):  # out on sign +1 for i < m, back on sign -1 at the angle of sample count - i
             phi = self._a_arc + (self._b_arc - self._a_arc) * grid["w"]
-            xb, xd, yb, yd = _point_halves(tuple(c[arc] for c in self._k), np.cos(phi), np.sin(phi))
+            M = _closure_matrix(tuple(c[arc, 0] for c in self._k))
+            basis = np.stack([np.ones_like(phi), np.cos(phi), np.sin(phi)], axis=1)
+            xb, xd, yb, yd = _halves(self._k[2][arc], *(M @ basis).transpose(1, 0, 2))
             m = (count + 1) // 2
             back = slice(count - m, 0, -1)
             X[arc, :m], Y[arc, :m] = xb[:, :m] + xd[:, :m], yb[:, :m] + yd[:, :m]
