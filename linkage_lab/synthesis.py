@@ -36,7 +36,7 @@ from .fourier import TaskCurve, fit_task_curve
 from .gmanifold import ManifoldFit, fit_manifold, intersect_pencil, manifold_rows
 from .metrics import CircuitErrors, circuit_errors_many
 from .orientation import MSP, path_msp, solve_msp
-from .problem import MixedConstraints, Problem, validate_problem
+from .problem import MixedConstraints, Position, Problem, validate_problem
 from .quaternion import to_quaternion
 
 SENSES = {"ccw": 2 * np.pi, "cw": -2 * np.pi}
@@ -186,7 +186,7 @@ class Frame:
 
     def problem_in(self, problem: Problem) -> Problem:
         f = self.point_in
-        pos = tuple(replace(p, x=f(p.z).real, y=f(p.z).imag) for p in problem.positions)
+        pos = tuple(Position(w.real, w.imag, p.angle) for p, w in ((p, f(p.z)) for p in problem.positions))
         mic = problem.mixed_constraints
         fixed = None if mic.fixed_pivot is None else (f(complex(*mic.fixed_pivot)).real, f(complex(*mic.fixed_pivot)).imag)
         crank = None if mic.crank is None else replace(mic.crank, length=mic.crank.length / self.scale)
