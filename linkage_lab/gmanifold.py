@@ -53,7 +53,8 @@ def manifold_rows(Z: np.ndarray) -> np.ndarray:
     >>> manifold_rows(to_quaternion([2.0], [0.0], [0.0])).tolist()
     [[1.0, 0.0, 1.0, 0.0, -1.0, 0.0, -1.0, 1.0]]
     """
-    Z1, Z2, Z3, Z4 = np.moveaxis(np.atleast_2d(Z), -1, 0)
+    Z = np.atleast_2d(Z)
+    Z1, Z2, Z3, Z4 = Z[..., 0], Z[..., 1], Z[..., 2], Z[..., 3]
     return np.stack([Z1**2 + Z2**2, Z1 * Z3 - Z2 * Z4, Z2 * Z3 + Z1 * Z4, Z1 * Z3 + Z2 * Z4,
                      Z2 * Z3 - Z1 * Z4, Z3 * Z4, Z3**2 - Z4**2, Z3**2 + Z4**2], axis=-1)
 

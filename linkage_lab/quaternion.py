@@ -22,7 +22,9 @@ def to_quaternion(x, y, zeta) -> np.ndarray:
     >>> to_quaternion(2.0, 0.0, 0.0).tolist()
     [1.0, 0.0, 0.0, 1.0]
     """
-    x, y, zeta = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x, y, zeta)))
+    x, y, zeta = (np.asarray(v, dtype=float) for v in (x, y, zeta))
+    if not x.shape == y.shape == zeta.shape:
+        x, y, zeta = np.broadcast_arrays(x, y, zeta)
     c, s = np.cos(zeta / 2), np.sin(zeta / 2)
     return np.stack([(x * c + y * s) / 2, (-x * s + y * c) / 2, s, c], axis=-1)
 
