@@ -474,8 +474,8 @@ def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 2
 
     The same as ``argmin |point[:, None, :] - z[None, :, None]|`` (first index on
     ties), found without computing every distance: the samples are grouped in
-    blocks of ``block``, each bounded by a circle, and only blocks whose circle
-    comes closer than the best upper bound are searched.
+    blocks of ``block``, each bounded by a circle about its middle sample, and
+    only blocks whose circle comes as close as the nearest middle sample are searched.
     """
     C, count = X.shape
     N = z.shape[-1]
@@ -487,8 +487,13 @@ def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 2
     nb = count // block
     Xb, Yb = X.reshape(C, nb, block), Y.reshape(C, nb, block)
     cx, cy = Xb[:, :, block // 2], Yb[:, :, block // 2]  # each block's middle sample
-    ex, ey = Xb - cx[..., None], Yb - cy[..., None]
-    r = np.sqrt((ex * ex + ey * ey).max(axis=2))
+    # block radii, reduced over an outer axis (a reduction over the 24 inner samples is slow)
+    ex = np.subtract(Xb.transpose(0, 2, 1), cx[:, None, :], order="C")
+    ey = np.subtract(Yb.transpose(0, 2, 1), cy[:, None, :], order="C")
+    ex *= ex
+    ey *= ey
+    ex += ey
+    r = np.sqrt(ex.max(axis=1))
     ex, ey = cx[:, None, :] - zx[:, :, None], cy[:, None, :] - zy[:, :, None]
     D = np.sqrt(ex * ex + ey * ey)  # (C, N, nb)
     upper = D.min(axis=2)  # the middle samples are samples: the nearest is no farther
@@ -501,9 +506,9 @@ def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 2
     d = dx * dx + dy * dy  # (candidates, block)
     k = np.argmin(d, axis=1)
     dmin = d[np.arange(len(k)), k]
-    starts = np.flatnonzero(np.r_[True, group[1:] != group[:-1]])
+    sizes = np.bincount(group, minlength=C * N)
+    starts = np.cumsum(sizes) - sizes
     best = np.minimum.reduceat(dmin, starts)
-    sizes = np.diff(np.r_[starts, len(group)])
     index = np.where(dmin == np.repeat(best, sizes), bi * block + k, count)
     return np.minimum.reduceat(index, starts).reshape(C, N)
 
