@@ -30,6 +30,21 @@ keep_heap_slack()  # stacked temporaries would otherwise fault their pages in on
 TWO_PI = 2 * np.pi
 
 
+def frac(s) -> np.ndarray:
+    """s mod 1: the value of ``np.mod(s, 1.0)`` to the last bit, many times faster.
+
+    The fractional part of a double is exact, so s - floor(s) rounds only where
+    np.mod's fmod + 1 does (negative s), to the same number.
+
+    Examples
+    --------
+    >>> frac([1.25, -0.25, -2.0]).tolist()
+    [0.25, 0.75, 0.0]
+    """
+    s = np.asarray(s, dtype=float)
+    return s - np.floor(s)
+
+
 @dataclass(frozen=True)
 class Circuit:
     """One closed circuit of a four-bar, parametrized by s in [0, 1).
@@ -45,7 +60,7 @@ class Circuit:
 
     def parameters(self, s):
         """Input angle φ and assembly sign at loop parameter s (array)."""
-        s = np.mod(np.asarray(s, dtype=float), 1.0)
+        s = frac(s)
         if self.arc is None:
             return TWO_PI * s, np.full(s.shape, self.sign)
         a, b = self.arc
@@ -105,24 +120,27 @@ class FourBar:
 
     def _coefficients(self, phi):
         A = self.input_pivot(phi)
-        a_m = self.input.moving_pivot
-        out = self.output
-        if out.type == "RR":
-            c = out.moving_pivot - a_m
-            w = A - out.fixed_pivot
-            K = np.conj(w) * c
-            G = out.length**2 - np.abs(w) ** 2 - abs(c) ** 2
-            return A, 2 * K.real, -2 * K.imag, G
-        if out.type == "PR":
-            L1, L2, L3 = out.line
-            c = out.moving_pivot - a_m
-            K = complex(L1, -L2) * c
-            return A, K.real * np.ones_like(A.real), -K.imag * np.ones_like(A.real), -(L1 * A.real + L2 * A.imag + L3)
-        M1, M2, M3 = out.line  # RP
-        v = out.fixed_pivot - A
-        K = np.conj(v) * complex(M1, M2)
-        G = -(M1 * a_m.real + M2 * a_m.imag + M3)
-        return A, K.real, -K.imag, G * np.ones_like(A.real)
+        return (A, *_dyad_closure(self.output.type, A, self.closure_constants()))
+
+    def closure_constants(self) -> tuple:
+        """Constants of the closure equation for the output's type: (P, Q, r1, r2, r3).
+
+        RR: (B0, b_m - a_m, l_B², |b_m - a_m|², 0); PR: (0, (L1 - j L2)(b_m - a_m), L1, L2, L3);
+        RP: (B0, M1 + j M2, -(M1 Re a_m + M2 Im a_m + M3), 0, 0). See :func:`_dyad_closure`.
+        """
+        if "closure" not in self._cache:
+            a_m, out = self.input.moving_pivot, self.output
+            if out.type == "RR":
+                c = out.moving_pivot - a_m
+                k = (out.fixed_pivot, c, out.length**2, abs(c) ** 2, 0.0)
+            elif out.type == "PR":
+                L1, L2, L3 = out.line
+                k = (0j, complex(L1, -L2) * (out.moving_pivot - a_m), L1, L2, L3)
+            else:
+                M1, M2, M3 = out.line
+                k = (out.fixed_pivot, complex(M1, M2), -(M1 * a_m.real + M2 * a_m.imag + M3), 0.0, 0.0)
+            self._cache["closure"] = k
+        return self._cache["closure"]
 
     def discriminant(self, phi) -> np.ndarray:
         """E² + F² - G²: non-negative where the linkage can be assembled at φ."""
@@ -132,8 +150,7 @@ class FourBar:
     def coupler_pose(self, phi, sign):
         """Coupler point and angle ζ at input angle φ on assembly sign ±1."""
         A, E, F, G = self._coefficients(phi)
-        R = np.hypot(E, F)
-        zeta = np.arctan2(F, E) + sign * np.arccos(np.clip(G / np.where(R > 0, R, 1), -1, 1))
+        zeta = _coupler_angle(E, F, G, sign)
         return A - self.input.moving_pivot * np.exp(1j * zeta), zeta
 
     def pivots(self, phi, sign):
@@ -229,6 +246,31 @@ class FourBar:
                 "coupler": "double-rocker", "output": "rocker-crank"}[shortest]
 
 
+def _dyad_closure(kind: str, A, k):
+    """E, F, G of the closure equation E cos ζ + F sin ζ = G at input moving pivot A, by output type.
+
+    ``k`` is :meth:`FourBar.closure_constants`: scalars for one linkage, or arrays
+    broadcasting against A for many linkages whose outputs are of one type (the
+    same arithmetic either way, so the same values to the last bit).
+    """
+    P, Q, r1, r2, r3 = k
+    if kind == "RR":  # |A + (b_m - a_m) exp(jζ) - B0| = l_B
+        w = A - P
+        K = np.conj(w) * Q
+        return 2 * K.real, -2 * K.imag, r1 - np.abs(w) ** 2 - r2
+    ones = np.ones_like(A.real)
+    if kind == "PR":  # the slider's point on the line L1 x + L2 y + L3 = 0
+        return Q.real * ones, -Q.imag * ones, -(r1 * A.real + r2 * A.imag + r3)
+    K = np.conj(P - A) * Q  # RP: the moving line through the fixed point
+    return K.real, -K.imag, r1 * ones
+
+
+def _coupler_angle(E, F, G, sign):
+    """ζ = atan2(F, E) ± acos(G / √(E²+F²)) on assembly sign ±1 (clipped where the linkage cannot assemble)."""
+    R = np.hypot(E, F)
+    return np.arctan2(F, E) + sign * np.arccos(np.clip(G / np.where(R > 0, R, 1), -1, 1))
+
+
 # -- many linkages at once ------------------------------------------------------------
 def _coefficient_arrays(fourbars) -> tuple[np.ndarray, ...]:
     """:meth:`FourBar.coefficients` of each linkage, stacked: nine arrays of shape (F,)."""
@@ -256,13 +298,52 @@ def _discriminant(k, phi):
 _TRIG: dict = {}
 
 
+def _affine_closure(k):
+    """|w|² and G as affine functions of cos φ, sin φ: (W0, W1, (s0, s1, s2), (G0, G1, G2)).
+
+    With u = exp(jφ), A = A0 + l u and w = wa A + wb = W0 + W1 u (W1 = wa l), so
+    |w|² = |W0|² + W1² + 2 W1 Re(conj(W0) u) = s0 + s1 cos φ + s2 sin φ and
+    G = g0 + gw |w|² + Re(conj(h) A) = G0 + G1 cos φ + G2 sin φ.
+    """
+    A0, l, a_m, wa, wb, g, g0, gw, h = k
+    W0, W1 = wa * A0 + wb, wa * l
+    s = W0.real**2 + W0.imag**2 + W1**2, 2 * W1 * W0.real, 2 * W1 * W0.imag
+    G = g0 + gw * s[0] + (h.real * A0.real + h.imag * A0.imag), gw * s[1] + l * h.real, gw * s[2] + l * h.imag
+    return W0, W1, s, G
+
+
 def _grid_discriminant(k, grid: int):
-    """The discriminant at φ = 2π i / grid, in real arithmetic from a cached table of cos φ, sin φ."""
+    """The discriminant at φ = 2π i / grid for each linkage: (linkages, grid).
+
+    E + jF = w conj(g), so E² + F² = |g|² |w|²; with |w|² and G affine in cos φ,
+    sin φ (:func:`_affine_closure`) the discriminant is a trigonometric
+    polynomial of degree 2, evaluated as one product of its five coefficients
+    with a cached table of 1, cos φ, sin φ, cos 2φ, sin 2φ.
+    """
     if grid not in _TRIG:
         phi = np.arange(grid) * TWO_PI / grid
-        _TRIG[grid] = (np.cos(phi), np.sin(phi))
-    _, _, E, F, G = _closure_real(k, *_TRIG[grid])
-    return E * E + F * F - G * G
+        _TRIG[grid] = np.stack([np.ones(grid), np.cos(phi), np.sin(phi), np.cos(2 * phi), np.sin(2 * phi)])
+    _, _, (s0, s1, s2), (G0, G1, G2) = _affine_closure(k)
+    g = k[5]
+    gg = g.real**2 + g.imag**2
+    d = np.stack([gg * s0 - G0**2 - (G1**2 + G2**2) / 2, gg * s1 - 2 * G0 * G1, gg * s2 - 2 * G0 * G2,
+                  (G2**2 - G1**2) / 2, -G1 * G2], axis=1)
+    return d @ _TRIG[grid]
+
+
+def _closure_matrix(k) -> np.ndarray:
+    """ax, ay, E, F, G of :func:`_closure_real` as affine functions of (1, cos φ, sin φ): (linkages, 5, 3).
+
+    A = A0 + l exp(jφ), E + jF = w conj(g) with w = W0 + W1 exp(jφ), and G from
+    :func:`_affine_closure`: on a grid shared by many linkages the closure is
+    one matrix product.
+    """
+    A0, l, g = k[0], k[1], k[5]
+    W0, W1, _, G = _affine_closure(k)
+    zero = np.zeros_like(l)
+    return np.stack([A0.real, l, zero, A0.imag, zero, l,
+                     W0.real * g.real + W0.imag * g.imag, W1 * g.real, W1 * g.imag,
+                     W0.imag * g.real - W0.real * g.imag, -W1 * g.imag, W1 * g.real, *G], axis=-1).reshape(-1, 5, 3)
 
 
 def _closure_real(k, cos_phi, sin_phi):
@@ -280,8 +361,7 @@ def _closure_real(k, cos_phi, sin_phi):
 def _pose(k, phi, sign):
     """Coupler point and angle ζ at input angle φ on assembly sign ±1."""
     A, E, F, G = _closure(k, phi)
-    R = np.hypot(E, F)
-    zeta = np.arctan2(F, E) + sign * np.arccos(np.clip(G / np.where(R > 0, R, 1), -1, 1))
+    zeta = _coupler_angle(E, F, G, sign)
     return A - k[2] * np.exp(1j * zeta), zeta
 
 
@@ -302,8 +382,11 @@ def _point_halves(k, cos_phi, sin_phi):
     A - a_m (e + jf)(c + j sign sqrt(1 - c²)); the two signs share everything but
     the last product, so a full-turn linkage's two circuits cost little more than one.
     """
-    a_m = k[2]
-    ax, ay, E, F, G = _closure_real(k, cos_phi, sin_phi)
+    return _halves(k[2], *_closure_real(k, cos_phi, sin_phi))
+
+
+def _halves(a_m, ax, ay, E, F, G):
+    """:func:`_point_halves` from the closure's A = (ax, ay), E, F, G."""
     R = np.sqrt(E * E + F * F)
     R = np.where(R > 0, R, 1.0)
     c = np.clip(G / R, -1.0, 1.0)
@@ -358,7 +441,7 @@ def trace_circuits(fourbars, grid: int = 720) -> list[list[Circuit]]:
     if todo:
         k = _coefficient_arrays(todo)
         phi = np.arange(grid) * TWO_PI / grid
-        ok = _grid_discriminant(tuple(c[:, None] for c in k), grid) >= 0
+        ok = _grid_discriminant(k, grid) >= 0
         full = ok.all(axis=1)
         # each change of sign between grid points i and i + 1, in the order of a walk once around
         # from the first grid point outside the arcs (so edges come in (on, off) pairs)
@@ -391,8 +474,8 @@ def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 2
 
     The same as ``argmin |point[:, None, :] - z[None, :, None]|`` (first index on
     ties), found without computing every distance: the samples are grouped in
-    blocks of ``block``, each bounded by a circle, and only blocks whose circle
-    comes closer than the best upper bound are searched.
+    blocks of ``block``, each bounded by a circle about its middle sample, and
+    only blocks whose circle comes as close as the nearest middle sample are searched.
     """
     C, count = X.shape
     N = z.shape[-1]
@@ -404,22 +487,28 @@ def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 2
     nb = count // block
     Xb, Yb = X.reshape(C, nb, block), Y.reshape(C, nb, block)
     cx, cy = Xb[:, :, block // 2], Yb[:, :, block // 2]  # each block's middle sample
-    ex, ey = Xb - cx[..., None], Yb - cy[..., None]
-    r = np.sqrt((ex * ex + ey * ey).max(axis=2))
+    # block radii, reduced over an outer axis (a reduction over the 24 inner samples is slow)
+    ex = np.subtract(Xb.transpose(0, 2, 1), cx[:, None, :], order="C")
+    ey = np.subtract(Yb.transpose(0, 2, 1), cy[:, None, :], order="C")
+    ex *= ex
+    ey *= ey
+    ex += ey
+    r = np.sqrt(ex.max(axis=1))
     ex, ey = cx[:, None, :] - zx[:, :, None], cy[:, None, :] - zy[:, :, None]
     D = np.sqrt(ex * ex + ey * ey)  # (C, N, nb)
-    upper = (D + r[:, None, :]).min(axis=2)
+    upper = D.min(axis=2)  # the middle samples are samples: the nearest is no farther
     slack = 1e-9 * (1.0 + D.max(initial=0.0))  # round-off: only ever adds candidates
     ci, ni, bi = np.nonzero(D - r[:, None, :] <= upper[..., None] + slack)
-    dx = Xb[ci, bi] - zx[ci, ni, None]
-    dy = Yb[ci, bi] - zy[ci, ni, None]
+    group = ci * N + ni  # sorted, and every (curve, point) has a candidate
+    rows = ci * nb + bi  # candidate blocks as rows of (curves * blocks, block): whole-row gathers
+    dx = X.reshape(-1, block)[rows] - zx.reshape(-1)[group, None]
+    dy = Y.reshape(-1, block)[rows] - zy.reshape(-1)[group, None]
     d = dx * dx + dy * dy  # (candidates, block)
     k = np.argmin(d, axis=1)
     dmin = d[np.arange(len(k)), k]
-    group = ci * N + ni  # sorted, and every (curve, point) has a candidate
-    starts = np.flatnonzero(np.r_[True, group[1:] != group[:-1]])
+    sizes = np.bincount(group, minlength=C * N)
+    starts = np.cumsum(sizes) - sizes
     best = np.minimum.reduceat(dmin, starts)
-    sizes = np.diff(np.r_[starts, len(group)])
     index = np.where(dmin == np.repeat(best, sizes), bi * block + k, count)
     return np.minimum.reduceat(index, starts).reshape(C, N)
 
@@ -428,13 +517,17 @@ _GRIDS: dict = {}
 
 
 def _sample_grid(count: int) -> dict:
-    """Per-sample constants of the loop parameter s = i / count (cached)."""
+    """Per-sample constants of the loop parameter s = i / count (cached).
+
+    A rocking circuit's first half runs its arc on one sign and the second half
+    returns over the same input angles on the other: sample i and count - i share
+    φ, so the arc is evaluated at ``w`` (i = 0 .. count // 2) only.
+    """
     if count not in _GRIDS:
-        s = np.arange(count) / count
-        phi = TWO_PI * s
-        u = np.where(s < 0.5, 2 * s, 2 - 2 * s)
-        _GRIDS[count] = {"cos": np.cos(phi), "sin": np.sin(phi), "w": (1 - np.cos(np.pi * u)) / 2,
-                         "arc_sign": np.where(s < 0.5, 1.0, -1.0)}
+        phi = TWO_PI * (np.arange(count) / count)
+        half = np.arange(count // 2 + 1)
+        _GRIDS[count] = {"basis": np.stack([np.ones(count), np.cos(phi), np.sin(phi)]),
+                         "w": (1 - np.cos(np.pi * (2 * half / count))) / 2}
     return _GRIDS[count]
 
 
@@ -464,6 +557,8 @@ class CircuitBatch:
         arcs = np.array([c.arc if c.arc is not None else (0.0, 0.0) for c in self.circuits], dtype=float)
         arcs = arcs.reshape(-1, 2)
         self._a, self._b = arcs[:, :1], arcs[:, 1:]
+        self._arc_rows = np.flatnonzero(~self._full[:, 0])
+        self._a_arc, self._b_arc = self._a[self._arc_rows], self._b[self._arc_rows]
         # the full-turn circuits' linkages, each once (a linkage's two circuits share its closure)
         rows = np.flatnonzero(self._full[:, 0])
         first: dict[int, int] = {}
@@ -477,11 +572,14 @@ class CircuitBatch:
 
     def parameters(self, s):
         """Input angle φ and assembly sign at loop parameters s, shape (circuits, k)."""
-        s = np.mod(np.asarray(s, dtype=float), 1.0)
-        u = np.where(s < 0.5, 2 * s, 2 - 2 * s)
-        arc = self._a + (self._b - self._a) * (1 - np.cos(np.pi * u)) / 2
-        phi = np.where(self._full, TWO_PI * s, arc)
-        sign = np.where(self._full, self._sign, np.where(s < 0.5, 1.0, -1.0))
+        s = frac(s)
+        phi = TWO_PI * s
+        sign = np.broadcast_to(self._sign, s.shape).copy()
+        if len(self._arc_rows):  # the rocking circuits' arcs, as in Circuit.parameters
+            sa = s[..., self._arc_rows, :]
+            u = np.where(sa < 0.5, 2 * sa, 2 - 2 * sa)
+            phi[..., self._arc_rows, :] = self._a_arc + (self._b_arc - self._a_arc) * (1 - np.cos(np.pi * u)) / 2
+            sign[..., self._arc_rows, :] = np.where(sa < 0.5, 1.0, -1.0)
         return phi, sign
 
     def at(self, s):
@@ -490,26 +588,60 @@ class CircuitBatch:
         phi, sign = self.parameters(s)
         return _pose(self._k, phi, sign)
 
+    def moving_pivots(self, s):
+        """Moving pivots of the input and output dyads (fixed frame) at loop parameters s (circuits, k).
+
+        In the arithmetic of :meth:`FourBar.pivots` (the closure by output type), so
+        the same as it to the last bit; the output's is NaN for an RP output (it has none).
+        """
+        phi, sign = self.parameters(s)
+        fourbars = [c.linkage for c in self.circuits]
+        kinds = np.array([fb.output.type for fb in fourbars])
+        groups = np.unique(kinds).tolist()
+        out = None if len(groups) == 1 else (np.empty(phi.shape, dtype=complex), np.empty(phi.shape, dtype=complex))
+        for kind in groups:
+            rows = slice(None) if out is None else np.flatnonzero(kinds == kind)
+            fbs = fourbars if out is None else [fourbars[r] for r in rows]
+            k = tuple(np.array(v)[:, None] for v in zip(*[fb.closure_constants() for fb in fbs]))
+            A0, length, a_m, b_m = (np.array(v)[:, None] for v in zip(*[
+                (fb.input.fixed_pivot, fb.input.length, fb.input.moving_pivot,
+                 np.nan if fb.output.moving_pivot is None else fb.output.moving_pivot) for fb in fbs]))
+            A = A0 + length * np.exp(1j * phi[rows])
+            zeta = _coupler_angle(*_dyad_closure(kind, A, k), sign[rows])
+            rot = np.exp(1j * zeta)
+            point = A - a_m * rot
+            if out is None:  # one output type: no gathering
+                return point + rot * a_m, point + rot * b_m
+            out[0][rows], out[1][rows] = point + rot * a_m, point + rot * b_m
+        return out
+
     def _sample_points(self, count: int):
         """Coupler points (x, y), each (circuits, count), at s = i / count.
 
         The grid's trigonometry is shared: cos φ and sin φ of a full-turn circuit
-        come from one table, and only the rocking arcs take their own.
+        come from one table, and only the rocking arcs take their own; the closure
+        is affine in them (:func:`_closure_matrix`), one matrix product a stack.
         """
         grid = _sample_grid(count)
         C = len(self.circuits)
         X, Y = np.empty((C, count)), np.empty((C, count))
         full = self._full[:, 0]
         if full.any():  # each full-turn linkage once, then its circuits by sign
-            xb, xd, yb, yd = _point_halves(self._full_k, grid["cos"], grid["sin"])
+            M = _closure_matrix(tuple(c[:, 0] for c in self._full_k))
+            xb, xd, yb, yd = _halves(self._full_k[2], *(M @ grid["basis"]).transpose(1, 0, 2))
             u, sign = self._full_of, self._sign[full]
             X[full] = xb[u] + sign * xd[u]
             Y[full] = yb[u] + sign * yd[u]
-        arc = ~full
-        if arc.any():
-            a, b = self._a[arc], self._b[arc]
-            phi = a + (b - a) * grid["w"]
-            X[arc], Y[arc] = _points(tuple(c[arc] for c in self._k), np.cos(phi), np.sin(phi), grid["arc_sign"])
+        arc = self._arc_rows
+        if len(arc):  # out on sign +1 for i < m, back on sign -1 at the angle of sample count - i
+            phi = self._a_arc + (self._b_arc - self._a_arc) * grid["w"]
+            M = _closure_matrix(tuple(c[arc, 0] for c in self._k))
+            basis = np.stack([np.ones_like(phi), np.cos(phi), np.sin(phi)], axis=1)
+            xb, xd, yb, yd = _halves(self._k[2][arc], *(M @ basis).transpose(1, 0, 2))
+            m = (count + 1) // 2
+            back = slice(count - m, 0, -1)
+            X[arc, :m], Y[arc, :m] = xb[:, :m] + xd[:, :m], yb[:, :m] + yd[:, :m]
+            X[arc, m:], Y[arc, m:] = xb[:, back] - xd[:, back], yb[:, back] - yd[:, back]
         return X, Y
 
     def nearest(self, z, count: int = 720, newton_steps: int = 6) -> np.ndarray:
@@ -542,4 +674,4 @@ class CircuitBatch:
             si = new
             if moved <= 1e-7:  # quadratic convergence: the next step would move s by ~1e-12
                 break
-        return np.mod(si, 1.0)
+        return frac(si)

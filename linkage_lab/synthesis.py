@@ -23,11 +23,12 @@ to unit RMS radius, so the answer does not depend on where the problem sits.
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .defects import Defects, linkage_defects
+from .defects import Defects, linkage_defects_many
 from .dyads import Dyad, dyad_from_q, meets_constraint, motion_constraint_rows, q_from_dyad
 from .errors import ProblemError, UnderconstrainedError
 from .fourbar import FourBar, trace_circuits
@@ -35,7 +36,7 @@ from .fourier import TaskCurve, fit_task_curve
 from .gmanifold import ManifoldFit, fit_manifold, intersect_pencil, manifold_rows
 from .metrics import CircuitErrors, circuit_errors_many
 from .orientation import MSP, path_msp, solve_msp
-from .problem import MixedConstraints, Problem, validate_problem
+from .problem import MixedConstraints, Position, Problem, validate_problem
 from .quaternion import to_quaternion
 
 SENSES = {"ccw": 2 * np.pi, "cw": -2 * np.pi}
@@ -185,7 +186,7 @@ class Frame:
 
     def problem_in(self, problem: Problem) -> Problem:
         f = self.point_in
-        pos = tuple(replace(p, x=f(p.z).real, y=f(p.z).imag) for p in problem.positions)
+        pos = tuple(Position(w.real, w.imag, p.angle) for p, w in ((p, f(p.z)) for p in problem.positions))
         mic = problem.mixed_constraints
         fixed = None if mic.fixed_pivot is None else (f(complex(*mic.fixed_pivot)).real, f(complex(*mic.fixed_pivot)).imag)
         crank = None if mic.crank is None else replace(mic.crank, length=mic.crank.length / self.scale)
@@ -210,7 +211,7 @@ class Frame:
             M1, M2, M3 = d.line
             out = Dyad("RP", None, fixed_pivot=self.point_out(d.fixed_pivot), line=(M1, M2, M3 * s))
         q = q_from_dyad(out)
-        return replace(out, q=q / np.linalg.norm(q))
+        return Dyad(out.type, q / np.linalg.norm(q), out.fixed_pivot, out.moving_pivot, out.length, out.line)
 
 
 # -- results -------------------------------------------------------------------------
@@ -447,7 +448,8 @@ def _rank(linkages: list[Linkage], problem: Problem, frame: Frame, notes: list[s
     dropped with a note. Defect-free linkages (:mod:`linkage_lab.defects`) come
     first, each kind ranked so.
     """
-    finite = [l for l in linkages if np.isfinite(l.score) and np.all(np.isfinite(l.errors.path_errors))]
+    # path errors are distances (>= 0): one that is not finite makes their mean, so the score, not finite
+    finite = [l for l in linkages if math.isfinite(l.score)]
     if len(finite) < len(linkages):
         notes.append(f"dropped {_plural(len(linkages) - len(finite), 'linkage')} whose errors are not finite "
                      "(the coupler curve could not be traced)")
@@ -460,16 +462,19 @@ def _rank(linkages: list[Linkage], problem: Problem, frame: Frame, notes: list[s
         w = [(p - z[0]) * turn if p is not None else 0j for p in pts]
         return tuple(round(float(v), 6) for c in w for v in (c.real, c.imag))
 
+    def by_shape(group: list[Linkage]) -> list[Linkage]:
+        return sorted(group, key=shape) if len(group) > 1 else group
+
     def ranked(ls: list[Linkage]) -> list[Linkage]:
         ls.sort(key=lambda l: l.score)
         out: list[Linkage] = []
         group: list[Linkage] = []
         for l in ls:
             if group and l.score - group[-1].score > TIE:
-                out += sorted(group, key=shape)
+                out += by_shape(group)
                 group = []
             group.append(l)
-        return out + sorted(group, key=shape)
+        return out + by_shape(group)
 
     defective = [rank_key(l)[0] for l in finite]
     return (ranked([l for l, d in zip(finite, defective) if not d])
@@ -568,13 +573,16 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
     # every circuit of every pair is traced and scored in one stacked computation
     traced = trace_circuits([fb for _, fb in pairs])
     errors = iter(circuit_errors_many([c for cs in traced for c in cs], z, angles))
+    scored = []  # (dyads, four-bar, circuit, errors on each of its circuits)
     for ((ia, ib), fb), circuits in zip(pairs, traced):
         errs = [next(errors) for _ in circuits]
-        for ci, err in enumerate(errs):
-            conf = _configuration(fb, err.points[0], err.angles[0])
-            score = err.mean_path_error / size + (err.max_angle_error or 0.0)
-            linkages.append(Linkage((ia, ib), dyad_sets[ia], fb, ci, err, fb.grashof(), conf, float(score),
-                                    linkage_defects(fb, ci, errs, size)))
+        scored += [((ia, ib), fb, ci, errs) for ci in range(len(errs))]
+    defects = linkage_defects_many([(fb, ci, errs) for _, fb, ci, errs in scored], size)
+    for ((ia, ib), fb, ci, errs), d in zip(scored, defects):
+        err = errs[ci]
+        conf = _configuration(fb, err.points[0], err.angles[0])
+        score = err.mean_path_error / size + (err.max_angle_error or 0.0)
+        linkages.append(Linkage((ia, ib), dyad_sets[ia], fb, ci, err, fb.grashof(), conf, float(score), d))
     linkages = _rank(linkages, problem, frame, notes)
     if not linkages:
         notes.append(f"no linkage: {_plural(len(dyads), 'real dyad')} found, and no two of them assemble "
