@@ -318,7 +318,7 @@ def _check_shape(angles: np.ndarray) -> tuple[int, int]:
 
 def _check_values(z: np.ndarray, angles: np.ndarray) -> None:
     """The checks of ``problem.validate_problem`` on raw stacked arrays, naming the entry."""
-    from .problem import COORD_MAX, REPEAT, SAME_POINT, _rms_radius
+    from .problem import COORD_MAX, REPEAT, SAME_POINT
 
     bad = ~np.isfinite(z) | (np.abs(z.real) > COORD_MAX) | (np.abs(z.imag) > COORD_MAX)
     if bad.any():
@@ -328,16 +328,22 @@ def _check_values(z: np.ndarray, angles: np.ndarray) -> None:
     if bad.any():
         i, j = np.argwhere(bad)[0]
         raise ProblemError(f"angles[{i}, {j}]", f"is {angles[i, j]}", "give a finite angle, or NaN at a path point")
-    for i in range(len(z)):
-        size, magnitude = _rms_radius(z[i]), float(np.max(np.abs(z[i])))
-        if size <= SAME_POINT * magnitude or size < 1 / COORD_MAX:
+    # _rms_radius of every row at once (scaled by the largest distance: no overflow of the squares)
+    d = np.abs(z - z.mean(axis=1, keepdims=True))
+    top = d.max(axis=1)
+    size = top * np.sqrt(np.mean((d / np.where(top > 0, top, 1.0)[:, None]) ** 2, axis=1))
+    magnitude = np.abs(z).max(axis=1)
+    one_point = (size <= SAME_POINT * magnitude) | (size < 1 / COORD_MAX)
+    step = np.abs(z - np.roll(z, -1, axis=1))  # position j to j + 1, the last back to the first
+    hit = step <= np.maximum(REPEAT * size, SAME_POINT * magnitude)[:, None]
+    bad = one_point | hit.any(axis=1)
+    if bad.any():  # the first problem that fails, as a loop over the problems would find it
+        i = int(np.flatnonzero(bad)[0])
+        if one_point[i]:
             raise ProblemError(f"z[{i}]", "has all its positions at one point", "give positions spread along the path")
-        step = np.abs(np.diff(z[i], append=z[i][:1]))
-        hit = np.flatnonzero(step <= max(REPEAT * size, SAME_POINT * magnitude))
-        if hit.size:
-            j = int(hit[0])
-            raise ProblemError(f"z[{i}, {(j + 1) % z.shape[1]}]", f"repeats z[{i}, {j}]",
-                               "remove the duplicate: positions are ordered along the path, each listed once")
+        j = int(np.flatnonzero(hit[i])[0])
+        raise ProblemError(f"z[{i}, {(j + 1) % z.shape[1]}]", f"repeats z[{i}, {j}]",
+                           "remove the duplicate: positions are ordered along the path, each listed once")
 
 
 def _orientation_set(zl: np.ndarray, angles: np.ndarray, pose: np.ndarray, omega: float):

@@ -528,6 +528,10 @@ def test_unknown_crank_senses_are_refused(senses):
     (lambda z, a: a.__setitem__((0, 1), np.inf), "angles[0, 1] is inf: give a finite angle, or NaN at a path point"),
     (lambda z, a: z.__setitem__((1, 3), z[1, 2]), "z[1, 3] repeats z[1, 2]"),
     (lambda z, a: z.__setitem__(1, 2 + 1j), "z[1] has all its positions at one point"),
+    (lambda z, a: z.__setitem__((2, 4), z[2, 0]), "z[2, 0] repeats z[2, 4]"),  # the last back to the first
+    # the first problem that fails is named, whichever check it fails
+    (lambda z, a: (z.__setitem__((0, 3), z[0, 2]), z.__setitem__(2, 1j)), "z[0, 3] repeats z[0, 2]"),
+    (lambda z, a: (z.__setitem__(0, 1j), z.__setitem__((2, 3), z[2, 2])), "z[0] has all its positions at one point"),
 ])
 def test_batch_api_validates_its_arrays(change, words):
     from linkage_lab.batch import solve_batch, stack_problems
