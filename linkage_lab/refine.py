@@ -78,6 +78,59 @@ REPARAMETRIZE_ROUNDS = 1  # re-solves at the crank angles before the first refin
 PATH_REPARAMETRIZE_ROUNDS = 4  # the same for pure path synthesis
 ALT_CANDIDATES = 4  # candidates refined in each round of the alternation of pure path synthesis
 ALT_MSP = False  # whether the alternation of pure path synthesis refines MSP starts too
+# Pure path synthesis: the largest extent (a link, or the coupler point's offset from a moving pivot) a sane
+# linkage may have, in diagonals of the points' bounding box. With no pose to hold the coupler, least squares
+# can fit the points by a near-straight stretch of the coupler curve of a linkage many times the curve's size
+# (100-200 diagonals on seeded (0, 12) problems); the random test mechanisms span 1-15 diagonals, the paper's
+# examples about 1-5. Larger linkages rank after every sane one met in input order (:func:`ranking`).
+SANE_SIZE = 10.0
+
+
+# -- ranking ------------------------------------------------------------------------
+def diagonal(z) -> float:
+    """The diagonal of the points' bounding box."""
+    return abs(complex(np.ptp(z.real), np.ptp(z.imag))) if len(z) else 0.0
+
+
+def ranking(problem: Problem):
+    """The sort key of the refinement: :func:`linkage_lab.synthesis.rank_key`, and in pure path synthesis
+    first whether the linkage is *sane*: meets the points in input order and is at most ``SANE_SIZE``
+    diagonals of their bounding box large (:func:`_extent`)."""
+    from .synthesis import rank_key
+
+    if problem.m:
+        return rank_key
+    limit = SANE_SIZE * diagonal(problem.z)
+
+    def key(linkage) -> tuple:
+        return (not sane(linkage, limit), *rank_key(linkage))
+
+    return key
+
+
+def sane(linkage, limit: float) -> bool:
+    """In input order (:mod:`linkage_lab.defects`) and no larger than ``limit`` (:func:`_extent`)."""
+    return linkage.defects is not None and linkage.defects.in_order and _extent(linkage.fourbar) <= limit
+
+
+def _ranked(linkages, problem: Problem, frame, notes) -> list:
+    """:func:`linkage_lab.synthesis._rank`, then (pure path synthesis) sane linkages first, in that order."""
+    from .synthesis import _rank
+
+    out = _rank(linkages, problem, frame, notes)
+    return out if problem.m else _sane_first(out, problem)
+
+
+def _sane_first(linkages, problem: Problem) -> list:
+    key = ranking(problem)
+    return sorted(linkages, key=lambda l: key(l)[0])  # stable: the order within each kind is kept
+
+
+def _resorted(result):
+    """A plain solve's linkages in the order of :func:`ranking` (pure path synthesis: sane ones first)."""
+    if result.linkages and not result.problem.m:
+        result.linkages = _sane_first(result.linkages, result.problem)
+    return result
 
 
 # -- re-parametrization -------------------------------------------------------------
@@ -132,13 +185,12 @@ def reparametrize(problem: Problem, result, solve, rounds: int = 4):
     Returns
     -------
     SynthesisResult
-        The best of the solves (by the ranking of :func:`linkage_lab.synthesis.rank_key`).
+        The best of the solves (by :func:`ranking`).
     """
-    from .synthesis import rank_key
-
     if problem.n == 0:
         return result  # poses only: no task curve, nothing to re-parametrize
-    best = result
+    key = ranking(problem)
+    best = result = _resorted(result)
     current = result
     for _ in range(rounds):
         start = next((p for p in (crank_parameters(l) for l in current.linkages) if p is not None), None)
@@ -146,10 +198,10 @@ def reparametrize(problem: Problem, result, solve, rounds: int = 4):
             break
         sense, t = start
         try:
-            new = solve(problem, (sense,), {sense: t})
+            new = _resorted(solve(problem, (sense,), {sense: t}))
         except Exception:  # a solve that cannot be done at these parameters: keep what we have
             break
-        if not new.linkages or rank_key(new.best) >= rank_key(best.best):
+        if not new.linkages or key(new.best) >= key(best.best):
             break
         best = current = new
         if best.best.score < EXACT:
@@ -631,6 +683,16 @@ def _free(linkage) -> bool:
     return linkage.defects is not None and linkage.defects.defect_free
 
 
+def _good(linkage, problem: Problem) -> bool:
+    """Defect-free, and in pure path synthesis sane too (:func:`ranking`)."""
+    return _free(linkage) and (problem.m > 0 or sane(linkage, SANE_SIZE * diagonal(problem.z)))
+
+
+def _finished(linkage, problem: Problem, exact: float = EXACT) -> bool:
+    """Met exactly and :func:`_good`: nothing left to gain."""
+    return linkage.score < exact and _good(linkage, problem)
+
+
 def _add_dyads(result, linkage) -> None:
     """Append a refined linkage's dyads to the result (its ``dyads`` indices point there)."""
     result.dyads += [linkage.fourbar.input, linkage.fourbar.output]
@@ -695,7 +757,7 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     best. Refined linkages get new dyads, appended to ``result.dyads`` with the
     orientation set of their start; the linkages are ranked again.
     """
-    from .synthesis import _rank, rank_key
+    key = ranking(problem)
 
     # with no pose the least squares crawl along flat valleys, and a few evaluations say little of
     # where a start ends: every start is carried on (the alternation of refine_problem needs them)
@@ -730,10 +792,11 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     else:  # no screening: in the order of the starts, each run when its turn comes
         screen = 0
     done: list[np.ndarray] = []
-    converged = getattr(result, "_converged", set())  # ids of refined linkages at a least-squares minimum
+    converged = getattr(result, "_converged", [])  # refined linkages at a least-squares minimum (kept, not
+    # by id: the id of a linkage dropped meanwhile may be reused by a new one)
     for k, link, fit in fits:
-        top = min(out, key=rank_key) if out else None
-        if top is not None and top.score < EXACT and _free(top):
+        top = min(out, key=key) if out else None
+        if top is not None and _finished(top, problem):
             break  # met exactly, without defects: nothing left to gain
         if len(done) >= finalists or fit.failed or (screen and fit.cost > race * fits[0][2].cost):
             break
@@ -749,16 +812,16 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         start_score = link.errors.mean_path_error / size + (link.errors.max_angle_error or 0.0)
         if new is None or new.score > start_score:
             continue  # a refinement that fits worse than its start failed
-        if k is not None and rank_key(new) < rank_key(link):
+        if k is not None and key(new) < key(link):
             out[k] = new
-        elif k is None and (not out or rank_key(new) < min(rank_key(l) for l in out)):
+        elif k is None and (not out or key(new) < min(key(l) for l in out)):
             out.append(new)
         else:
             continue
         _add_dyads(result, new)
         if fit.converged:
-            converged.add(id(new))
-    result.linkages = _rank(out, problem, result.frame, result.notes)
+            converged.append(new)
+    result.linkages = _ranked(out, problem, result.frame, result.notes)
     result._converged = converged
     result.notes.append(f"refined {len(starts)} start(s) by nonlinear least squares "
                         "(input order, one circuit, MIC and MOC kept)")
@@ -786,9 +849,8 @@ def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds:
     >>> round(before.mean_path_error, 3), after.mean_path_error < 1e-12, after.defects.defect_free
     (0.047, True, True)
     """
-    from .synthesis import rank_key
-
-    if result.linkages and result.best.score < exact and _free(result.best):
+    key = ranking(problem)
+    if result.linkages and _finished(_resorted(result).best, problem, exact):
         return result  # the algebraic solve is exact already (five exact poses, say)
     rr = reparametrize_rounds
     if rr is None:
@@ -797,25 +859,25 @@ def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds:
     for _ in range(rounds if problem.n else 0):
         if not best.linkages or best.best.score < exact:
             break
-        if id(best.best) in getattr(best, "_converged", ()):
+        if any(l is best.best for l in getattr(best, "_converged", ())):
             break  # a least-squares minimum: solved again at its crank angles, it is refined back to itself
         start = crank_parameters(best.best)
         if start is None:
             break
         sense, t = start
         try:
-            new = solve(problem, (sense,), {sense: t})
+            new = _resorted(solve(problem, (sense,), {sense: t}))
         except Exception:  # no solve at these parameters: keep what we have
             break
         if not new.linkages:
             break
         new = refine_result(problem, new, ALT_CANDIDATES if problem.m == 0 else candidates,
                             msp=ALT_MSP or problem.m > 0)
-        if rank_key(new.best) >= rank_key(best.best):
+        if key(new.best) >= key(best.best):
             break
         new.notes.append("solved again at the crank angles of the refined linkage, and refined")
         best = new
-    if best.linkages and not _free(best.best):
+    if best.linkages and not _good(best.best, problem):
         # no defect-free linkage yet: start from every candidate and every orientation set's input link
         best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True,
                              finalists=None if problem.m == 0 else FALLBACK_FINALISTS)
@@ -824,7 +886,7 @@ def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds:
 
 def polish(problem: Problem, result, count: int | None = None):
     """Refit the best ``count`` RR-RR linkages to the paper's mean distance (IRLS), where not exact."""
-    from .synthesis import _rank, rank_key
+    key = ranking(problem)
 
     size = result.frame.scale
     for k, link in enumerate(result.linkages[:POLISH_COUNT if count is None else count]):
@@ -834,8 +896,8 @@ def polish(problem: Problem, result, count: int | None = None):
         if refined is None:
             continue
         new = _as_linkage(result, link, *refined)
-        if new is not None and rank_key(new) < rank_key(link):
+        if new is not None and key(new) < key(link):
             result.linkages[k] = new
             _add_dyads(result, new)
-    result.linkages = _rank(result.linkages, problem, result.frame, result.notes)
+    result.linkages = _ranked(result.linkages, problem, result.frame, result.notes)
     return result
