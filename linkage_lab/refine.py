@@ -84,6 +84,8 @@ ALT_MSP = False  # whether the alternation of pure path synthesis refines MSP st
 # (100-200 diagonals on seeded (0, 12) problems); the random test mechanisms span 1-15 diagonals, the paper's
 # examples about 1-5. Larger linkages rank after every sane one met in input order (:func:`ranking`).
 SANE_SIZE = 10.0
+PATH_SPANS = (0.6, 0.75, 0.9)  # fractions of a turn the crank may travel over the points (:func:`other_parameters`)
+OTHER_SOLVES = 2  # solves at other parameters refined when no sane defect-free linkage was found
 
 
 # -- ranking ------------------------------------------------------------------------
@@ -810,8 +812,8 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
             continue
         new = _as_linkage(result, link, *refined, span=span)
         start_score = link.errors.mean_path_error / size + (link.errors.max_angle_error or 0.0)
-        if new is None or new.score > start_score:
-            continue  # a refinement that fits worse than its start failed
+        if new is None or (new.score > start_score and not (path and k is not None and key(new)[0] < key(link)[0])):
+            continue  # a refinement that fits worse than its start failed (unless it made a path linkage sane)
         if k is not None and key(new) < key(link):
             out[k] = new
         elif k is None and (not out or key(new) < min(key(l) for l in out)):
@@ -881,7 +883,43 @@ def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds:
         # no defect-free linkage yet: start from every candidate and every orientation set's input link
         best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True,
                              finalists=None if problem.m == 0 else FALLBACK_FINALISTS)
+    if problem.m == 0 and best.linkages and not _good(best.best, problem):
+        best = other_parameters(problem, solve, best)
     return polish(problem, best)
+
+
+def other_parameters(problem: Problem, solve, result):
+    """Pure path synthesis with no sane defect-free linkage yet: solve at other parameter rules, refine the best.
+
+    Chord length (Eq. 19's t_i here) can be far from the crank's own
+    parameters; uniform steps and chord length scaled so that the points span
+    each fraction of a turn in ``PATH_SPANS`` give other task curves (both
+    senses), and the ``OTHER_SOLVES`` solves whose best linkage ranks best by
+    :func:`ranking` are refined. The best result is kept.
+    """
+    key = ranking(problem)
+    z = problem.z
+    chords = np.concatenate([[0.0], np.cumsum(np.abs(np.diff(z)))])
+    solves = []
+    for span in PATH_SPANS:
+        for t in (np.linspace(0.0, span, len(z)), chords / chords[-1] * span):
+            try:
+                new = _resorted(solve(problem, ("ccw", "cw"), {"ccw": t, "cw": t}))
+            except Exception:  # no solve at these parameters
+                continue
+            if new.linkages:
+                solves.append(new)
+    solves.sort(key=lambda r: key(r.best))
+    best = result
+    for new in solves[:OTHER_SOLVES]:
+        new = refine_result(problem, new, ALT_CANDIDATES, msp=False)
+        if key(new.best) < key(best.best):
+            new.notes.append("solved again at other parameters t_i (uniform, chord length over part of a turn), "
+                             "and refined")
+            best = new
+        if _good(best.best, problem):
+            break
+    return best
 
 
 def polish(problem: Problem, result, count: int | None = None):
