@@ -52,7 +52,6 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.optimize import leastsq
 
 from .defects import linkage_defects
 from .dyads import Dyad, q_from_dyad
@@ -85,6 +84,8 @@ ALT_MSP = False  # whether the alternation of pure path synthesis refines MSP st
 # examples about 1-5. Larger linkages rank after every sane one met in input order (:func:`ranking`).
 SANE_SIZE = 10.0
 PATH_SPANS = (0.6, 0.75, 0.9)  # fractions of a turn the crank may travel over the points (:func:`other_parameters`)
+LM_DAMPING = 1e-7  # initial λ of levenberg_marquardt, relative to the scaled J^T J (near Gauss-Newton: on seeded
+# (3, 5) and (5, 7) problems as many exact refinements as MINPACK's step bound, more than 1e-3 or 1e-2)
 OTHER_SOLVES = 2  # solves at other parameters refined when no sane defect-free linkage was found
 
 
@@ -465,6 +466,83 @@ class _Residuals:
         return J
 
 
+
+def levenberg_marquardt(fun, jac, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 1e-13, gtol: float = 1e-13,
+                        lam0: float = LM_DAMPING):
+    """Levenberg-Marquardt for min |r(x)|², scaled by the Jacobian's column norms, deterministic.
+
+    Each step solves the damped normal equations (J^T J + λ D²) δ = -J^T r,
+    with D the largest column norms of J seen so far (MINPACK's scaling,
+    mode 1); λ follows the gain ratio of actual to predicted decrease
+    (Nielsen's rule). The Jacobian is evaluated only at accepted points.
+    MINPACK (``scipy.optimize.leastsq``) was used before; from identical,
+    bit-reproducible residuals and Jacobians it returned different iterates on
+    repeated calls in one process (and between processes), which the
+    chaotic pure-path refinement amplified into different linkages.
+
+    Returns
+    -------
+    x, r, converged
+        The best point, its residuals, and whether a tolerance (not the
+        ``max_nfev`` evaluations) stopped the iteration.
+
+    Examples
+    --------
+    >>> x, r, done = levenberg_marquardt(lambda x: np.array([10 * (x[1] - x[0] ** 2), 1 - x[0]]),
+    ...                                  lambda x: np.array([[-20 * x[0], 10.0], [-1.0, 0.0]]),
+    ...                                  np.array([-1.2, 1.0]), 200)
+    >>> x.round(10).tolist(), done
+    ([1.0, 1.0], True)
+    """
+    x = np.array(x, dtype=float)
+    r = fun(x)
+    nfev = 1
+    ss = float(r @ r)
+    if not np.isfinite(ss):
+        raise ValueError("residuals not finite at the start")
+    J = jac(x)
+    D = np.zeros(len(x))
+    lam, nu = lam0, 2.0
+    while nfev < max_nfev:
+        A, g = J.T @ J, J.T @ r
+        D = np.maximum(D, np.sqrt(np.diagonal(A)))
+        Ds = np.where(D > 0, D, 1.0)
+        if ss == 0.0 or np.max(np.abs(g) / Ds) <= gtol * np.sqrt(ss):
+            return x, r, True
+        As = A / np.outer(Ds, Ds)
+        gs = g / Ds
+        xnorm = float(np.linalg.norm(Ds * x))
+        while nfev < max_nfev:
+            M = As.copy()
+            M[np.diag_indices_from(M)] += lam
+            try:
+                step = np.linalg.solve(M, -gs)  # the scaled step D δ
+            except np.linalg.LinAlgError:
+                lam, nu = lam * nu, 2 * nu
+                continue
+            x_new = x + step / Ds
+            r_new = fun(x_new)
+            nfev += 1
+            ss_new = float(r_new @ r_new)
+            predicted = -float(step @ (2 * gs + As @ step))  # the decrease of |r|² the linear model predicts
+            actual = ss - ss_new if np.isfinite(ss_new) else -np.inf
+            small = float(np.linalg.norm(step)) <= xtol * (xnorm + xtol)
+            if actual > 0:
+                rho = actual / max(predicted, 1e-300)
+                lam, nu = lam * max(1 / 3, 1 - (2 * rho - 1) ** 3), 2.0
+                x, r = x_new, r_new
+                done = small or (actual <= ftol * ss and predicted <= ftol * ss and rho <= 2)
+                ss = ss_new
+                if done:
+                    return x, r, True
+                J = jac(x)
+                break
+            if small:
+                return x, r, True  # no step that helps is left above the tolerance
+            lam, nu = lam * nu, 2 * nu
+    return x, r, False
+
+
 def _mic_input(problem: Problem, fourbar: FourBar) -> bool:
     """Whether the MIC belong to the output dyad rather than the input (nearer to what they fix)."""
     mic = problem.mixed_constraints
@@ -597,18 +675,14 @@ class _Fit:
         if self.converged or self.failed or nfev <= 0:
             return self
         try:
-            # MINPACK's lmder, scaled by the Jacobian's columns: least_squares(method="lm",
-            # x_scale="jac") without its wrappers, which cost as much as the residuals here
-            x, _, info, _, ier = leastsq(self._residuals, self.x, Dfun=self._jacobian, full_output=True,
-                                         xtol=1e-13, ftol=1e-13, gtol=1e-13, maxfev=nfev)
+            x, r, converged = levenberg_marquardt(self._residuals, self._jacobian, self.x, nfev)
         except (ValueError, np.linalg.LinAlgError):
             self.failed = True
             return self
         if not np.all(np.isfinite(x)):
             self.failed = True
             return self
-        r = info["fvec"]
-        self.x, self.cost, self.converged = x, 0.5 * float(r @ r), ier in (1, 2, 3, 4)
+        self.x, self.cost, self.converged = x, 0.5 * float(r @ r), converged
         return self
 
     def distances(self, x) -> np.ndarray:
