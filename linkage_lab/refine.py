@@ -52,6 +52,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.linalg.lapack import dposv
 
 from .defects import linkage_defects
 from .dyads import Dyad, q_from_dyad
@@ -502,6 +503,7 @@ def levenberg_marquardt(fun, jac, x, max_nfev: int, xtol: float = 1e-13, ftol: f
         raise ValueError("residuals not finite at the start")
     J = jac(x)
     D = np.zeros(len(x))
+    eye = np.eye(len(x))
     lam, nu = lam0, 2.0
     while nfev < max_nfev:
         A, g = J.T @ J, J.T @ r
@@ -513,11 +515,10 @@ def levenberg_marquardt(fun, jac, x, max_nfev: int, xtol: float = 1e-13, ftol: f
         gs = g / Ds
         xnorm = float(np.linalg.norm(Ds * x))
         while nfev < max_nfev:
-            M = As.copy()
-            M[np.diag_indices_from(M)] += lam
-            try:
-                step = np.linalg.solve(M, -gs)  # the scaled step D δ
-            except np.linalg.LinAlgError:
+            _, step, bad = dposv(As + lam * eye, -gs)  # Cholesky: the scaled step D δ
+            if bad or not np.all(np.isfinite(step)):  # not positive definite to rounding: damp more
+                if lam > 1e30:
+                    return x, r, False
                 lam, nu = lam * nu, 2 * nu
                 continue
             x_new = x + step / Ds
