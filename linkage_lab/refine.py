@@ -76,7 +76,13 @@ RACE_FACTOR = 10.0  # a start whose cost after screening exceeds the best's this
 POLISH_COUNT = 1  # best linkages refitted to the mean distance
 REPARAMETRIZE_ROUNDS = 1  # re-solves at the crank angles before the first refinement
 PATH_REPARAMETRIZE_ROUNDS = 4  # the same for pure path synthesis
-ALT_CANDIDATES = 4  # candidates refined in each round of the alternation of pure path synthesis
+ALT_CANDIDATES = 2  # candidates refined in each round of the alternation of pure path synthesis
+# pure path synthesis (0 poses): its budget, for <= 0.2 s CPU a (0, 12) problem. Measured on seeds 1234, 99, 7 x 20:
+# rounds 3 -> 1, 4 -> 2 alternation candidates, 4 -> 3 first candidates and 12 -> 4 IRLS rounds cost the median
+# error/diagonal at most 4e-5 -> 5e-5 and cut the median time from 0.25 s to 0.17 s.
+PATH_CANDIDATES = 3  # best algebraic candidates refined first
+PATH_ROUNDS = 1  # rounds of the alternation
+PATH_IRLS_ROUNDS = 4  # IRLS rounds of the polish
 ALT_MSP = False  # whether the alternation of pure path synthesis refines MSP starts too
 # Pure path synthesis: the largest extent (a link, or the coupler point's offset from a moving pivot) a sane
 # linkage may have, in diagonals of the points' bounding box. With no pose to hold the coupler, least squares
@@ -905,14 +911,15 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     return result
 
 
-def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds: int = 3, exact: float = EXACT,
-                   reparametrize_rounds: int | None = None):
+def refine_problem(problem: Problem, solve, result, candidates: int | None = None, rounds: int | None = None,
+                   exact: float = EXACT, reparametrize_rounds: int | None = None):
     """The whole refinement: :func:`reparametrize`, :func:`refine_result`, then alternate.
 
     After a refinement the best linkage's crank angles give new parameters t_i;
     the problem is solved again at them and the new candidates are refined, for
     at most ``rounds`` rounds while the best linkage improves (and has not met
-    the positions to ``exact``, relative).
+    the positions to ``exact``, relative). ``candidates`` and ``rounds`` are 4
+    and 3, or ``PATH_CANDIDATES`` and ``PATH_ROUNDS`` in pure path synthesis.
 
     Examples
     --------
@@ -929,6 +936,11 @@ def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds:
     key = ranking(problem)
     if result.linkages and _finished(_resorted(result).best, problem, exact):
         return result  # the algebraic solve is exact already (five exact poses, say)
+    path = problem.m == 0
+    if candidates is None:
+        candidates = PATH_CANDIDATES if path else 4
+    if rounds is None:
+        rounds = PATH_ROUNDS if path else 3
     rr = reparametrize_rounds
     if rr is None:
         rr = REPARAMETRIZE_ROUNDS if problem.m else PATH_REPARAMETRIZE_ROUNDS
@@ -1005,7 +1017,8 @@ def polish(problem: Problem, result, count: int | None = None):
     for k, link in enumerate(result.linkages[:POLISH_COUNT if count is None else count]):
         if link.score < 1e-9 or link.fourbar.output.type != "RR":
             continue
-        refined = refine_linkage(problem, link, size, irls_rounds=IRLS_ROUNDS)
+        rounds = PATH_IRLS_ROUNDS if problem.m == 0 else IRLS_ROUNDS
+        refined = refine_linkage(problem, link, size, irls_rounds=rounds)
         if refined is None:
             continue
         new = _as_linkage(result, link, *refined)
