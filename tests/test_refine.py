@@ -11,7 +11,7 @@ import pytest
 
 from linkage_lab import load_problem
 from linkage_lab.fourbar import FourBar
-from linkage_lab.mechanisms import example1_mechanism, random_grashof_fourbar, sample_problem
+from linkage_lab.mechanisms import example1_mechanism, random_grashof_fourbar, random_problems, sample_problem
 from linkage_lab.metrics import circuit_errors
 from linkage_lab.problem import MixedConstraints, MotionConstraint, Position, Problem
 from linkage_lab.refine import crank_parameters, refine_linkage
@@ -175,7 +175,7 @@ def test_random_refined_pure_path_synthesis():
           f"largest link {size.max():.1f} diagonals, {order.sum()}/{count} in order on one circuit")
     assert failures == 0 and rel <= 1e-4
     assert np.median(size) < 3 and size.max() < 10  # sane: a few times the curve, not many
-    assert order.mean() >= 0.9
+    assert order.all()
 
 
 def residual_model(seed, m=3, N=9, disturb=0.05):
@@ -249,3 +249,57 @@ def test_msp_starts_are_scored_as_each_circuit_alone(examples_dir):
         msp = result.orientation_sets[s.orientation_set].msp
         assert abs(s.fourbar.input.fixed_pivot - result.frame.point_out(msp.fixed_pivot)) < 1e-12
         assert s.fourbar.input.length == pytest.approx(abs(msp.z3) * size, rel=1e-12)
+
+
+def extent(fb):
+    """Largest link, or offset of the coupler point from a moving pivot."""
+    return max(list(fb.link_lengths().values()) + [abs(fb.input.moving_pivot), abs(fb.output.moving_pivot)])
+
+
+def cyclically_monotone(s):
+    """Whether loop parameters s in [0, 1) run once around the loop in one direction."""
+    s = np.asarray(s) % 1.0
+    for sign in (1, -1):
+        steps = (sign * np.diff(s)) % 1.0
+        if np.all(steps > 0) and steps.sum() < 1.0:
+            return True
+    return False
+
+
+def test_pure_path_ranking_puts_outsized_linkages_after_sane_ones():
+    from linkage_lab.refine import SANE_SIZE, _ranked, ranking
+
+    fb, p = list(random_problems(0, 12, 4, np.random.default_rng(99)))[3]
+    result = synthesize(p)
+    d = diagonal(p.z)
+    sane = [l for l in result.linkages if l.defects.in_order and extent(l.fourbar) <= SANE_SIZE * d]
+    assert sane
+    # the best linkage moved 100 diagonals away along the ground link: exact by its score, but outsized
+    best = result.linkages[0]
+    i = best.fourbar.input
+    big_fb = FourBar(replace(i, fixed_pivot=i.fixed_pivot + 100 * d), best.fourbar.output)
+    assert extent(big_fb) > SANE_SIZE * d
+    big = replace(best, fourbar=big_fb, score=0.0)
+    ranked = _ranked([big, *result.linkages], p, result.frame, [])
+    assert ranked[0] is not big and ranked.index(big) >= len(sane)
+    assert all(extent(l.fourbar) <= SANE_SIZE * d and l.defects.in_order for l in ranked[:len(sane)])
+    # with poses the ranking is synthesize's own (defect-free first, then by score)
+    _, q = list(random_problems(3, 5, 1, np.random.default_rng(5)))[0]
+    plain = synthesize(q)
+    assert ranking(q)(plain.linkages[0]) == (not plain.linkages[0].defects.defect_free, plain.linkages[0].score)
+
+
+@pytest.mark.parametrize("seed, k", [(99, 3), (99, 7), (99, 13)])
+def test_refined_pure_path_linkages_are_sane_and_in_input_order(seed, k):
+    """Seeded (0, 12) problems whose best refined linkage was 233 diagonals large, out of order, 130 diagonals."""
+    fb, p = list(random_problems(0, 12, k + 1, np.random.default_rng(seed)))[k]
+    best = synthesize(p, refine=True).best
+    d = diagonal(p.z)
+    assert extent(best.fourbar) <= 10 * d
+    assert cyclically_monotone(best.errors.parameters)  # the coupler point meets the points in input order
+    # every point lies on the linkage's coupler curve, densely sampled, to 1e-3 of the diagonal
+    _, curve, _ = best.fourbar.circuits()[best.circuit].sample(20000)
+    assert np.max(np.min(np.abs(p.z[:, None] - curve[None, :]), axis=1)) < 1e-3 * d
+    if k == 7:  # found again by the other parameters of refine.other_parameters: the sampled mechanism itself
+        assert best.mean_path_error < 1e-9 * d
+        assert abs(extent(best.fourbar) - extent(fb)) < 1e-6 * d
