@@ -303,3 +303,13 @@ def test_refined_pure_path_linkages_are_sane_and_in_input_order(seed, k):
     if k == 7:  # found again by the other parameters of refine.other_parameters: the sampled mechanism itself
         assert best.mean_path_error < 1e-9 * d
         assert abs(extent(best.fourbar) - extent(fb)) < 1e-6 * d
+
+
+def test_refinement_is_reproducible():
+    """The same problem twice in one process gives the same refined linkage, bit for bit (scipy's MINPACK did not)."""
+    problems = [p for _, p in random_problems(0, 12, 2, np.random.default_rng(1234))]
+    runs = [[synthesize(p, refine=True).best for p in problems] for _ in range(2)]
+    for a, b in zip(*runs):
+        assert a.mean_path_error == b.mean_path_error
+        for da, db in [(a.fourbar.input, b.fourbar.input), (a.fourbar.output, b.fourbar.output)]:
+            assert (da.fixed_pivot, da.moving_pivot, da.length) == (db.fixed_pivot, db.moving_pivot, db.length)
