@@ -49,6 +49,7 @@ it ranks better.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -505,35 +506,36 @@ def levenberg_marquardt(fun, jac, x, max_nfev: int, xtol: float = 1e-13, ftol: f
     r = fun(x)
     nfev = 1
     ss = float(r @ r)
-    if not np.isfinite(ss):
+    if not math.isfinite(ss):
         raise ValueError("residuals not finite at the start")
     J = jac(x)
     D = np.zeros(len(x))
     eye = np.eye(len(x))
     lam, nu = lam0, 2.0
     while nfev < max_nfev:
-        A, g = J.T @ J, J.T @ r
-        D = np.maximum(D, np.sqrt(np.diagonal(A)))
-        Ds = np.where(D > 0, D, 1.0)
-        if ss == 0.0 or np.max(np.abs(g) / Ds) <= gtol * np.sqrt(ss):
+        np.maximum(D, np.sqrt(np.einsum("ij,ij->j", J, J)), out=D)
+        inv = 1.0 / np.where(D > 0, D, 1.0)
+        Js = J * inv  # columns scaled to unit norm (at most)
+        As, gs = Js.T @ Js, Js.T @ r
+        if ss == 0.0 or float(np.abs(gs).max()) <= gtol * math.sqrt(ss):
             return x, r, True
-        As = A / np.outer(Ds, Ds)
-        gs = g / Ds
-        xnorm = float(np.linalg.norm(Ds * x))
+        xs = x / inv
+        xnorm = math.sqrt(float(xs @ xs))
         while nfev < max_nfev:
             _, step, bad = dposv(As + lam * eye, -gs)  # Cholesky: the scaled step D δ
-            if bad or not np.all(np.isfinite(step)):  # not positive definite to rounding: damp more
+            step_norm = math.sqrt(float(step @ step))
+            if bad or not math.isfinite(step_norm):  # not positive definite to rounding: damp more
                 if lam > 1e30:
                     return x, r, False
                 lam, nu = lam * nu, 2 * nu
                 continue
-            x_new = x + step / Ds
+            x_new = x + step * inv
             r_new = fun(x_new)
             nfev += 1
             ss_new = float(r_new @ r_new)
             predicted = -float(step @ (2 * gs + As @ step))  # the decrease of |r|² the linear model predicts
-            actual = ss - ss_new if np.isfinite(ss_new) else -np.inf
-            small = float(np.linalg.norm(step)) <= xtol * (xnorm + xtol)
+            actual = ss - ss_new if math.isfinite(ss_new) else -math.inf
+            small = step_norm <= xtol * (xnorm + xtol)
             if actual > 0:
                 rho = actual / max(predicted, 1e-300)
                 lam, nu = lam * max(1 / 3, 1 - (2 * rho - 1) ** 3), 2.0
