@@ -972,13 +972,13 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
         # no defect-free linkage yet: start from every candidate and every orientation set's input link
         best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True,
                              finalists=None if problem.m == 0 else FALLBACK_FINALISTS)
-    if problem.m == 0 and best.linkages and not _good(best.best, problem):
+    if problem.m == 0 and not (best.linkages and _good(best.best, problem)):
         best = other_parameters(problem, solve, best)
     return polish(problem, best)
 
 
 def other_parameters(problem: Problem, solve, result):
-    """Pure path synthesis with no sane defect-free linkage yet: solve at other parameter rules, refine the best.
+    """Pure path synthesis with no sane defect-free linkage (or none) yet: solve at other parameters, refine the best.
 
     Chord length (Eq. 19's t_i here) can be far from the crank's own
     parameters; uniform steps and chord length scaled so that the points span
@@ -1002,7 +1002,7 @@ def other_parameters(problem: Problem, solve, result):
     best = result
     for new in solves[:OTHER_SOLVES]:
         new = refine_result(problem, new, ALT_CANDIDATES, msp=False)
-        if key(new.best) < key(best.best):
+        if not best.linkages or key(new.best) < key(best.best):
             new.notes.append("solved again at other parameters t_i (uniform, chord length over part of a turn), "
                              "and refined")
             best = new
