@@ -83,6 +83,7 @@ ALT_CANDIDATES = 2  # candidates refined in each round of the alternation of pur
 # error/diagonal at most 4e-5 -> 5e-5 and cut the median time from 0.25 s to 0.17 s.
 PATH_CANDIDATES = 3  # best algebraic candidates refined first
 PATH_ROUNDS = 1  # rounds of the alternation
+PATH_MSP_STARTS = 2  # MSP starts refined first (of ~3-6; 3 cost 0.01 s more and gained nothing, 0 lost 2x on seed 7)
 PATH_IRLS_ROUNDS = 4  # IRLS rounds of the polish
 ALT_MSP = False  # whether the alternation of pure path synthesis refines MSP starts too
 # Pure path synthesis: the largest extent (a link, or the coupler point's offset from a moving pivot) a sane
@@ -863,7 +864,8 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         # an MSP input link far larger than the positions and the best linkage fits them by a
         # near-straight coupler curve of an outsized linkage: no start for a sane one
         limit = SIZE_LIMIT * max(span, _extent(result.best.fourbar))
-        starts += [(None, s) for s in msp_starts(problem, result, sets) if _extent(s.fourbar) <= limit]
+        msps = [(None, s) for s in msp_starts(problem, result, sets) if _extent(s.fourbar) <= limit]
+        starts += msps[:PATH_MSP_STARTS] if path and not all_sets else msps  # all of them in the fallback
     # screen every start with a few evaluations, then carry the most promising on to convergence
     fits = []
     for k, link in starts:
