@@ -33,13 +33,25 @@ steps close the gap:
    Where the positions carry poses, every start first gets a few evaluations
    and only the most promising (by cost, duplicates dropped) are carried on
    to convergence (:func:`refine_result`); in pure path synthesis the least
-   squares crawl along flat valleys and every start is carried on.
+   squares crawl along flat valleys and every start is carried on. The least
+   squares are this module's own :func:`levenberg_marquardt`, reproducible
+   bit for bit (scipy's MINPACK was not, see there).
 3. **Alternation and polish** (:func:`refine_problem`, :func:`polish`): the
    refined best linkage's crank angles give new t_i, the problem is solved and
    refined again while it improves (not from a converged least-squares
    minimum, which it would only find again); last, the best linkage is
    refitted by iteratively reweighted least squares towards the paper's
    *mean* distance.
+
+4. **Pure path synthesis** (0 poses) has nothing to hold the coupler: least
+   squares may fit the points by a near-straight stretch of the coupler curve
+   of an outsized linkage. Its ranking (:func:`ranking`) puts *sane* linkages
+   first, met in input order and at most ``SANE_SIZE`` diagonals of the
+   points' bounding box large; where no sane defect-free linkage is found (or
+   no linkage at all), the problem is solved again at other parameters t_i
+   (:func:`other_parameters`: uniform steps and chord length over part of a
+   turn, instead of Eq. 19's chord length over the closed curve). Its budget
+   (``PATH_*``) keeps a (0, 12) problem under 0.2 s.
 
 The refined linkage is scored and checked for defects by the same code as the
 algebraic ones (:func:`linkage_lab.metrics.circuit_errors`,
