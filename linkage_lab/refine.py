@@ -559,8 +559,8 @@ def levenberg_marquardt(fun, jac, x, max_nfev: int, xtol: float = 1e-13, ftol: f
                     return x, r, True
                 J = jac(x)
                 break
-            if small:
-                return x, r, True  # no step that helps is left above the tolerance
+            if small or (-actual <= ftol * ss and predicted <= ftol * ss):
+                return x, r, True  # no step that helps is left above the tolerances
             lam, nu = lam * nu, 2 * nu
     return x, r, False
 
