@@ -91,8 +91,8 @@ REPARAMETRIZE_ROUNDS = 1  # re-solves at the crank angles before the first refin
 PATH_REPARAMETRIZE_ROUNDS = 4  # the same for pure path synthesis
 ALT_CANDIDATES = 2  # candidates refined in each round of the alternation of pure path synthesis
 # pure path synthesis (0 poses): its budget, for <= 0.2 s CPU a (0, 12) problem. Measured on seeds 1234, 99, 7 x 20:
-# rounds 3 -> 1, 4 -> 2 alternation candidates, 4 -> 3 first candidates and 12 -> 4 IRLS rounds cost the median
-# error/diagonal at most 4e-5 -> 5e-5 and cut the median time from 0.25 s to 0.17 s.
+# rounds 3 -> 1, 4 -> 2 alternation candidates, 4 -> 3 first candidates, 2 MSP starts and 12 -> 4 IRLS rounds
+# keep the median error/diagonal at 3e-5 - 5e-5 and cut the median time from about 0.25 s to 0.15 s.
 PATH_CANDIDATES = 3  # best algebraic candidates refined first
 PATH_ROUNDS = 1  # rounds of the alternation
 PATH_MSP_STARTS = 2  # MSP starts refined first (of ~3-6; 3 cost 0.01 s more and gained nothing, 0 lost 2x on seed 7)
@@ -101,8 +101,9 @@ ALT_MSP = False  # whether the alternation of pure path synthesis refines MSP st
 # Pure path synthesis: the largest extent (a link, or the coupler point's offset from a moving pivot) a sane
 # linkage may have, in diagonals of the points' bounding box. With no pose to hold the coupler, least squares
 # can fit the points by a near-straight stretch of the coupler curve of a linkage many times the curve's size
-# (100-200 diagonals on seeded (0, 12) problems); the random test mechanisms span 1-15 diagonals, the paper's
-# examples about 1-5. Larger linkages rank after every sane one met in input order (:func:`ranking`).
+# (100-230 diagonals on seeded (0, 12) problems); the sampled mechanisms of random_problems span 0.5-4.5
+# diagonals (80 each of (0, 12), (3, 5), (5, 7)), the refined best linkages of the paper's examples 0.8-3.8.
+# Larger linkages rank after every sane one met in input order (:func:`ranking`).
 SANE_SIZE = 10.0
 PATH_SPANS = (0.6, 0.75, 0.9)  # fractions of a turn the crank may travel over the points (:func:`other_parameters`)
 LM_DAMPING = 1e-7  # initial λ of levenberg_marquardt, relative to the scaled J^T J (near Gauss-Newton: on seeded
