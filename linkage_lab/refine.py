@@ -108,6 +108,7 @@ SANE_SIZE = 10.0
 PATH_SPANS = (0.6, 0.75, 0.9)  # fractions of a turn the crank may travel over the points (:func:`other_parameters`)
 LM_DAMPING = 1e-7  # initial λ of levenberg_marquardt, relative to the scaled J^T J (near Gauss-Newton: on seeded
 # (3, 5) and (5, 7) problems as many exact refinements as MINPACK's step bound, more than 1e-3 or 1e-2)
+PATH_POOR = 0.05  # a best score (mean path error / RMS radius) above this is poor: the fallbacks run too
 OTHER_SOLVES = 2  # solves at other parameters refined when no sane defect-free linkage was found
 
 
@@ -983,11 +984,11 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
             break
         new.notes.append("solved again at the crank angles of the refined linkage, and refined")
         best = new
-    if best.linkages and not _good(best.best, problem):
+    if best.linkages and (not _good(best.best, problem) or (path and best.best.score > PATH_POOR)):
         # no defect-free linkage yet: start from every candidate and every orientation set's input link
         best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True,
                              finalists=None if problem.m == 0 else FALLBACK_FINALISTS)
-    if problem.m == 0 and not (best.linkages and _good(best.best, problem)):
+    if path and not (best.linkages and _good(best.best, problem) and best.best.score <= PATH_POOR):
         best = other_parameters(problem, solve, best)
     return polish(problem, best)
 
