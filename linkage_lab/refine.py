@@ -48,9 +48,10 @@ steps close the gap:
    of an outsized linkage. Its ranking (:func:`ranking`) puts *sane* linkages
    first, met in input order and at most ``SANE_SIZE`` diagonals of the
    points' bounding box large; where no sane defect-free linkage is found (or
-   no linkage at all), the problem is solved again at other parameters t_i
-   (:func:`other_parameters`: uniform steps and chord length over part of a
-   turn, instead of Eq. 19's chord length over the closed curve). Its budget
+   only a poor one, score above ``PATH_POOR``, or none at all), the problem is
+   solved again at other parameters t_i (:func:`other_parameters`: uniform
+   steps and chord length over part of a turn, instead of Eq. 19's chord
+   length over the closed curve). Its budget
    (``PATH_*``) keeps a (0, 12) problem under 0.2 s.
 
 The refined linkage is scored and checked for defects by the same code as the
@@ -994,7 +995,7 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
 
 
 def other_parameters(problem: Problem, solve, result):
-    """Pure path synthesis with no sane defect-free linkage (or none) yet: solve at other parameters, refine the best.
+    """Pure path synthesis with no good linkage (or a poor one, or none): solve at other parameters, refine the best.
 
     Chord length (Eq. 19's t_i here) can be far from the crank's own
     parameters; uniform steps and chord length scaled so that the points span
