@@ -33,13 +33,26 @@ steps close the gap:
    Where the positions carry poses, every start first gets a few evaluations
    and only the most promising (by cost, duplicates dropped) are carried on
    to convergence (:func:`refine_result`); in pure path synthesis the least
-   squares crawl along flat valleys and every start is carried on.
+   squares crawl along flat valleys and every start is carried on. The least
+   squares are this module's own :func:`levenberg_marquardt`, reproducible
+   bit for bit (scipy's MINPACK was not, see there).
 3. **Alternation and polish** (:func:`refine_problem`, :func:`polish`): the
    refined best linkage's crank angles give new t_i, the problem is solved and
    refined again while it improves (not from a converged least-squares
    minimum, which it would only find again); last, the best linkage is
    refitted by iteratively reweighted least squares towards the paper's
    *mean* distance.
+
+4. **Pure path synthesis** (0 poses) has nothing to hold the coupler: least
+   squares may fit the points by a near-straight stretch of the coupler curve
+   of an outsized linkage. Its ranking (:func:`ranking`) puts *sane* linkages
+   first, met in input order and at most ``SANE_SIZE`` diagonals of the
+   points' bounding box large; where no sane defect-free linkage is found (or
+   only a poor one, score above ``PATH_POOR``, or none at all), the problem is
+   solved again at other parameters t_i (:func:`other_parameters`: uniform
+   steps and chord length over part of a turn, instead of Eq. 19's chord
+   length over the closed curve). Its budget
+   (``PATH_*``) keeps a (0, 12) problem under 0.2 s.
 
 The refined linkage is scored and checked for defects by the same code as the
 algebraic ones (:func:`linkage_lab.metrics.circuit_errors`,
@@ -49,10 +62,11 @@ it ranks better.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.optimize import leastsq
+from scipy.linalg.lapack import dposv
 
 from .defects import linkage_defects
 from .dyads import Dyad, q_from_dyad
@@ -76,8 +90,74 @@ RACE_FACTOR = 10.0  # a start whose cost after screening exceeds the best's this
 POLISH_COUNT = 1  # best linkages refitted to the mean distance
 REPARAMETRIZE_ROUNDS = 1  # re-solves at the crank angles before the first refinement
 PATH_REPARAMETRIZE_ROUNDS = 4  # the same for pure path synthesis
-ALT_CANDIDATES = 4  # candidates refined in each round of the alternation of pure path synthesis
+ALT_CANDIDATES = 2  # candidates refined in each round of the alternation of pure path synthesis
+# pure path synthesis (0 poses): its budget, for <= 0.2 s CPU a (0, 12) problem. Measured on seeds 1234, 99, 7 x 20:
+# rounds 3 -> 1, 4 -> 2 alternation candidates, 4 -> 3 first candidates, 2 MSP starts and 12 -> 4 IRLS rounds
+# keep the median error/diagonal at 3e-5 - 5e-5 and cut the median time from about 0.25 s to 0.15 s.
+PATH_CANDIDATES = 3  # best algebraic candidates refined first
+PATH_ROUNDS = 1  # rounds of the alternation
+PATH_MSP_STARTS = 2  # MSP starts refined first (of ~3-6; 3 cost 0.01 s more and gained nothing, 0 lost 2x on seed 7)
+PATH_IRLS_ROUNDS = 4  # IRLS rounds of the polish
 ALT_MSP = False  # whether the alternation of pure path synthesis refines MSP starts too
+# Pure path synthesis: the largest extent (a link, or the coupler point's offset from a moving pivot) a sane
+# linkage may have, in diagonals of the points' bounding box. With no pose to hold the coupler, least squares
+# can fit the points by a near-straight stretch of the coupler curve of a linkage many times the curve's size
+# (100-230 diagonals on seeded (0, 12) problems); the sampled mechanisms of random_problems span 0.5-4.5
+# diagonals (80 each of (0, 12), (3, 5), (5, 7)), the refined best linkages of the paper's examples 0.8-3.8.
+# Larger linkages rank after every sane one met in input order (:func:`ranking`).
+SANE_SIZE = 10.0
+PATH_SPANS = (0.6, 0.75, 0.9)  # fractions of a turn the crank may travel over the points (:func:`other_parameters`)
+LM_DAMPING = 1e-7  # initial λ of levenberg_marquardt, relative to the scaled J^T J (near Gauss-Newton: on seeded
+# (3, 5) and (5, 7) problems as many exact refinements as MINPACK's step bound, more than 1e-3 or 1e-2)
+PATH_POOR = 0.05  # a best score (mean path error / RMS radius) above this is poor: the fallbacks run too
+OTHER_SOLVES = 2  # solves at other parameters refined when no sane defect-free linkage was found
+
+
+# -- ranking ------------------------------------------------------------------------
+def diagonal(z) -> float:
+    """The diagonal of the points' bounding box."""
+    return abs(complex(np.ptp(z.real), np.ptp(z.imag))) if len(z) else 0.0
+
+
+def ranking(problem: Problem):
+    """The sort key of the refinement: :func:`linkage_lab.synthesis.rank_key`, and in pure path synthesis
+    first whether the linkage is *sane*: meets the points in input order and is at most ``SANE_SIZE``
+    diagonals of their bounding box large (:func:`_extent`)."""
+    from .synthesis import rank_key
+
+    if problem.m:
+        return rank_key
+    limit = SANE_SIZE * diagonal(problem.z)
+
+    def key(linkage) -> tuple:
+        return (not sane(linkage, limit), *rank_key(linkage))
+
+    return key
+
+
+def sane(linkage, limit: float) -> bool:
+    """In input order (:mod:`linkage_lab.defects`) and no larger than ``limit`` (:func:`_extent`)."""
+    return linkage.defects is not None and linkage.defects.in_order and _extent(linkage.fourbar) <= limit
+
+
+def _ranked(linkages, problem: Problem, frame, notes) -> list:
+    """:func:`linkage_lab.synthesis._rank`, then (pure path synthesis) sane linkages first, in that order."""
+    from .synthesis import _rank
+
+    out = _rank(linkages, problem, frame, notes)
+    return out if problem.m else _sane_first(out, problem)
+
+
+def _sane_first(linkages, problem: Problem) -> list:
+    key = ranking(problem)
+    return sorted(linkages, key=lambda l: key(l)[0])  # stable: the order within each kind is kept
+
+
+def _resorted(result):
+    """A plain solve's linkages in the order of :func:`ranking` (pure path synthesis: sane ones first)."""
+    if result.linkages and not result.problem.m:
+        result.linkages = _sane_first(result.linkages, result.problem)
+    return result
 
 
 # -- re-parametrization -------------------------------------------------------------
@@ -132,13 +212,12 @@ def reparametrize(problem: Problem, result, solve, rounds: int = 4):
     Returns
     -------
     SynthesisResult
-        The best of the solves (by the ranking of :func:`linkage_lab.synthesis.rank_key`).
+        The best of the solves (by :func:`ranking`).
     """
-    from .synthesis import rank_key
-
     if problem.n == 0:
         return result  # poses only: no task curve, nothing to re-parametrize
-    best = result
+    key = ranking(problem)
+    best = result = _resorted(result)
     current = result
     for _ in range(rounds):
         start = next((p for p in (crank_parameters(l) for l in current.linkages) if p is not None), None)
@@ -146,10 +225,10 @@ def reparametrize(problem: Problem, result, solve, rounds: int = 4):
             break
         sense, t = start
         try:
-            new = solve(problem, (sense,), {sense: t})
+            new = _resorted(solve(problem, (sense,), {sense: t}))
         except Exception:  # a solve that cannot be done at these parameters: keep what we have
             break
-        if not new.linkages or rank_key(new.best) >= rank_key(best.best):
+        if not new.linkages or key(new.best) >= key(best.best):
             break
         best = current = new
         if best.best.score < EXACT:
@@ -411,6 +490,84 @@ class _Residuals:
         return J
 
 
+
+def levenberg_marquardt(fun, jac, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 1e-13, gtol: float = 1e-13,
+                        lam0: float = LM_DAMPING):
+    """Levenberg-Marquardt for min |r(x)|², scaled by the Jacobian's column norms, deterministic.
+
+    Each step solves the damped normal equations (J^T J + λ D²) δ = -J^T r,
+    with D the largest column norms of J seen so far (MINPACK's scaling,
+    mode 1); λ follows the gain ratio of actual to predicted decrease
+    (Nielsen's rule). The Jacobian is evaluated only at accepted points.
+    MINPACK (``scipy.optimize.leastsq``) was used before; from identical,
+    bit-reproducible residuals and Jacobians it returned different iterates on
+    repeated calls in one process (and between processes), which the
+    chaotic pure-path refinement amplified into different linkages.
+
+    Returns
+    -------
+    x, r, converged
+        The best point, its residuals, and whether a tolerance (not the
+        ``max_nfev`` evaluations) stopped the iteration.
+
+    Examples
+    --------
+    >>> x, r, done = levenberg_marquardt(lambda x: np.array([10 * (x[1] - x[0] ** 2), 1 - x[0]]),
+    ...                                  lambda x: np.array([[-20 * x[0], 10.0], [-1.0, 0.0]]),
+    ...                                  np.array([-1.2, 1.0]), 200)
+    >>> x.round(10).tolist(), done
+    ([1.0, 1.0], True)
+    """
+    x = np.array(x, dtype=float)
+    r = fun(x)
+    nfev = 1
+    ss = float(r @ r)
+    if not math.isfinite(ss):
+        raise ValueError("residuals not finite at the start")
+    J = jac(x)
+    D = np.zeros(len(x))
+    eye = np.eye(len(x))
+    lam, nu = lam0, 2.0
+    while nfev < max_nfev:
+        np.maximum(D, np.sqrt(np.einsum("ij,ij->j", J, J)), out=D)
+        inv = 1.0 / np.where(D > 0, D, 1.0)
+        Js = J * inv  # columns scaled to unit norm (at most)
+        As, gs = Js.T @ Js, Js.T @ r
+        if ss == 0.0 or float(np.abs(gs).max()) <= gtol * math.sqrt(ss):
+            return x, r, True
+        xs = x / inv
+        xnorm = math.sqrt(float(xs @ xs))
+        while nfev < max_nfev:
+            _, step, bad = dposv(As + lam * eye, -gs)  # Cholesky: the scaled step D δ
+            step_norm = math.sqrt(float(step @ step))
+            if bad or not math.isfinite(step_norm):  # not positive definite to rounding: damp more
+                if lam > 1e30:
+                    return x, r, False
+                lam, nu = lam * nu, 2 * nu
+                continue
+            x_new = x + step * inv
+            r_new = fun(x_new)
+            nfev += 1
+            ss_new = float(r_new @ r_new)
+            predicted = -float(step @ (2 * gs + As @ step))  # the decrease of |r|² the linear model predicts
+            actual = ss - ss_new if math.isfinite(ss_new) else -math.inf
+            small = step_norm <= xtol * (xnorm + xtol)
+            if actual > 0:
+                rho = actual / max(predicted, 1e-300)
+                lam, nu = lam * max(1 / 3, 1 - (2 * rho - 1) ** 3), 2.0
+                x, r = x_new, r_new
+                done = small or (actual <= ftol * ss and predicted <= ftol * ss and rho <= 2)
+                ss = ss_new
+                if done:
+                    return x, r, True
+                J = jac(x)
+                break
+            if small or (-actual <= ftol * ss and predicted <= ftol * ss):
+                return x, r, True  # no step that helps is left above the tolerances
+            lam, nu = lam * nu, 2 * nu
+    return x, r, False
+
+
 def _mic_input(problem: Problem, fourbar: FourBar) -> bool:
     """Whether the MIC belong to the output dyad rather than the input (nearer to what they fix)."""
     mic = problem.mixed_constraints
@@ -543,18 +700,14 @@ class _Fit:
         if self.converged or self.failed or nfev <= 0:
             return self
         try:
-            # MINPACK's lmder, scaled by the Jacobian's columns: least_squares(method="lm",
-            # x_scale="jac") without its wrappers, which cost as much as the residuals here
-            x, _, info, _, ier = leastsq(self._residuals, self.x, Dfun=self._jacobian, full_output=True,
-                                         xtol=1e-13, ftol=1e-13, gtol=1e-13, maxfev=nfev)
+            x, r, converged = levenberg_marquardt(self._residuals, self._jacobian, self.x, nfev)
         except (ValueError, np.linalg.LinAlgError):
             self.failed = True
             return self
         if not np.all(np.isfinite(x)):
             self.failed = True
             return self
-        r = info["fvec"]
-        self.x, self.cost, self.converged = x, 0.5 * float(r @ r), ier in (1, 2, 3, 4)
+        self.x, self.cost, self.converged = x, 0.5 * float(r @ r), converged
         return self
 
     def distances(self, x) -> np.ndarray:
@@ -631,6 +784,16 @@ def _free(linkage) -> bool:
     return linkage.defects is not None and linkage.defects.defect_free
 
 
+def _good(linkage, problem: Problem) -> bool:
+    """Defect-free, and in pure path synthesis sane too (:func:`ranking`)."""
+    return _free(linkage) and (problem.m > 0 or sane(linkage, SANE_SIZE * diagonal(problem.z)))
+
+
+def _finished(linkage, problem: Problem, exact: float = EXACT) -> bool:
+    """Met exactly and :func:`_good`: nothing left to gain."""
+    return linkage.score < exact and _good(linkage, problem)
+
+
 def _add_dyads(result, linkage) -> None:
     """Append a refined linkage's dyads to the result (its ``dyads`` indices point there)."""
     result.dyads += [linkage.fourbar.input, linkage.fourbar.output]
@@ -695,7 +858,7 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     best. Refined linkages get new dyads, appended to ``result.dyads`` with the
     orientation set of their start; the linkages are ranked again.
     """
-    from .synthesis import _rank, rank_key
+    key = ranking(problem)
 
     # with no pose the least squares crawl along flat valleys, and a few evaluations say little of
     # where a start ends: every start is carried on (the alternation of refine_problem needs them)
@@ -716,7 +879,8 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         # an MSP input link far larger than the positions and the best linkage fits them by a
         # near-straight coupler curve of an outsized linkage: no start for a sane one
         limit = SIZE_LIMIT * max(span, _extent(result.best.fourbar))
-        starts += [(None, s) for s in msp_starts(problem, result, sets) if _extent(s.fourbar) <= limit]
+        msps = [(None, s) for s in msp_starts(problem, result, sets) if _extent(s.fourbar) <= limit]
+        starts += msps[:PATH_MSP_STARTS] if path and not all_sets else msps  # all of them in the fallback
     # screen every start with a few evaluations, then carry the most promising on to convergence
     fits = []
     for k, link in starts:
@@ -730,10 +894,11 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     else:  # no screening: in the order of the starts, each run when its turn comes
         screen = 0
     done: list[np.ndarray] = []
-    converged = getattr(result, "_converged", set())  # ids of refined linkages at a least-squares minimum
+    converged = getattr(result, "_converged", [])  # refined linkages at a least-squares minimum (kept, not
+    # by id: the id of a linkage dropped meanwhile may be reused by a new one)
     for k, link, fit in fits:
-        top = min(out, key=rank_key) if out else None
-        if top is not None and top.score < EXACT and _free(top):
+        top = min(out, key=key) if out else None
+        if top is not None and _finished(top, problem):
             break  # met exactly, without defects: nothing left to gain
         if len(done) >= finalists or fit.failed or (screen and fit.cost > race * fits[0][2].cost):
             break
@@ -747,32 +912,33 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
             continue
         new = _as_linkage(result, link, *refined, span=span)
         start_score = link.errors.mean_path_error / size + (link.errors.max_angle_error or 0.0)
-        if new is None or new.score > start_score:
-            continue  # a refinement that fits worse than its start failed
-        if k is not None and rank_key(new) < rank_key(link):
+        if new is None or (new.score > start_score and not (path and k is not None and key(new)[0] < key(link)[0])):
+            continue  # a refinement that fits worse than its start failed (unless it made a path linkage sane)
+        if k is not None and key(new) < key(link):
             out[k] = new
-        elif k is None and (not out or rank_key(new) < min(rank_key(l) for l in out)):
+        elif k is None and (not out or key(new) < min(key(l) for l in out)):
             out.append(new)
         else:
             continue
         _add_dyads(result, new)
         if fit.converged:
-            converged.add(id(new))
-    result.linkages = _rank(out, problem, result.frame, result.notes)
+            converged.append(new)
+    result.linkages = _ranked(out, problem, result.frame, result.notes)
     result._converged = converged
     result.notes.append(f"refined {len(starts)} start(s) by nonlinear least squares "
                         "(input order, one circuit, MIC and MOC kept)")
     return result
 
 
-def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds: int = 3, exact: float = EXACT,
-                   reparametrize_rounds: int | None = None):
+def refine_problem(problem: Problem, solve, result, candidates: int | None = None, rounds: int | None = None,
+                   exact: float = EXACT, reparametrize_rounds: int | None = None):
     """The whole refinement: :func:`reparametrize`, :func:`refine_result`, then alternate.
 
     After a refinement the best linkage's crank angles give new parameters t_i;
     the problem is solved again at them and the new candidates are refined, for
     at most ``rounds`` rounds while the best linkage improves (and has not met
-    the positions to ``exact``, relative).
+    the positions to ``exact``, relative). ``candidates`` and ``rounds`` are 4
+    and 3, or ``PATH_CANDIDATES`` and ``PATH_ROUNDS`` in pure path synthesis.
 
     Examples
     --------
@@ -786,10 +952,14 @@ def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds:
     >>> round(before.mean_path_error, 3), after.mean_path_error < 1e-12, after.defects.defect_free
     (0.047, True, True)
     """
-    from .synthesis import rank_key
-
-    if result.linkages and result.best.score < exact and _free(result.best):
+    key = ranking(problem)
+    if result.linkages and _finished(_resorted(result).best, problem, exact):
         return result  # the algebraic solve is exact already (five exact poses, say)
+    path = problem.m == 0
+    if candidates is None:
+        candidates = PATH_CANDIDATES if path else 4
+    if rounds is None:
+        rounds = PATH_ROUNDS if path else 3
     rr = reparametrize_rounds
     if rr is None:
         rr = REPARAMETRIZE_ROUNDS if problem.m else PATH_REPARAMETRIZE_ROUNDS
@@ -797,45 +967,82 @@ def refine_problem(problem: Problem, solve, result, candidates: int = 4, rounds:
     for _ in range(rounds if problem.n else 0):
         if not best.linkages or best.best.score < exact:
             break
-        if id(best.best) in getattr(best, "_converged", ()):
+        if any(l is best.best for l in getattr(best, "_converged", ())):
             break  # a least-squares minimum: solved again at its crank angles, it is refined back to itself
         start = crank_parameters(best.best)
         if start is None:
             break
         sense, t = start
         try:
-            new = solve(problem, (sense,), {sense: t})
+            new = _resorted(solve(problem, (sense,), {sense: t}))
         except Exception:  # no solve at these parameters: keep what we have
             break
         if not new.linkages:
             break
         new = refine_result(problem, new, ALT_CANDIDATES if problem.m == 0 else candidates,
                             msp=ALT_MSP or problem.m > 0)
-        if rank_key(new.best) >= rank_key(best.best):
+        if key(new.best) >= key(best.best):
             break
         new.notes.append("solved again at the crank angles of the refined linkage, and refined")
         best = new
-    if best.linkages and not _free(best.best):
+    if best.linkages and (not _good(best.best, problem) or (path and best.best.score > PATH_POOR)):
         # no defect-free linkage yet: start from every candidate and every orientation set's input link
         best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True,
                              finalists=None if problem.m == 0 else FALLBACK_FINALISTS)
+    if path and not (best.linkages and _good(best.best, problem) and best.best.score <= PATH_POOR):
+        best = other_parameters(problem, solve, best)
     return polish(problem, best)
+
+
+def other_parameters(problem: Problem, solve, result):
+    """Pure path synthesis with no good linkage (or a poor one, or none): solve at other parameters, refine the best.
+
+    Chord length (Eq. 19's t_i here) can be far from the crank's own
+    parameters; uniform steps and chord length scaled so that the points span
+    each fraction of a turn in ``PATH_SPANS`` give other task curves (both
+    senses), and the ``OTHER_SOLVES`` solves whose best linkage ranks best by
+    :func:`ranking` are refined. The best result is kept.
+    """
+    key = ranking(problem)
+    z = problem.z
+    chords = np.concatenate([[0.0], np.cumsum(np.abs(np.diff(z)))])
+    solves = []
+    for span in PATH_SPANS:
+        for t in (np.linspace(0.0, span, len(z)), chords / chords[-1] * span):
+            try:
+                new = _resorted(solve(problem, ("ccw", "cw"), {"ccw": t, "cw": t}))
+            except Exception:  # no solve at these parameters
+                continue
+            if new.linkages:
+                solves.append(new)
+    solves.sort(key=lambda r: key(r.best))
+    best = result
+    for new in solves[:OTHER_SOLVES]:
+        new = refine_result(problem, new, ALT_CANDIDATES, msp=False)
+        if not best.linkages or key(new.best) < key(best.best):
+            new.notes.append("solved again at other parameters t_i (uniform, chord length over part of a turn), "
+                             "and refined")
+            best = new
+        if _good(best.best, problem):
+            break
+    return best
 
 
 def polish(problem: Problem, result, count: int | None = None):
     """Refit the best ``count`` RR-RR linkages to the paper's mean distance (IRLS), where not exact."""
-    from .synthesis import _rank, rank_key
+    key = ranking(problem)
 
     size = result.frame.scale
     for k, link in enumerate(result.linkages[:POLISH_COUNT if count is None else count]):
         if link.score < 1e-9 or link.fourbar.output.type != "RR":
             continue
-        refined = refine_linkage(problem, link, size, irls_rounds=IRLS_ROUNDS)
+        rounds = PATH_IRLS_ROUNDS if problem.m == 0 else IRLS_ROUNDS
+        refined = refine_linkage(problem, link, size, irls_rounds=rounds)
         if refined is None:
             continue
         new = _as_linkage(result, link, *refined)
-        if new is not None and rank_key(new) < rank_key(link):
+        if new is not None and key(new) < key(link):
             result.linkages[k] = new
             _add_dyads(result, new)
-    result.linkages = _rank(result.linkages, problem, result.frame, result.notes)
+    result.linkages = _ranked(result.linkages, problem, result.frame, result.notes)
     return result
