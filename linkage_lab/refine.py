@@ -42,7 +42,6 @@ steps close the gap:
    minimum, which it would only find again); last, the best linkage is
    refitted by iteratively reweighted least squares towards the paper's
    *mean* distance.
-
 4. **Pure path synthesis** (0 poses) has nothing to hold the coupler: least
    squares may fit the points by a near-straight stretch of the coupler curve
    of an outsized linkage. Its ranking (:func:`ranking`) puts *sane* linkages

@@ -1,6 +1,6 @@
 """Print every accuracy target of issue 5, before (algebraic) and after (--refine).
 
-    .venv/bin/python scripts/accuracy_figures.py [--count 20] [--quick]
+    .venv/bin/python scripts/accuracy_figures.py [--count 20] [--seed 1234 99 7]
 
 Examples 1-4 run through the CLI (``linkage-lab solve --json [--refine]``);
 the seeded random problems are exact samples of random Grashof four-bars
@@ -68,12 +68,14 @@ def random_figures(m: int, n: int, count: int, refine: bool, seed: int = 1234) -
         free += best.defects.defect_free
     return {"failures": failures, "path": np.median(path), "angle": np.median(angle), "rel": np.median(rel),
             "max_rel": np.max(rel), "size": np.median(sizes), "max_size": np.max(sizes),
-            "in_order": ordered, "defect_free": free, "time": np.mean(times), "count": count}
+            "in_order": ordered, "defect_free": free, "time": np.median(times), "mean_time": np.mean(times),
+            "count": count}
 
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--count", type=int, default=20)
+    ap.add_argument("--count", type=int, default=20, help="random problems of each shape and seed")
+    ap.add_argument("--seed", type=int, nargs="+", default=[1234], help="seeds of the random problems")
     args = ap.parse_args(argv)
     print("Paper examples through the CLI (best linkage; mean path error / max angle error in rad)")
     print(f"{'example':9} {'paper':>16} {'target':>16} {'before':>16} {'after':>16} {'t before':>8} {'t after':>8}")
@@ -83,16 +85,19 @@ def main(argv=None) -> None:
         f = lambda d: f"{d['mean_path_error']:.4f} / {d['max_angle_error']:.4f}"
         print(f"{ex:9} {PAPER[ex][0]:.4f} / {PAPER[ex][1]:.4f} {TARGET[ex][0]:.4f} / {TARGET[ex][1]:.4f} "
               f"{f(b):>16} {f(a):>16} {tb:7.2f}s {ta:7.2f}s")
-    print()
-    print(f"Seeded random exact problems ({args.count} each, seed 1234)")
-    print(f"{'(m, n)':8} {'':7} {'fail':>4} {'median path':>11} {'median angle':>12} {'path/diag':>9} "
-          f"{'max p/diag':>10} {'size/diag':>9} {'max size':>8} {'in order':>8} {'no defect':>9} {'s/problem':>9}")
-    for m, n in ((3, 5), (5, 7), (0, 12)):
-        for refine in (False, True):
-            r = random_figures(m, n, args.count, refine)
-            print(f"({m}, {n}){'':3} {'refine' if refine else 'before':7} {r['failures']:>4} {r['path']:11.2e} "
-                  f"{r['angle']:12.2e} {r['rel']:9.2e} {r['max_rel']:10.2e} {r['size']:9.2f} {r['max_size']:8.2f} "
-                  f"{r['in_order']:>5}/{r['count']:<2} {r['defect_free']:>6}/{r['count']:<2} {r['time']:13.3f}")
+    for seed in args.seed:
+        print()
+        print(f"Seeded random exact problems ({args.count} each, seed {seed}); CPU seconds a problem, median and mean")
+        print(f"{'(m, n)':8} {'':7} {'fail':>4} {'median path':>11} {'median angle':>12} {'path/diag':>9} "
+              f"{'max p/diag':>10} {'size/diag':>9} {'max size':>8} {'in order':>8} {'no defect':>9} "
+              f"{'s median':>9} {'s mean':>7}")
+        for m, n in ((3, 5), (5, 7), (0, 12)):
+            for refine in (False, True):
+                r = random_figures(m, n, args.count, refine, seed)
+                print(f"({m}, {n}){'':3} {'refine' if refine else 'before':7} {r['failures']:>4} {r['path']:11.2e} "
+                      f"{r['angle']:12.2e} {r['rel']:9.2e} {r['max_rel']:10.2e} {r['size']:9.2f} "
+                      f"{r['max_size']:8.2f} {r['in_order']:>5}/{r['count']:<2} {r['defect_free']:>6}/{r['count']:<2} "
+                      f"{r['time']:9.3f} {r['mean_time']:7.3f}")
 
 
 if __name__ == "__main__":
