@@ -47,10 +47,11 @@ steps close the gap:
    of an outsized linkage. Its ranking (:func:`ranking`) puts *sane* linkages
    first, met in input order and at most ``SANE_SIZE`` diagonals of the
    points' bounding box large; where no sane defect-free linkage is found (or
-   only a poor one, score above ``PATH_POOR``, or none at all), the problem is
-   solved again at other parameters t_i (:func:`other_parameters`: uniform
-   steps and chord length over part of a turn, instead of Eq. 19's chord
-   length over the closed curve). Its budget
+   only a poor one, or none at all), every candidate and every orientation
+   set's MSP start is refined (score above ``PATH_POOR``) and the problem is
+   solved again (score above ``PATH_OTHER_POOR``) at other parameters t_i
+   (:func:`other_parameters`: uniform steps and chord length over part of a
+   turn, instead of Eq. 19's chord length over the closed curve). Its budget
    (``PATH_*``) keeps a (0, 12) problem under 0.2 s.
 
 The refined linkage is scored and checked for defects by the same code as the
@@ -108,7 +109,14 @@ SANE_SIZE = 10.0
 PATH_SPANS = (0.6, 0.75, 0.9)  # fractions of a turn the crank may travel over the points (:func:`other_parameters`)
 LM_DAMPING = 1e-7  # initial λ of levenberg_marquardt, relative to the scaled J^T J (near Gauss-Newton: on seeded
 # (3, 5) and (5, 7) problems as many exact refinements as MINPACK's step bound, more than 1e-3 or 1e-2)
-PATH_POOR = 0.05  # a best score (mean path error / RMS radius) above this is poor: the fallbacks run too
+# Pure path synthesis: a best score (mean path error / RMS radius, about 2.7 error/diagonal) above PATH_POOR is
+# poor and the fallback over every candidate and orientation set runs too; above PATH_OTHER_POOR (or with no
+# good linkage) the solves at other parameters as well. Paired runs on seeds 1234 99 7 3 42 5 2024 11 x 20 (0, 12),
+# PATH_POOR 0.05 -> 1e-2: pooled median error/diagonal 9.1e-5 -> 7.4e-5 (seed 2024 3.0e-4 -> 1.4e-4; seeds 99/9 and
+# 2024/13 found exactly), median CPU +0.00-0.01 s, mean +0.01-0.02 s; 5e-3 and 3e-3 gained more (6.5e-5, 5.2e-5)
+# for a mean +0.03-0.04 s. The other parameters at 1e-2 too (alone or with the fallback) gained nothing on them.
+PATH_POOR = 1e-2
+PATH_OTHER_POOR = 0.05
 OTHER_SOLVES = 2  # solves at other parameters refined when no sane defect-free linkage was found
 
 
@@ -988,7 +996,7 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
         # no defect-free linkage yet: start from every candidate and every orientation set's input link
         best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True,
                              finalists=None if problem.m == 0 else FALLBACK_FINALISTS)
-    if path and not (best.linkages and _good(best.best, problem) and best.best.score <= PATH_POOR):
+    if path and not (best.linkages and _good(best.best, problem) and best.best.score <= PATH_OTHER_POOR):
         best = other_parameters(problem, solve, best)
     return polish(problem, best)
 
