@@ -71,7 +71,7 @@ from scipy.linalg.lapack import dposv
 from .defects import linkage_defects
 from .dyads import Dyad, q_from_dyad
 from .fourbar import FourBar, trace_circuits
-from .metrics import circuit_errors, circuit_errors_many, wrap_angle
+from .metrics import circuit_errors_many, wrap_angle
 from .problem import MotionConstraint, Problem
 
 TWO_PI = 2 * np.pi
@@ -129,7 +129,7 @@ def diagonal(z) -> float:
 def ranking(problem: Problem):
     """The sort key of the refinement: :func:`linkage_lab.synthesis.rank_key`, and in pure path synthesis
     first whether the linkage is *sane*: meets the points in input order and is at most ``SANE_SIZE``
-    diagonals of their bounding box large (:func:`_extent`)."""
+    diagonals of their bounding box large (:func:`extent`)."""
     from .synthesis import rank_key
 
     if problem.m:
@@ -143,8 +143,8 @@ def ranking(problem: Problem):
 
 
 def sane(linkage, limit: float) -> bool:
-    """In input order (:mod:`linkage_lab.defects`) and no larger than ``limit`` (:func:`_extent`)."""
-    return linkage.defects is not None and linkage.defects.in_order and _extent(linkage.fourbar) <= limit
+    """In input order (:mod:`linkage_lab.defects`) and no larger than ``limit`` (:func:`extent`)."""
+    return linkage.defects is not None and linkage.defects.in_order and extent(linkage.fourbar) <= limit
 
 
 def _ranked(linkages, problem: Problem, frame, notes) -> list:
@@ -417,8 +417,8 @@ class _Residuals:
         return e, A, w, c, E, F, G, R, ratio, zeta
 
     def _closure_at(self, f):
-        """:meth:`_closure` at the evaluation angles of ``f``, the last one kept (MINPACK asks for
-        the Jacobian where it has just evaluated the residuals)."""
+        """:meth:`_closure` at the evaluation angles of ``f``, the last one kept
+        (:func:`levenberg_marquardt` asks for the Jacobian where it has just evaluated the residuals)."""
         last = self._last
         if last is not None and np.array_equal(last[0], f):
             return last[1]
@@ -651,6 +651,7 @@ def refine_linkage(problem: Problem, linkage, size: float, max_nfev: int = 60, i
 
     >>> from types import SimpleNamespace
     >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> from linkage_lab.metrics import circuit_errors
     >>> from linkage_lab.problem import Position
     >>> fb = example1_mechanism()
     >>> point, zeta = fb.coupler_pose(np.linspace(0.2, 2.6, 8), 1)
@@ -762,21 +763,25 @@ class _Fit:
         return new, int(np.argmin(scores)), errs
 
 
-def _extent(fourbar: FourBar) -> float:
-    """Largest link of a four-bar, or distance of its coupler point from a pivot."""
+def extent(fourbar: FourBar) -> float:
+    """Largest link of a four-bar, or distance of its coupler point from a moving pivot (the size of ``SANE_SIZE``).
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> round(extent(example1_mechanism()), 3)   # Table 2: coupler point (1, -1) to output moving pivot (-1, 4)
+    5.385
+    """
     L = fourbar.link_lengths()
-    return max(list(L.values()) + [abs(fourbar.input.moving_pivot), abs(fourbar.output.moving_pivot)])
+    return float(max(list(L.values()) + [abs(fourbar.input.moving_pivot), abs(fourbar.output.moving_pivot)]))
 
 
-def _as_linkage(result, start, fb: FourBar, ci: int, errs, span: float | None = None):
+def _as_linkage(result, start, fb: FourBar, ci: int, errs):
     """A refined four-bar as a ranked Linkage (None if it grew out of all proportion)."""
     from .synthesis import Linkage
 
     size = result.frame.scale
-    if span is None:
-        z = result.problem.z
-        span = abs(complex(np.ptp(z.real), np.ptp(z.imag)))
-    if _extent(fb) > SIZE_LIMIT * max(_extent(start.fourbar), span):
+    if extent(fb) > SIZE_LIMIT * max(extent(start.fourbar), diagonal(result.problem.z)):
         return None
     err = errs[ci]
     circuit = fb.circuits()[ci]
@@ -876,8 +881,7 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         screen = MAX_NFEV if path else SCREEN_NFEV
     race = np.inf if path else RACE_FACTOR
     size = result.frame.scale if result.frame is not None else 1.0
-    z = problem.z
-    span = abs(complex(np.ptp(z.real), np.ptp(z.imag)))
+    span = diagonal(problem.z)
     out = list(result.linkages)
     starts = [(k, l) for k, l in enumerate(result.linkages) if l.fourbar.output.type == "RR"][:candidates]
     if result.linkages and problem.n and msp:
@@ -885,8 +889,8 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         sets = range(len(result.orientation_sets)) if every else [result.best_set]
         # an MSP input link far larger than the positions and the best linkage fits them by a
         # near-straight coupler curve of an outsized linkage: no start for a sane one
-        limit = SIZE_LIMIT * max(span, _extent(result.best.fourbar))
-        msps = [(None, s) for s in msp_starts(problem, result, sets) if _extent(s.fourbar) <= limit]
+        limit = SIZE_LIMIT * max(span, extent(result.best.fourbar))
+        msps = [(None, s) for s in msp_starts(problem, result, sets) if extent(s.fourbar) <= limit]
         starts += msps[:PATH_MSP_STARTS] if path and not all_sets else msps  # all of them in the fallback
     # screen every start with a few evaluations, then carry the most promising on to convergence
     fits = []
@@ -917,7 +921,7 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         refined = fit.result()
         if refined is None:
             continue
-        new = _as_linkage(result, link, *refined, span=span)
+        new = _as_linkage(result, link, *refined)
         start_score = link.errors.mean_path_error / size + (link.errors.max_angle_error or 0.0)
         if new is None or (new.score > start_score and not (path and k is not None and key(new)[0] < key(link)[0])):
             continue  # a refinement that fits worse than its start failed (unless it made a path linkage sane)
@@ -969,7 +973,7 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
         rounds = PATH_ROUNDS if path else 3
     rr = reparametrize_rounds
     if rr is None:
-        rr = REPARAMETRIZE_ROUNDS if problem.m else PATH_REPARAMETRIZE_ROUNDS
+        rr = PATH_REPARAMETRIZE_ROUNDS if path else REPARAMETRIZE_ROUNDS
     best = refine_result(problem, reparametrize(problem, result, solve, rr), candidates)
     for _ in range(rounds if problem.n else 0):
         if not best.linkages or best.best.score < exact:
@@ -986,8 +990,7 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
             break
         if not new.linkages:
             break
-        new = refine_result(problem, new, ALT_CANDIDATES if problem.m == 0 else candidates,
-                            msp=ALT_MSP or problem.m > 0)
+        new = refine_result(problem, new, ALT_CANDIDATES if path else candidates, msp=ALT_MSP or not path)
         if key(new.best) >= key(best.best):
             break
         new.notes.append("solved again at the crank angles of the refined linkage, and refined")
@@ -995,7 +998,7 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
     if best.linkages and (not _good(best.best, problem) or (path and best.best.score > PATH_POOR)):
         # no defect-free linkage yet: start from every candidate and every orientation set's input link
         best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True,
-                             finalists=None if problem.m == 0 else FALLBACK_FINALISTS)
+                             finalists=None if path else FALLBACK_FINALISTS)
     if path and not (best.linkages and _good(best.best, problem) and best.best.score <= PATH_OTHER_POOR):
         best = other_parameters(problem, solve, best)
     return polish(problem, best)

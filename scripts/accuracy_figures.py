@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from linkage_lab.mechanisms import random_problems
+from linkage_lab.refine import diagonal, extent
 from linkage_lab.synthesis import synthesize
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,16 +40,6 @@ def cli(example: str, refine: bool) -> tuple[dict, float]:
     return json.loads(out.stdout)["linkages"][0], time.perf_counter() - t
 
 
-def diagonal(z) -> float:
-    return abs(complex(np.ptp(z.real), np.ptp(z.imag)))
-
-
-def size_of(fb) -> float:
-    """Largest link, or offset of the coupler point from a moving pivot."""
-    L = list(fb.link_lengths().values())
-    return max(L + [abs(fb.input.moving_pivot), abs(fb.output.moving_pivot)])
-
-
 def random_figures(m: int, n: int, count: int, refine: bool, seed: int = 1234) -> dict:
     rng = np.random.default_rng(seed)
     path, angle, rel, sizes, times, failures, ordered, free = [], [], [], [], [], 0, 0, 0
@@ -63,7 +54,7 @@ def random_figures(m: int, n: int, count: int, refine: bool, seed: int = 1234) -
         path.append(best.mean_path_error)
         angle.append(best.max_angle_error or 0.0)
         rel.append(best.mean_path_error / diagonal(p.z))
-        sizes.append(size_of(best.fourbar) / diagonal(p.z))
+        sizes.append(extent(best.fourbar) / diagonal(p.z))
         ordered += best.defects.in_order
         free += best.defects.defect_free
     return {"failures": failures, "path": np.median(path), "angle": np.median(angle), "rel": np.median(rel),
