@@ -207,6 +207,53 @@ def _transmission_cos(fourbars, A: np.ndarray, B: np.ndarray, by_output: np.ndar
     return np.clip(cos, -1.0, 1.0)
 
 
+def _transmission_constants(fb: FourBar) -> tuple:
+    """(x0, y0, l, shape, K, scale) of :func:`_transmission_extremes` for one linkage (cached).
+
+    RR: with A - B0 = (x0 + l cos φ) + j (y0 + l sin φ), the triangle A B B0 has sides
+    c = |b_m - a_m| (coupler), l_B (output) and |A - B0|, so (law of cosines)
+    cos μ = (c² + l_B² - |A - B0|²) / (2 c l_B) = scale (t - K) with t = |A - B0|²,
+    K = c² + l_B², scale = -1 / (2 c l_B). PR: B - A = exp(jζ)(b_m - a_m) and B lies
+    on L1 x + L2 y + L3 = 0, so (B - A)·(L1, L2) = -(L1 Re A + L2 Im A + L3) and
+    cos μ = scale (t - K) with t = L1 Re A + L2 Im A, K = -L3, scale = -1 / (c |(L1, L2)|).
+    """
+    if "transmission" not in fb._cache:
+        out, A0, l = fb.output, fb.input.fixed_pivot, fb.input.length
+        c = abs(out.moving_pivot - fb.input.moving_pivot) if out.moving_pivot is not None else 0.0
+        if out.type == "RR":
+            d = A0 - out.fixed_pivot
+            K, den = c * c + out.length**2, 2 * c * out.length
+        elif out.type == "PR":
+            d, K, den = A0, -out.line[2], c * abs(complex(*out.line[:2]))
+        else:
+            d, K, den = A0, 0.0, 0.0
+        fb._cache["transmission"] = (d.real, d.imag, l, out.type, K, -1.0 / den if den > 0 else 0.0)
+    return fb._cache["transmission"]
+
+
+def _transmission_extremes(fourbars, circuits, s: np.ndarray):
+    """Largest and smallest cos μ (clipped to [-1, 1]) of each linkage (rows) over loop parameters ``s``.
+
+    cos μ depends on the input angle φ alone (:func:`_transmission_constants`), so
+    the motion needs cos φ and sin φ only: no coupler angle, no pivots. cos μ is
+    scale (t - K), t = |A - B0|² (RR) or L1 Re A + L2 Im A (PR), so its extremes
+    are those of t. Rows of RP outputs are meaningless: μ is not defined there.
+    """
+    phi, _ = CircuitBatch(circuits).parameters(s)
+    x0, y0, l, kind, K, scale = (np.array(v) for v in zip(*[_transmission_constants(fb) for fb in fourbars]))
+    x = x0[:, None] + l[:, None] * np.cos(phi)
+    y = y0[:, None] + l[:, None] * np.sin(phi)
+    rr = kind == "RR"
+    if rr.all():
+        t = x * x + y * y
+    else:
+        L = np.array([fb.output.line[:2] if fb.output.type == "PR" else (0.0, 0.0) for fb in fourbars])
+        t = np.where(rr[:, None], x * x + y * y, L[:, :1] * x + L[:, 1:] * y)
+    # scale < 0 (or 0 for a degenerate linkage: μ = π/2): the largest cos μ is at the smallest t
+    hi, lo = scale * (t.min(axis=1) - K), scale * (t.max(axis=1) - K)
+    return np.clip(hi, -1.0, 1.0), np.clip(lo, -1.0, 1.0)
+
+
 def linkage_defects(fourbar: FourBar, circuit_index: int, circuit_errors: list[CircuitErrors],
                     size: float) -> Defects:
     """Defects of ``fourbar`` scored on circuit ``circuit_index``.
@@ -305,12 +352,19 @@ def _stacked_defects(linkages: list, size: float) -> list[Defects]:
     kind = np.array([fb.output.type for fb in fourbars])
     mu, by_output = None, np.zeros(len(linkages), dtype=bool)
     if flat.shape[1]:
-        A, B = CircuitBatch(circuits).moving_pivots(flat)
-        rr = np.flatnonzero(dead & (kind == "RR"))
-        by_output[rr] = _output_drives(B[rr], np.array([fourbars[i].output.fixed_pivot for i in rr], dtype=complex))
-        cos = _transmission_cos(fourbars, A, B, by_output)
+        hi, lo = _transmission_extremes(fourbars, circuits, flat)
+        # From the pivots, as before: where the output's angle matters (the input passes a dead
+        # centre), and where μ comes near 0 or π, since arccos magnifies rounding there.
+        exact = np.flatnonzero((kind != "RP") & ((dead & (kind == "RR")) | (np.maximum(hi, -lo) > 1 - 1e-6)))
+        if len(exact):
+            A, B = CircuitBatch([circuits[i] for i in exact]).moving_pivots(flat[exact])
+            rr = np.flatnonzero(dead[exact] & (kind[exact] == "RR"))
+            B0 = np.array([fourbars[exact[j]].output.fixed_pivot for j in rr], dtype=complex)
+            by_output[exact[rr]] = _output_drives(B[rr], B0)
+            cos = _transmission_cos([fourbars[i] for i in exact], A, B, by_output[exact])
+            hi[exact], lo[exact] = cos.max(axis=1), cos.min(axis=1)
         # μ = arccos(cos) decreases: its range over the motion from the extremes of cos
-        mu = np.arccos(np.stack([cos.max(axis=1), cos.min(axis=1)], axis=1)).tolist()
+        mu = np.arccos(np.stack([hi, lo], axis=1)).tolist()
     driver = np.where(dead, np.where(by_output, "output", ""), "input").tolist()
     travel = [float(t) for t in travel]
     out = []

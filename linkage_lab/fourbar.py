@@ -18,6 +18,7 @@ two signs meet at the arc's ends and form one closed circuit.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from scipy.optimize import brentq
@@ -550,8 +551,6 @@ class CircuitBatch:
 
     def __init__(self, circuits):
         self.circuits = list(circuits)
-        k = _coefficient_arrays([c.linkage for c in self.circuits])
-        self._k = tuple(c[:, None] for c in k)
         self._full = np.array([c.arc is None for c in self.circuits], dtype=bool)[:, None]
         self._sign = np.array([c.sign for c in self.circuits], dtype=float)[:, None]
         arcs = np.array([c.arc if c.arc is not None else (0.0, 0.0) for c in self.circuits], dtype=float)
@@ -559,13 +558,22 @@ class CircuitBatch:
         self._a, self._b = arcs[:, :1], arcs[:, 1:]
         self._arc_rows = np.flatnonzero(~self._full[:, 0])
         self._a_arc, self._b_arc = self._a[self._arc_rows], self._b[self._arc_rows]
-        # the full-turn circuits' linkages, each once (a linkage's two circuits share its closure)
+
+    @cached_property
+    def _k(self) -> tuple:
+        """The circuits' :meth:`FourBar.coefficients`, stacked as columns (circuits, 1)."""
+        return tuple(c[:, None] for c in _coefficient_arrays([c.linkage for c in self.circuits]))
+
+    @cached_property
+    def _full_of(self) -> np.ndarray:
+        """For each full-turn circuit, its linkage's row in :attr:`_full_k`."""
         rows = np.flatnonzero(self._full[:, 0])
         first: dict[int, int] = {}
         of = [first.setdefault(id(self.circuits[r].linkage), len(first)) for r in rows]
         firsts = rows[[of.index(i) for i in range(len(first))]] if len(first) else rows[:0]
-        self._full_of = np.array(of, dtype=int)
+        # the full-turn circuits' linkages, each once (a linkage's two circuits share its closure)
         self._full_k = tuple(c[firsts] for c in self._k)
+        return np.array(of, dtype=int)
 
     def __len__(self) -> int:
         return len(self.circuits)
@@ -627,9 +635,9 @@ class CircuitBatch:
         X, Y = np.empty((C, count)), np.empty((C, count))
         full = self._full[:, 0]
         if full.any():  # each full-turn linkage once, then its circuits by sign
+            u, sign = self._full_of, self._sign[full]
             M = _closure_matrix(tuple(c[:, 0] for c in self._full_k))
             xb, xd, yb, yd = _halves(self._full_k[2], *(M @ grid["basis"]).transpose(1, 0, 2))
-            u, sign = self._full_of, self._sign[full]
             X[full] = xb[u] + sign * xd[u]
             Y[full] = yb[u] + sign * yd[u]
         arc = self._arc_rows
