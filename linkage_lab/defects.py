@@ -232,7 +232,8 @@ def _transmission_constants(fb: FourBar) -> tuple:
 
 
 def _transmission_extremes(fourbars, circuits, s: np.ndarray):
-    """Largest and smallest cos μ (clipped to [-1, 1]) of each linkage (rows) over loop parameters ``s``.
+    """Largest and smallest cos μ (clipped to [-1, 1]) of each linkage (rows) over loop parameters ``s``,
+    and a bound on their rounding error.
 
     cos μ depends on the input angle φ alone (:func:`_transmission_constants`), so
     the motion needs cos φ and sin φ only: no coupler angle, no pivots. cos μ is
@@ -250,8 +251,11 @@ def _transmission_extremes(fourbars, circuits, s: np.ndarray):
         L = np.array([fb.output.line[:2] if fb.output.type == "PR" else (0.0, 0.0) for fb in fourbars])
         t = np.where(rr[:, None], x * x + y * y, L[:, :1] * x + L[:, 1:] * y)
     # scale < 0 (or 0 for a degenerate linkage: μ = π/2): the largest cos μ is at the smallest t
-    hi, lo = scale * (t.min(axis=1) - K), scale * (t.max(axis=1) - K)
-    return np.clip(hi, -1.0, 1.0), np.clip(lo, -1.0, 1.0)
+    t_min, t_max = t.min(axis=1), t.max(axis=1)
+    hi, lo = np.clip(scale * (t_min - K), -1.0, 1.0), np.clip(scale * (t_max - K), -1.0, 1.0)
+    # a bound on the rounding of cos μ (here and from the pivots), in units of the magnitudes involved
+    error = 1e-15 * (np.abs(K) + np.maximum(np.abs(t_min), np.abs(t_max))) * np.abs(scale) + 1e-14
+    return hi, lo, error
 
 
 def linkage_defects(fourbar: FourBar, circuit_index: int, circuit_errors: list[CircuitErrors],
@@ -352,10 +356,12 @@ def _stacked_defects(linkages: list, size: float) -> list[Defects]:
     kind = np.array([fb.output.type for fb in fourbars])
     mu, by_output = None, np.zeros(len(linkages), dtype=bool)
     if flat.shape[1]:
-        hi, lo = _transmission_extremes(fourbars, circuits, flat)
+        hi, lo, error = _transmission_extremes(fourbars, circuits, flat)
         # From the pivots, as before: where the output's angle matters (the input passes a dead
-        # centre), and where μ comes near 0 or π, since arccos magnifies rounding there.
-        exact = np.flatnonzero((kind != "RP") & ((dead & (kind == "RR")) | (np.maximum(hi, -lo) > 1 - 1e-6)))
+        # centre), and where arccos would magnify the rounding of cos μ past 1e-11 (μ near 0 or π).
+        edge = np.maximum(hi, -lo)
+        near = (edge > 1 - 1e-6) | (error > 1e-11 * np.sqrt(np.maximum(1 - edge * edge, 0.0)))
+        exact = np.flatnonzero((kind != "RP") & ((dead & (kind == "RR")) | near))
         if len(exact):
             A, B = CircuitBatch([circuits[i] for i in exact]).moving_pivots(flat[exact])
             rr = np.flatnonzero(dead[exact] & (kind[exact] == "RR"))
