@@ -231,22 +231,28 @@ def _transmission_constants(fb: FourBar) -> tuple:
     return fb._cache["transmission"]
 
 
-def _transmission_extremes(fourbars, circuits, s: np.ndarray):
+def _transmission_extremes(fourbars, phi: np.ndarray):
     """Largest and smallest cos μ (clipped to [-1, 1]) of each linkage (rows) over loop parameters ``s``,
     and a bound on their rounding error.
 
     cos μ depends on the input angle φ alone (:func:`_transmission_constants`), so
     the motion needs cos φ and sin φ only: no coupler angle, no pivots. cos μ is
     scale (t - K), t = |A - B0|² (RR) or L1 Re A + L2 Im A (PR), so its extremes
-    are those of t. Rows of RP outputs are meaningless: μ is not defined there.
+    are those of t (input angles ``phi``, one row a linkage). Rows of RP outputs are
+    meaningless: μ is not defined there.
     """
-    phi, _ = CircuitBatch(circuits).parameters(s)
     x0, y0, l, kind, K, scale = (np.array(v) for v in zip(*[_transmission_constants(fb) for fb in fourbars]))
-    x = x0[:, None] + l[:, None] * np.cos(phi)
-    y = y0[:, None] + l[:, None] * np.sin(phi)
+    x = np.cos(phi)
+    x *= l[:, None]
+    x += x0[:, None]
+    y = np.sin(phi)
+    y *= l[:, None]
+    y += y0[:, None]
     rr = kind == "RR"
     if rr.all():
-        t = x * x + y * y
+        x *= x
+        y *= y
+        t = np.add(x, y, out=x)
     else:
         L = np.array([fb.output.line[:2] if fb.output.type == "PR" else (0.0, 0.0) for fb in fourbars])
         t = np.where(rr[:, None], x * x + y * y, L[:, :1] * x + L[:, 1:] * y)
@@ -356,14 +362,16 @@ def _stacked_defects(linkages: list, size: float) -> list[Defects]:
     kind = np.array([fb.output.type for fb in fourbars])
     mu, by_output = None, np.zeros(len(linkages), dtype=bool)
     if flat.shape[1]:
-        hi, lo, error = _transmission_extremes(fourbars, circuits, flat)
+        batch = CircuitBatch(circuits)
+        phi, sign = batch.parameters(flat)
+        hi, lo, error = _transmission_extremes(fourbars, phi)
         # From the pivots, as before: where the output's angle matters (the input passes a dead
         # centre), and where arccos would magnify the rounding of cos μ past 1e-11 (μ near 0 or π).
         edge = np.maximum(hi, -lo)
         near = (edge > 1 - 1e-6) | (error > 1e-11 * np.sqrt(np.maximum(1 - edge * edge, 0.0)))
         exact = np.flatnonzero((kind != "RP") & ((dead & (kind == "RR")) | near))
         if len(exact):
-            A, B = CircuitBatch([circuits[i] for i in exact]).moving_pivots(flat[exact])
+            A, B = CircuitBatch([circuits[i] for i in exact])._pivots(phi[exact], sign[exact])
             rr = np.flatnonzero(dead[exact] & (kind[exact] == "RR"))
             B0 = np.array([fourbars[exact[j]].output.fixed_pivot for j in rr], dtype=complex)
             by_output[exact[rr]] = _output_drives(B[rr], B0)

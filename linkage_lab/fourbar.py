@@ -567,12 +567,15 @@ class CircuitBatch:
     @cached_property
     def _full_of(self) -> np.ndarray:
         """For each full-turn circuit, its linkage's row in :attr:`_full_k`."""
-        rows = np.flatnonzero(self._full[:, 0])
-        first: dict[int, int] = {}
-        of = [first.setdefault(id(self.circuits[r].linkage), len(first)) for r in rows]
-        firsts = rows[[of.index(i) for i in range(len(first))]] if len(first) else rows[:0]
-        # the full-turn circuits' linkages, each once (a linkage's two circuits share its closure)
-        self._full_k = tuple(c[firsts] for c in self._k)
+        first: dict[int, int] = {}  # the full-turn circuits' linkages, each once, by their first circuit
+        firsts, of = [], []
+        for r in np.flatnonzero(self._full[:, 0]).tolist():
+            key = id(self.circuits[r].linkage)
+            if key not in first:
+                first[key] = len(firsts)
+                firsts.append(r)
+            of.append(first[key])
+        self._full_k = tuple(c[firsts] for c in self._k)  # a linkage's two circuits share its closure
         return np.array(of, dtype=int)
 
     def __len__(self) -> int:
@@ -602,10 +605,14 @@ class CircuitBatch:
         In the arithmetic of :meth:`FourBar.pivots` (the closure by output type), so
         the same as it to the last bit; the output's is NaN for an RP output (it has none).
         """
-        phi, sign = self.parameters(s)
+        return self._pivots(*self.parameters(s))
+
+    def _pivots(self, phi, sign):
+        """:meth:`moving_pivots` at input angles φ and assembly signs from :meth:`parameters`."""
         fourbars = [c.linkage for c in self.circuits]
-        kinds = np.array([fb.output.type for fb in fourbars])
-        groups = np.unique(kinds).tolist()
+        kinds = [fb.output.type for fb in fourbars]
+        groups = sorted(set(kinds))
+        kinds = np.array(kinds)
         out = None if len(groups) == 1 else (np.empty(phi.shape, dtype=complex), np.empty(phi.shape, dtype=complex))
         for kind in groups:
             rows = slice(None) if out is None else np.flatnonzero(kinds == kind)
