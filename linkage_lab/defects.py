@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fourbar import Circuit, CircuitBatch, FourBar, frac
+from .fourbar import TWO_PI, Circuit, CircuitBatch, FourBar, frac
 from .metrics import CircuitErrors
 
 ORDER_TOL = 1e-9  # loop-parameter slack when deciding order and dead-centre crossings
@@ -140,6 +140,12 @@ def _motion(s: np.ndarray, in_order: np.ndarray, direction: np.ndarray, per_step
     24 samples a step, fewer (at least 2) when there are so many positions that the
     motion would need more than about 4000 samples: the steps are short then.
     """
+    a, delta, t = _motion_steps(s, in_order, direction, per_step)
+    return a[..., None] + delta[..., None] * t
+
+
+def _motion_steps(s: np.ndarray, in_order: np.ndarray, direction: np.ndarray, per_step: int | None = None):
+    """The motion of :func:`_motion` as a + delta t: a and delta (linkages, steps), t (samples,)."""
     s = frac(s)
     if per_step is None:
         per_step = int(np.clip(4000 // max(s.shape[1] - 1, 1), 2, 24))
@@ -147,7 +153,31 @@ def _motion(s: np.ndarray, in_order: np.ndarray, direction: np.ndarray, per_step
     d = np.where(in_order[:, None], direction[:, None].astype(float),
                  np.where(frac(b - a) <= frac(a - b), 1.0, -1.0))
     length = frac(d * (b - a))
-    return a[..., None] + (d * length)[..., None] * np.linspace(0.0, 1.0, per_step)
+    return a, d * length, np.linspace(0.0, 1.0, per_step)
+
+
+def _turn_phasors(a: np.ndarray, delta: np.ndarray, n: int) -> np.ndarray:
+    """exp(jφ) at φ = 2π (a + delta k / (n - 1)), k = 0 .. n - 1: (linkages, steps, n).
+
+    A full-turn input's angles along one step are evenly spaced, so exp(jφ) is the
+    step's first phasor times powers of one rotation r: r^k = (r^q)^i r^m with
+    k = q i + m, a few products instead of n sines and cosines (within ~1e-15 of them).
+    """
+    base = np.exp(1j * TWO_PI * a)
+    if n == 1:
+        return base[..., None]
+    r = np.exp((1j * TWO_PI / (n - 1)) * delta)
+    q = int(np.ceil(np.sqrt(n)))
+    low = np.empty(a.shape + (q,), dtype=complex)  # r^m
+    low[..., 0] = 1.0
+    for m in range(1, q):
+        low[..., m] = low[..., m - 1] * r
+    high = np.empty(a.shape + (-(-n // q),), dtype=complex)  # base (r^q)^i
+    high[..., 0] = base
+    rq = low[..., q - 1] * r
+    for i in range(1, high.shape[-1]):
+        high[..., i] = high[..., i - 1] * rq
+    return (high[..., :, None] * low[..., None, :]).reshape(a.shape + (-1,))[..., :n]
 
 
 def _crosses_dead_centre(rocking: np.ndarray, steps: np.ndarray) -> np.ndarray:
@@ -158,9 +188,25 @@ def _crosses_dead_centre(rocking: np.ndarray, steps: np.ndarray) -> np.ndarray:
     return rocking & np.any((lo + ORDER_TOL < ends) & (ends < hi - ORDER_TOL), axis=(1, 2))
 
 
+def _unwrap(p: np.ndarray) -> np.ndarray:
+    """``np.unwrap(p, axis=1)`` to the last bit, with the modulo taken only at jumps of π or more."""
+    dd = np.diff(p, axis=1)
+    jump = ~(np.abs(dd) < np.pi)  # (NaN counts as a jump, as in np.unwrap)
+    if not jump.any():
+        return p
+    d = dd[jump]
+    mod = np.mod(d + np.pi, 2 * np.pi) - np.pi
+    mod[(mod == -np.pi) & (d > 0)] = np.pi
+    correct = np.zeros_like(dd)
+    correct[jump] = mod - d
+    up = p.copy()
+    up[:, 1:] = p[:, 1:] + correct.cumsum(axis=1)
+    return up
+
+
 def _output_drives(B: np.ndarray, B0: np.ndarray) -> np.ndarray:
     """Whether each RR output's angle (moving pivots B, one row a linkage) runs one way over the motion."""
-    turn = np.diff(np.unwrap(np.angle(B - B0[:, None]), axis=1), axis=1)
+    turn = np.diff(_unwrap(np.angle(B - B0[:, None])), axis=1)
     tol = 1e-12
     return ((np.all(turn >= -tol, axis=1) | np.all(turn <= tol, axis=1))
             & (np.abs(np.sum(turn, axis=1)) < 2 * np.pi))
@@ -208,7 +254,7 @@ def _transmission_cos(fourbars, A: np.ndarray, B: np.ndarray, by_output: np.ndar
 
 
 def _transmission_constants(fb: FourBar) -> tuple:
-    """(x0, y0, l, shape, K, scale) of :func:`_transmission_extremes` for one linkage (cached).
+    """(x0, y0, l, type, K, scale, floor) of :func:`_transmission_extremes` for one linkage (cached).
 
     RR: with A - B0 = (x0 + l cos φ) + j (y0 + l sin φ), the triangle A B B0 has sides
     c = |b_m - a_m| (coupler), l_B (output) and |A - B0|, so (law of cosines)
@@ -216,37 +262,38 @@ def _transmission_constants(fb: FourBar) -> tuple:
     K = c² + l_B², scale = -1 / (2 c l_B). PR: B - A = exp(jζ)(b_m - a_m) and B lies
     on L1 x + L2 y + L3 = 0, so (B - A)·(L1, L2) = -(L1 Re A + L2 Im A + L3) and
     cos μ = scale (t - K) with t = L1 Re A + L2 Im A, K = -L3, scale = -1 / (c |(L1, L2)|).
+    ``floor`` bounds the rounding of cos μ computed from the pivots (:func:`_transmission_cos`).
     """
     if "transmission" not in fb._cache:
         out, A0, l = fb.output, fb.input.fixed_pivot, fb.input.length
         c = abs(out.moving_pivot - fb.input.moving_pivot) if out.moving_pivot is not None else 0.0
+        # the rounding of cos μ computed from the pivots: their coordinates' size over the shorter link
+        size = abs(A0) + l + abs(fb.input.moving_pivot) + abs(out.moving_pivot or 0) + abs(out.fixed_pivot or 0)
         if out.type == "RR":
             d = A0 - out.fixed_pivot
-            K, den = c * c + out.length**2, 2 * c * out.length
+            K, den, short = c * c + out.length**2, 2 * c * out.length, min(c, out.length)
         elif out.type == "PR":
-            d, K, den = A0, -out.line[2], c * abs(complex(*out.line[:2]))
+            d, K, den, short = A0, -out.line[2], c * abs(complex(*out.line[:2])), c
         else:
-            d, K, den = A0, 0.0, 0.0
-        fb._cache["transmission"] = (d.real, d.imag, l, out.type, K, -1.0 / den if den > 0 else 0.0)
+            d, K, den, short = A0, 0.0, 0.0, 0.0
+        floor = 1e-15 * size / short if short > 0 else np.inf
+        fb._cache["transmission"] = (d.real, d.imag, l, out.type, K, -1.0 / den if den > 0 else 0.0, floor)
     return fb._cache["transmission"]
 
 
-def _transmission_extremes(fourbars, phi: np.ndarray):
-    """Largest and smallest cos μ (clipped to [-1, 1]) of each linkage (rows) over loop parameters ``s``,
-    and a bound on their rounding error.
+def _transmission_extremes(fourbars, cos_phi: np.ndarray, sin_phi: np.ndarray):
+    """Largest and smallest cos μ (clipped to [-1, 1]) of each linkage (rows) over its motion,
+    and a bound on their rounding error (here and in :func:`_transmission_cos`).
 
     cos μ depends on the input angle φ alone (:func:`_transmission_constants`), so
     the motion needs cos φ and sin φ only: no coupler angle, no pivots. cos μ is
     scale (t - K), t = |A - B0|² (RR) or L1 Re A + L2 Im A (PR), so its extremes
-    are those of t (input angles ``phi``, one row a linkage). Rows of RP outputs are
-    meaningless: μ is not defined there.
+    are those of t. Rows of RP outputs are meaningless: μ is not defined there.
     """
-    x0, y0, l, kind, K, scale = (np.array(v) for v in zip(*[_transmission_constants(fb) for fb in fourbars]))
-    x = np.cos(phi)
-    x *= l[:, None]
+    x0, y0, l, kind, K, scale, floor = (np.array(v) for v in zip(*[_transmission_constants(fb) for fb in fourbars]))
+    x = cos_phi * l[:, None]
     x += x0[:, None]
-    y = np.sin(phi)
-    y *= l[:, None]
+    y = sin_phi * l[:, None]
     y += y0[:, None]
     rr = kind == "RR"
     if rr.all():
@@ -259,9 +306,9 @@ def _transmission_extremes(fourbars, phi: np.ndarray):
     # scale < 0 (or 0 for a degenerate linkage: μ = π/2): the largest cos μ is at the smallest t
     t_min, t_max = t.min(axis=1), t.max(axis=1)
     hi, lo = np.clip(scale * (t_min - K), -1.0, 1.0), np.clip(scale * (t_max - K), -1.0, 1.0)
-    # a bound on the rounding of cos μ (here and from the pivots), in units of the magnitudes involved
-    error = 1e-15 * (np.abs(K) + np.maximum(np.abs(t_min), np.abs(t_max))) * np.abs(scale) + 1e-14
-    return hi, lo, error
+    # cos φ, sin φ within a few 1e-16 (:func:`_turn_phasors`), t and K in units of their size
+    size = np.abs(K) + np.maximum(np.abs(t_min), np.abs(t_max)) + l * (np.abs(x0) + np.abs(y0) + l)
+    return hi, lo, 1e-14 * size * np.abs(scale) + floor
 
 
 def linkage_defects(fourbar: FourBar, circuit_index: int, circuit_errors: list[CircuitErrors],
@@ -354,7 +401,8 @@ def _stacked_defects(linkages: list, size: float) -> list[Defects]:
     position_circuits = np.where(on, index[:, None], np.argmin(costs, axis=1))
     s = np.array([errs[ci].parameters for _, ci, errs in linkages]).reshape(-1, N)
     in_order, direction, travel = _loop_orders(s)
-    steps = _motion(s, in_order, direction)
+    a, delta, t = _motion_steps(s, in_order, direction)
+    steps = a[..., None] + delta[..., None] * t
     circuits = [fb.circuits()[ci] for fb, ci, _ in linkages]
     rocking = np.array([c.arc is not None for c in circuits])
     dead = _crosses_dead_centre(rocking, steps) if steps.size else np.zeros(len(linkages), dtype=bool)
@@ -362,16 +410,36 @@ def _stacked_defects(linkages: list, size: float) -> list[Defects]:
     kind = np.array([fb.output.type for fb in fourbars])
     mu, by_output = None, np.zeros(len(linkages), dtype=bool)
     if flat.shape[1]:
-        batch = CircuitBatch(circuits)
-        phi, sign = batch.parameters(flat)
-        hi, lo, error = _transmission_extremes(fourbars, phi)
+        # cos φ, sin φ of the motion: a full-turn input's from products of phasors, a rocking one's
+        # (its angles run over its arc, not evenly) from its loop parameters
+        X, Y = np.empty(flat.shape), np.empty(flat.shape)
+        arc, full = np.flatnonzero(rocking), np.flatnonzero(~rocking)
+        if len(full):
+            u = _turn_phasors(a[full], delta[full], len(t)).reshape(len(full), -1)
+            X[full], Y[full] = u.real, u.imag
+        if len(arc):
+            phi, arc_sign = CircuitBatch([circuits[i] for i in arc]).parameters(flat[arc])
+            X[arc], Y[arc] = np.cos(phi), np.sin(phi)
+        hi, lo, error = _transmission_extremes(fourbars, X, Y)
         # From the pivots, as before: where the output's angle matters (the input passes a dead
         # centre), and where arccos would magnify the rounding of cos μ past 1e-11 (μ near 0 or π).
         edge = np.maximum(hi, -lo)
         near = (edge > 1 - 1e-6) | (error > 1e-11 * np.sqrt(np.maximum(1 - edge * edge, 0.0)))
         exact = np.flatnonzero((kind != "RP") & ((dead & (kind == "RR")) | near))
         if len(exact):
-            A, B = CircuitBatch([circuits[i] for i in exact])._pivots(phi[exact], sign[exact])
+            # exp(jφ) and signs of these rows as parameters() gives them: cos φ + j sin φ is
+            # exp(jφ) to the last bit, so a rocking row's cos and sin above serve
+            u, sign = np.empty(flat[exact].shape, dtype=complex), np.empty(flat[exact].shape)
+            on_arc = rocking[exact]
+            if on_arc.any():
+                rows = exact[on_arc]
+                u[on_arc] = X[rows] + 1j * Y[rows]
+                sign[on_arc] = arc_sign[np.searchsorted(arc, rows)]
+            if not on_arc.all():
+                rows = exact[~on_arc]
+                phi_f, sign[~on_arc] = CircuitBatch([circuits[i] for i in rows]).parameters(flat[rows])
+                u[~on_arc] = np.exp(1j * phi_f)
+            A, B = CircuitBatch([circuits[i] for i in exact])._pivots(u, sign)
             rr = np.flatnonzero(dead[exact] & (kind[exact] == "RR"))
             B0 = np.array([fourbars[exact[j]].output.fixed_pivot for j in rr], dtype=complex)
             by_output[exact[rr]] = _output_drives(B[rr], B0)

@@ -584,6 +584,9 @@ class CircuitBatch:
     def parameters(self, s):
         """Input angle φ and assembly sign at loop parameters s, shape (circuits, k)."""
         s = frac(s)
+        if len(self._arc_rows) == len(self.circuits) and len(self.circuits):  # all rocking: no gathering
+            u = np.where(s < 0.5, 2 * s, 2 - 2 * s)
+            return self._a + (self._b - self._a) * (1 - np.cos(np.pi * u)) / 2, np.where(s < 0.5, 1.0, -1.0)
         phi = TWO_PI * s
         sign = np.broadcast_to(self._sign, s.shape).copy()
         if len(self._arc_rows):  # the rocking circuits' arcs, as in Circuit.parameters
@@ -605,15 +608,16 @@ class CircuitBatch:
         In the arithmetic of :meth:`FourBar.pivots` (the closure by output type), so
         the same as it to the last bit; the output's is NaN for an RP output (it has none).
         """
-        return self._pivots(*self.parameters(s))
+        phi, sign = self.parameters(s)
+        return self._pivots(np.exp(1j * phi), sign)
 
-    def _pivots(self, phi, sign):
-        """:meth:`moving_pivots` at input angles φ and assembly signs from :meth:`parameters`."""
+    def _pivots(self, u, sign):
+        """:meth:`moving_pivots` at u = exp(jφ) and assembly signs, φ and signs from :meth:`parameters`."""
         fourbars = [c.linkage for c in self.circuits]
         kinds = [fb.output.type for fb in fourbars]
         groups = sorted(set(kinds))
         kinds = np.array(kinds)
-        out = None if len(groups) == 1 else (np.empty(phi.shape, dtype=complex), np.empty(phi.shape, dtype=complex))
+        out = None if len(groups) == 1 else (np.empty(u.shape, dtype=complex), np.empty(u.shape, dtype=complex))
         for kind in groups:
             rows = slice(None) if out is None else np.flatnonzero(kinds == kind)
             fbs = fourbars if out is None else [fourbars[r] for r in rows]
@@ -621,7 +625,7 @@ class CircuitBatch:
             A0, length, a_m, b_m = (np.array(v)[:, None] for v in zip(*[
                 (fb.input.fixed_pivot, fb.input.length, fb.input.moving_pivot,
                  np.nan if fb.output.moving_pivot is None else fb.output.moving_pivot) for fb in fbs]))
-            A = A0 + length * np.exp(1j * phi[rows])
+            A = A0 + length * u[rows]
             zeta = _coupler_angle(*_dyad_closure(kind, A, k), sign[rows])
             rot = np.exp(1j * zeta)
             point = A - a_m * rot
