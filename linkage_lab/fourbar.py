@@ -470,6 +470,18 @@ def trace_circuits(fourbars, grid: int = 720) -> list[list[Circuit]]:
     return [fb._cache["circuits"] for fb in fourbars]
 
 
+def _max_last(a: np.ndarray) -> np.ndarray:
+    """``a.max(axis=-1)`` for a short last axis, by halving it (numpy reduces a short inner axis slowly)."""
+    while a.shape[-1] > 3 and a.shape[-1] % 2 == 0:
+        a = np.maximum(a[..., 0::2], a[..., 1::2])
+    if a.shape[-1] > 5:
+        return a.max(axis=-1)
+    m = a[..., 0]
+    for i in range(1, a.shape[-1]):
+        m = np.maximum(m, a[..., i])
+    return m
+
+
 def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 24) -> np.ndarray:
     """Index of the sample X + jY (curves, count) nearest to each point of ``z`` (curves, N): (curves, N).
 
@@ -488,22 +500,24 @@ def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 2
     nb = count // block
     Xb, Yb = X.reshape(C, nb, block), Y.reshape(C, nb, block)
     cx, cy = Xb[:, :, block // 2], Yb[:, :, block // 2]  # each block's middle sample
-    # block radii, reduced over an outer axis (a reduction over the 24 inner samples is slow)
-    ex = np.subtract(Xb.transpose(0, 2, 1), cx[:, None, :], order="C")
-    ey = np.subtract(Yb.transpose(0, 2, 1), cy[:, None, :], order="C")
+    ex = Xb - cx[..., None]
+    ey = Yb - cy[..., None]
     ex *= ex
     ey *= ey
     ex += ey
-    r = np.sqrt(ex.max(axis=1))
+    r = np.sqrt(_max_last(ex))  # block radii
     ex, ey = cx[:, None, :] - zx[:, :, None], cy[:, None, :] - zy[:, :, None]
     D = np.sqrt(ex * ex + ey * ey)  # (C, N, nb)
     upper = D.min(axis=2)  # the middle samples are samples: the nearest is no farther
     slack = 1e-9 * (1.0 + D.max(initial=0.0))  # round-off: only ever adds candidates
-    ci, ni, bi = np.nonzero(D - r[:, None, :] <= upper[..., None] + slack)
-    group = ci * N + ni  # sorted, and every (curve, point) has a candidate
-    rows = ci * nb + bi  # candidate blocks as rows of (curves * blocks, block): whole-row gathers
-    dx = X.reshape(-1, block)[rows] - zx.reshape(-1)[group, None]
-    dy = Y.reshape(-1, block)[rows] - zy.reshape(-1)[group, None]
+    f = np.flatnonzero(D - r[:, None, :] <= upper[..., None] + slack)  # (curve, point, block), in order
+    group = f // nb  # curve * N + point: sorted, and every (curve, point) has a candidate
+    bi = f - group * nb
+    rows = (group // N) * nb + bi  # candidate blocks as rows of (curves * blocks, block): whole-row gathers
+    dx = np.take(X.reshape(-1, block), rows, axis=0)
+    dx -= np.take(zx.reshape(-1), group)[:, None]
+    dy = np.take(Y.reshape(-1, block), rows, axis=0)
+    dy -= np.take(zy.reshape(-1), group)[:, None]
     d = dx * dx + dy * dy  # (candidates, block)
     k = np.argmin(d, axis=1)
     dmin = d[np.arange(len(k)), k]
