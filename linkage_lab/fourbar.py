@@ -446,7 +446,10 @@ def trace_circuits(fourbars, grid: int = 720) -> list[list[Circuit]]:
         full = ok.all(axis=1)
         # each change of sign between grid points i and i + 1, in the order of a walk once around
         # from the first grid point outside the arcs (so edges come in (on, off) pairs)
-        rows, cols = np.nonzero(ok != np.roll(ok, -1, axis=1))
+        change = np.empty_like(ok)
+        np.not_equal(ok[:, :-1], ok[:, 1:], out=change[:, :-1])
+        np.not_equal(ok[:, -1], ok[:, 0], out=change[:, -1])
+        rows, cols = np.divmod(np.flatnonzero(change), grid)
         start = np.argmin(ok, axis=1)  # first grid point outside
         order = np.lexsort(((cols - start[rows]) % grid, rows))
         rows, cols = rows[order], cols[order]
