@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .fourbar import TWO_PI, Circuit, CircuitBatch, FourBar, frac
-from .metrics import CircuitErrors
+from .metrics import CircuitErrors, _frozen
 
 ORDER_TOL = 1e-9  # loop-parameter slack when deciding order and dead-centre crossings
 
@@ -454,5 +454,7 @@ def _stacked_defects(linkages: list, size: float) -> list[Defects]:
             index.tolist(), position_circuits.tolist(), on.all(axis=1).tolist(), in_order.tolist(), direction.tolist())):
         drv = driver[i] or None
         mu_range = None if mu is None or kind[i] == "RP" else tuple(mu[i])
-        out.append(Defects(ci, tuple(pc), one, drv is None, ordered, sense, travel[i], mu_range, drv))
+        out.append(_frozen(Defects, circuit=ci, position_circuits=tuple(pc), one_circuit=one, branch_defect=drv is None,
+                           in_order=ordered, direction=sense, travel=travel[i], transmission_angle=mu_range,
+                           driver=drv))
     return out

@@ -17,6 +17,17 @@ import numpy as np
 from .fourbar import Circuit, CircuitBatch, frac
 
 
+def _frozen(cls, **fields):
+    """An instance of the frozen dataclass ``cls`` with every one of its ``fields`` given.
+
+    What ``cls(**fields)`` makes, without its field-by-field ``object.__setattr__``:
+    one synthesis makes a few hundred error, defect and linkage records.
+    """
+    obj = object.__new__(cls)
+    obj.__dict__.update(fields)
+    return obj
+
+
 def wrap_angle(a):
     """Angle(s) wrapped to (-π, π].
 
@@ -107,14 +118,14 @@ def circuit_errors_many(circuits, z, angles, chunk: int = 128) -> list[CircuitEr
     point, zeta = batch.at(s)
     path = np.abs(point - z)
     diff = np.where(np.isnan(angles), np.nan, wrap_angle(np.nan_to_num(angles) - zeta))
-    out = [CircuitErrors(path[i], diff[i], s[i], point[i], zeta[i]) for i in range(len(batch))]
     # the summaries of every circuit in two reductions, stored where the properties cache them
-    means = path.mean(axis=1).tolist() if path.size else [float("nan")] * len(out)
+    means = path.mean(axis=1).tolist() if path.size else [float("nan")] * len(batch)
     valid = ~np.isnan(diff)
     maxima = [float(v) if ok else None for v, ok in
               zip(np.where(valid, np.abs(diff), -np.inf).max(axis=1, initial=-np.inf).tolist(), valid.any(axis=1))]
-    for e, mean, mx in zip(out, means, maxima):
-        e.__dict__["mean_path_error"], e.__dict__["max_angle_error"] = mean, mx
+    out = [_frozen(CircuitErrors, path_errors=p, angle_errors=d, parameters=u, points=q, angles=a,
+                   mean_path_error=mean, max_angle_error=mx)
+           for p, d, u, q, a, mean, mx in zip(path, diff, s, point, zeta, means, maxima)]
     # A pose met exactly in position but not in angle may sit where the coupler curve runs
     # over itself (a slider's pin runs out and back): take the branch that matches its angle.
     pose = ~np.isnan(angles)

@@ -22,6 +22,7 @@ to unit RMS radius, so the answer does not depend on where the problem sits.
 
 from __future__ import annotations
 
+import cmath
 import itertools
 import math
 from dataclasses import dataclass, field, replace
@@ -34,7 +35,7 @@ from .errors import ProblemError, UnderconstrainedError
 from .fourbar import FourBar, trace_circuits
 from .fourier import TaskCurve, fit_task_curve
 from .gmanifold import ManifoldFit, fit_manifold, intersect_pencil, manifold_rows
-from .metrics import CircuitErrors, circuit_errors_many
+from .metrics import CircuitErrors, _frozen, circuit_errors_many
 from .orientation import MSP, path_msp, solve_msp
 from .problem import MixedConstraints, Position, Problem, validate_problem
 from .quaternion import to_quaternion
@@ -483,7 +484,7 @@ def _rank(linkages: list[Linkage], problem: Problem, frame: Frame, notes: list[s
 
 def _configuration(fb: FourBar, point: complex, zeta: float) -> dict:
     """:meth:`FourBar.pivots` at a configuration already solved: coupler point and angle."""
-    rot = np.exp(1j * zeta)
+    rot = cmath.exp(1j * float(zeta))  # np.exp's value to the last bit, without numpy's scalar overhead
     out = fb.output
     moving_out = point + rot * out.moving_pivot if out.moving_pivot is not None else None
     return {"fixed": (fb.input.fixed_pivot, out.fixed_pivot),
@@ -560,10 +561,12 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
     # Dyads of one set were fitted to the same poses. With m >= 1 the given poses fix the
     # moving frame for every set, so dyads of different senses may be paired as well.
     pairs: list[tuple[tuple[int, int], FourBar]] = []
+    Q = np.array(local_q).reshape(len(local_q), 8)
+    gram = np.abs(Q @ Q.T).tolist()  # |q_a . q_b| of every two dyads
     for a, b in itertools.combinations(range(len(dyads)), 2):
         if dyad_sets[a] != dyad_sets[b] and problem.m == 0:
             continue
-        if abs(abs(local_q[a] @ local_q[b]) - 1) < 1e-6:
+        if abs(gram[a][b] - 1) < 1e-6:
             continue  # a repeated root: the same dyad twice (compared where the problem has unit size)
         fb = _pair(dyads[a], dyads[b])
         if fb is None:
@@ -582,7 +585,9 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
         err = errs[ci]
         conf = _configuration(fb, err.points[0], err.angles[0])
         score = err.mean_path_error / size + (err.max_angle_error or 0.0)
-        linkages.append(Linkage((ia, ib), dyad_sets[ia], fb, ci, err, fb.grashof(), conf, float(score), d))
+        linkages.append(_frozen(Linkage, dyads=(ia, ib), orientation_set=dyad_sets[ia], fourbar=fb, circuit=ci,
+                                errors=err, grashof=fb.grashof(), configuration=conf, score=float(score),
+                                defects=d, refined=False))
     linkages = _rank(linkages, problem, frame, notes)
     if not linkages:
         notes.append(f"no linkage: {_plural(len(dyads), 'real dyad')} found, and no two of them assemble "
