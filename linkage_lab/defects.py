@@ -162,6 +162,13 @@ def _turn_phasors(a: np.ndarray, delta: np.ndarray, n: int) -> np.ndarray:
     A full-turn input's angles along one step are evenly spaced, so exp(jφ) is the
     step's first phasor times powers of one rotation r: r^k = (r^q)^i r^m with
     k = q i + m, a few products instead of n sines and cosines (within ~1e-15 of them).
+
+    Examples
+    --------
+    >>> a, delta = np.array([[0.1, 0.7]]), np.array([[0.3, -0.2]])
+    >>> s = a[..., None] + delta[..., None] * np.linspace(0, 1, 24)
+    >>> bool(np.abs(_turn_phasors(a, delta, 24) - np.exp(2j * np.pi * s)).max() < 1e-14)
+    True
     """
     base = np.exp(1j * TWO_PI * a)
     if n == 1:
@@ -290,7 +297,9 @@ def _transmission_extremes(fourbars, cos_phi: np.ndarray, sin_phi: np.ndarray):
     scale (t - K), t = |A - B0|² (RR) or L1 Re A + L2 Im A (PR), so its extremes
     are those of t. Rows of RP outputs are meaningless: μ is not defined there.
     """
-    x0, y0, l, kind, K, scale, floor = (np.array(v) for v in zip(*[_transmission_constants(fb) for fb in fourbars]))
+    constants = [_transmission_constants(fb) for fb in fourbars]
+    x0, y0, l, K, scale, floor = np.array([c[:3] + c[4:] for c in constants]).T
+    kind = np.array([c[3] for c in constants])
     x = cos_phi * l[:, None]
     x += x0[:, None]
     y = sin_phi * l[:, None]
@@ -401,8 +410,8 @@ def _stacked_defects(linkages: list, size: float) -> list[Defects]:
     position_circuits = np.where(on, index[:, None], np.argmin(costs, axis=1))
     s = np.array([errs[ci].parameters for _, ci, errs in linkages]).reshape(-1, N)
     in_order, direction, travel = _loop_orders(s)
-    a, delta, t = _motion_steps(s, in_order, direction)
-    steps = a[..., None] + delta[..., None] * t
+    a, delta, along = _motion_steps(s, in_order, direction)
+    steps = a[..., None] + delta[..., None] * along
     circuits = [fb.circuits()[ci] for fb, ci, _ in linkages]
     rocking = np.array([c.arc is not None for c in circuits])
     dead = _crosses_dead_centre(rocking, steps) if steps.size else np.zeros(len(linkages), dtype=bool)
@@ -415,7 +424,7 @@ def _stacked_defects(linkages: list, size: float) -> list[Defects]:
         X, Y = np.empty(flat.shape), np.empty(flat.shape)
         arc, full = np.flatnonzero(rocking), np.flatnonzero(~rocking)
         if len(full):
-            u = _turn_phasors(a[full], delta[full], len(t)).reshape(len(full), -1)
+            u = _turn_phasors(a[full], delta[full], len(along)).reshape(len(full), -1)
             X[full], Y[full] = u.real, u.imag
         if len(arc):
             phi, arc_sign = CircuitBatch([circuits[i] for i in arc]).parameters(flat[arc])
