@@ -663,11 +663,14 @@ class CircuitBatch:
         X, Y = np.empty((C, count)), np.empty((C, count))
         full = self._full[:, 0]
         if full.any():  # each full-turn linkage once, then its circuits by sign
-            u, sign = self._full_of, self._sign[full]
+            u, rows = self._full_of, np.flatnonzero(full)
             M = _closure_matrix(tuple(c[:, 0] for c in self._full_k))
             xb, xd, yb, yd = _halves(self._full_k[2], *(M @ grid["basis"]).transpose(1, 0, 2))
-            X[full] = xb[u] + sign * xd[u]
-            Y[full] = yb[u] + sign * yd[u]
+            plus = self._sign[rows, 0] > 0  # x = xb + sign xd: each sign's sum once a linkage
+            for sign, pick in ((1, plus), (-1, ~plus)):
+                if pick.any():
+                    X[rows[pick]] = (xb + xd if sign > 0 else xb - xd)[u[pick]]
+                    Y[rows[pick]] = (yb + yd if sign > 0 else yb - yd)[u[pick]]
         arc = self._arc_rows
         if len(arc):  # out on sign +1 for i < m, back on sign -1 at the angle of sample count - i
             phi = self._a_arc + (self._b_arc - self._a_arc) * grid["w"]
