@@ -233,8 +233,9 @@ class FourBar:
         if self.output.type != "RR":
             base = "slider" if self.output.type == "PR" else "inverted slider"
             return f"{base}-{'crank' if self.input_turns_fully() else 'rocker'}"
-        L = self.link_lengths()
-        lengths = list(L.values())
+        inp, out = self.input, self.output  # the lengths of link_lengths(), in its order
+        lengths = [abs(out.fixed_pivot - inp.fixed_pivot), inp.length, abs(out.moving_pivot - inp.moving_pivot),
+                   out.length]
         s, l = min(lengths), max(lengths)
         total = sum(lengths)
         excess = s + l - (total - s - l)
@@ -242,9 +243,7 @@ class FourBar:
             return "change-point"
         if excess > 0:
             return "triple-rocker"
-        shortest = list(L)[lengths.index(s)]
-        return {"ground": "double-crank", "input": "crank-rocker",
-                "coupler": "double-rocker", "output": "rocker-crank"}[shortest]
+        return ("double-crank", "crank-rocker", "double-rocker", "rocker-crank")[lengths.index(s)]
 
 
 def _dyad_closure(kind: str, A, k):
@@ -574,7 +573,9 @@ class CircuitBatch:
         arcs = arcs.reshape(-1, 2)
         self._a, self._b = arcs[:, :1], arcs[:, 1:]
         self._arc_rows = np.flatnonzero(~self._full[:, 0])
-        self._a_arc, self._b_arc = self._a[self._arc_rows], self._b[self._arc_rows]
+        rows = self._arc_rows  # the rocking circuits: a slice where they come last (no gathers then)
+        self._arc = slice(rows[0], None) if len(rows) and rows[0] == len(self.circuits) - len(rows) else rows
+        self._a_arc, self._b_arc = self._a[self._arc], self._b[self._arc]
 
     @cached_property
     def _k(self) -> tuple:
@@ -607,10 +608,10 @@ class CircuitBatch:
         phi = TWO_PI * s
         sign = np.broadcast_to(self._sign, s.shape).copy()
         if len(self._arc_rows):  # the rocking circuits' arcs, as in Circuit.parameters
-            sa = s[..., self._arc_rows, :]
+            sa = s[..., self._arc, :]
             u = np.where(sa < 0.5, 2 * sa, 2 - 2 * sa)
-            phi[..., self._arc_rows, :] = self._a_arc + (self._b_arc - self._a_arc) * (1 - np.cos(np.pi * u)) / 2
-            sign[..., self._arc_rows, :] = np.where(sa < 0.5, 1.0, -1.0)
+            phi[..., self._arc, :] = self._a_arc + (self._b_arc - self._a_arc) * (1 - np.cos(np.pi * u)) / 2
+            sign[..., self._arc, :] = np.where(sa < 0.5, 1.0, -1.0)
         return phi, sign
 
     def at(self, s):
@@ -671,8 +672,8 @@ class CircuitBatch:
                 if pick.any():
                     X[rows[pick]] = (xb + xd if sign > 0 else xb - xd)[u[pick]]
                     Y[rows[pick]] = (yb + yd if sign > 0 else yb - yd)[u[pick]]
-        arc = self._arc_rows
-        if len(arc):  # out on sign +1 for i < m, back on sign -1 at the angle of sample count - i
+        arc = self._arc
+        if len(self._arc_rows):  # out on sign +1 for i < m, back on sign -1 at the angle of sample count - i
             phi = self._a_arc + (self._b_arc - self._a_arc) * grid["w"]
             M = _closure_matrix(tuple(c[arc, 0] for c in self._k))
             basis = np.stack([np.ones_like(phi), np.cos(phi), np.sin(phi)], axis=1)

@@ -113,6 +113,14 @@ def circuit_errors_many(circuits, z, angles, chunk: int = 128) -> list[CircuitEr
             out += circuit_errors_many(circuits[rows], z if z.ndim == 1 else z[rows],
                                        angles if angles.ndim == 1 else angles[rows], chunk)
         return out
+    order = sorted(range(len(circuits)), key=lambda i: circuits[i].arc is not None)
+    if order != list(range(len(circuits))):  # full-turn circuits first: the batch takes the rocking ones as a slice
+        sub = circuit_errors_many([circuits[i] for i in order], z if z.ndim == 1 else z[order],
+                                  angles if angles.ndim == 1 else angles[order], chunk)
+        out = [None] * len(circuits)
+        for i, e in zip(order, sub):
+            out[i] = e
+        return out
     batch = CircuitBatch(circuits)
     s = batch.nearest(z)
     point, zeta = batch.at(s)
