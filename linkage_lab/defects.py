@@ -283,7 +283,7 @@ def _transmission_constants(fb: FourBar) -> tuple:
             d, K, den, short = A0, -out.line[2], c * abs(complex(*out.line[:2])), c
         else:
             d, K, den, short = A0, 0.0, 0.0, 0.0
-        floor = 1e-15 * size / short if short > 0 else np.inf
+        floor = 1e-14 * size / short if short > 0 else np.inf
         fb._cache["transmission"] = (d.real, d.imag, l, out.type, K, -1.0 / den if den > 0 else 0.0, floor)
     return fb._cache["transmission"]
 
@@ -317,7 +317,7 @@ def _transmission_extremes(fourbars, cos_phi: np.ndarray, sin_phi: np.ndarray):
     hi, lo = np.clip(scale * (t_min - K), -1.0, 1.0), np.clip(scale * (t_max - K), -1.0, 1.0)
     # cos φ, sin φ within a few 1e-16 (:func:`_turn_phasors`), t and K in units of their size
     size = np.abs(K) + np.maximum(np.abs(t_min), np.abs(t_max)) + l * (np.abs(x0) + np.abs(y0) + l)
-    return hi, lo, 1e-14 * size * np.abs(scale) + floor
+    return hi, lo, 3e-14 * size * np.abs(scale) + floor
 
 
 def linkage_defects(fourbar: FourBar, circuit_index: int, circuit_errors: list[CircuitErrors],
