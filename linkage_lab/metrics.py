@@ -142,7 +142,8 @@ def circuit_errors_many(circuits, z, angles, chunk: int = 128) -> list[CircuitEr
         pp = np.broadcast_to(pose, path.shape)
         zr = np.atleast_2d(z)  # "exact" relative to the positions' spread: the same at every scale
         size = np.sqrt(np.mean(np.abs(zr - zr.mean(axis=-1, keepdims=True)) ** 2, axis=-1, keepdims=True))
-        tie = pp & (path <= 1e-9 * size + 1e-12 * np.abs(zz)) & (np.abs(np.nan_to_num(diff)) > 1e-9)
+        tie = path <= 1e-9 * size + 1e-12 * np.abs(zz)
+        tie = tie & pp & (np.abs(np.nan_to_num(diff)) > 1e-9) if tie.any() else tie
         for i in np.flatnonzero(tie.any(axis=1)):
             out[i] = _single_circuit_errors(circuits[i], zz[i], angles if angles.ndim == 1 else angles[i])
     return out
