@@ -164,3 +164,40 @@ def test_stacked_defects_equal_one_linkage_at_a_time(examples_dir):
     assert stacked == [linkage_defects(f, k, errs, 1.0) for f, k, errs in items]
     rp = [d for (f, _, _), d in zip(items, stacked) if f is fb]
     assert rp and all(d.transmission_angle is None and d.defect_free for d in rp[:1])
+
+
+def test_transmission_angle_ranges_are_those_from_the_pivots():
+    """The stacked defects take μ's range by the law of cosines from the input angle alone, and from
+    the pivots (as transmission_angles does) only near 0 or π or past a dead centre: the same ranges."""
+    from linkage_lab.defects import _motion, _loop_orders
+
+    rng = np.random.default_rng(11)
+    fourbars = [example1_mechanism(), fourbar_from_points((0, 0), (0, 1.2), (1, 0), (1.0, 1.4), (0.5, 2.0))]
+    rr = fourbars[0]
+    B = rr.pivots(np.array([0.0]), 1)["moving"][1][0]
+    fourbars.append(FourBar(rr.input, Dyad("PR", None, moving_pivot=rr.output.moving_pivot,
+                                           line=(0.6, 0.8, -0.6 * B.real - 0.8 * B.imag))))
+    items = []
+    for fb in fourbars:
+        for k, c in enumerate(fb.circuits()):
+            for _ in range(4):
+                point, zeta = c.at(np.sort(rng.uniform(0, 1, 6)))
+                errs = [circuit_errors(q, point, zeta) for q in fb.circuits()]
+                items.append((fb, k, errs))
+    for (fb, k, errs), d in zip(items, linkage_defects_many(items, 1.0)):
+        s = errs[k].parameters[None, :]
+        in_order, direction, _ = _loop_orders(s)
+        steps = _motion(s, in_order, direction).reshape(-1)
+        mu = transmission_angles(fb, fb.circuits()[k], steps, d.driver or "input")
+        assert d.transmission_angle == pytest.approx((mu.min(), mu.max()), abs=1e-10)
+
+
+def test_unwrap_is_numpys_to_the_last_bit():
+    from linkage_lab.defects import _unwrap
+
+    rng = np.random.default_rng(0)
+    for k in range(50):
+        p = np.angle(np.exp(1j * np.cumsum(rng.normal(0, [0.1, 1, 3, 5][k % 4], (6, 40)), axis=1)))
+        p[1, 3] = np.nan if k % 7 == 0 else p[1, 3]
+        p[2, 4] = p[2, 3] + np.pi if k % 5 == 0 else p[2, 4]
+        assert np.array_equal(np.diff(_unwrap(p), axis=1), np.diff(np.unwrap(p, axis=1), axis=1), equal_nan=True)
