@@ -135,14 +135,24 @@ class BatchResult:
                                     complex(self.moving_pivot[i, s, k]), float(self.length[i, s, k]))))
         return out
 
-    def evaluate(self) -> "BatchEvaluation":
+    def evaluate(self, defects: bool = False) -> "BatchEvaluation":
         """Pair the dyads into four-bars and score every circuit, as ``synthesize`` does.
 
         All circuits of all problems are traced and scored in one stacked
         computation (:func:`~linkage_lab.fourbar.trace_circuits`,
         :func:`~linkage_lab.metrics.circuit_errors_many`).
+
+        Parameters
+        ----------
+        defects : bool
+            Also find every linkage's circuit, branch and order defects
+            (:func:`~linkage_lab.defects.linkage_defects_many`, one stacked
+            computation) and rank defect-free linkages first, as ``synthesize``
+            does; its best linkage is then the batch's. By default linkages are
+            ranked by score alone, which is faster (no motion between positions
+            is simulated).
         """
-        return _evaluate(self)
+        return _evaluate(self, defects)
 
 
 @dataclass
@@ -156,12 +166,16 @@ class BatchEvaluation:
     linkages : list of list
         Per problem, (dyad a, dyad b, circuit, CircuitErrors, score) of every linkage, best first;
         dyads are indices into :meth:`BatchResult.dyads`.
+    defects : list of list, or None
+        Per problem, the :class:`~linkage_lab.defects.Defects` of each linkage of ``linkages``
+        (same order), with ``evaluate(defects=True)``; None otherwise.
     """
 
     mean_path_error: np.ndarray
     max_angle_error: np.ndarray
     score: np.ndarray
     linkages: list
+    defects: list | None = None
 
 
 # -- stacked linear algebra ---------------------------------------------------------------
@@ -464,7 +478,8 @@ def solve_batch(z, angles, senses=("ccw", "cw"), chunk: int = CHUNK) -> BatchRes
 
 
 # -- pairing and scoring --------------------------------------------------------------------------
-def _evaluate(result: BatchResult) -> BatchEvaluation:
+def _evaluate(result: BatchResult, defects: bool = False) -> BatchEvaluation:
+    from .defects import linkage_defects_many
     from .fourbar import FourBar, trace_circuits
     from .metrics import circuit_errors_many
 
@@ -495,17 +510,27 @@ def _evaluate(result: BatchResult) -> BatchEvaluation:
     center = result.z.mean(axis=1)
     size = np.sqrt(np.mean(np.abs(result.z - center[:, None]) ** 2, axis=1))
     size = np.where(size > 0, size, 1.0)
+    found = [None] * len(rows)
+    if defects and rows:
+        # each linkage with the errors on every circuit of its four-bar, as synthesize() passes them
+        own, start = [], 0
+        for (_, _, _, fb), circuits in zip(candidates, traced):
+            own += [(fb, ci, errs[start:start + len(circuits)]) for ci in range(len(circuits))]
+            start += len(circuits)
+        found = linkage_defects_many(own, size[owner])
     per_problem = [[] for _ in range(B)]
-    for (i, ia, ib, ci, _), e in zip(rows, errs):
-        per_problem[i].append((ia, ib, ci, e, float(e.mean_path_error / size[i] + (e.max_angle_error or 0.0))))
+    for (i, ia, ib, ci, _), e, d in zip(rows, errs, found):
+        per_problem[i].append((ia, ib, ci, e, float(e.mean_path_error / size[i] + (e.max_angle_error or 0.0)), d))
     mean = np.full(B, np.nan)
     angle = np.full(B, np.nan)
     score = np.full(B, np.nan)
     for i, items in enumerate(per_problem):
-        items.sort(key=lambda t: t[4])
+        # defect-free first where defects were found (synthesize's rank_key), then by score
+        items.sort(key=lambda t: (t[5] is not None and not t[5].defect_free, t[4]))
         if items:
             mean[i] = items[0][3].mean_path_error
             mx = items[0][3].max_angle_error
             angle[i] = np.nan if mx is None else mx
             score[i] = items[0][4]
-    return BatchEvaluation(mean, angle, score, per_problem)
+    return BatchEvaluation(mean, angle, score, [[t[:5] for t in items] for items in per_problem],
+                           [[t[5] for t in items] for items in per_problem] if defects else None)

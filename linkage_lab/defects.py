@@ -353,7 +353,7 @@ def linkage_defects(fourbar: FourBar, circuit_index: int, circuit_errors: list[C
     return linkage_defects_many([(fourbar, circuit_index, circuit_errors)], size)[0]
 
 
-def linkage_defects_many(linkages, size: float) -> list[Defects]:
+def linkage_defects_many(linkages, size) -> list[Defects]:
     """:func:`linkage_defects` of many linkages at once, in stacked arrays.
 
     Parameters
@@ -361,8 +361,9 @@ def linkage_defects_many(linkages, size: float) -> list[Defects]:
     linkages : sequence of (FourBar, int, list of CircuitErrors)
         Each linkage's four-bar, the index of the circuit it is scored on, and the
         errors on every one of its circuits (the arguments of :func:`linkage_defects`).
-    size : float
-        The positions' size (RMS radius).
+    size : float or sequence of float
+        The positions' size (RMS radius); one per linkage where they belong to
+        different problems (as in :meth:`linkage_lab.batch.BatchResult.evaluate`).
 
     Examples
     --------
@@ -375,30 +376,34 @@ def linkage_defects_many(linkages, size: float) -> list[Defects]:
     [(0, 0, 0, 0), (0, 0, 0, 0)]
     """
     linkages = list(linkages)
+    sizes = np.broadcast_to(np.asarray(size, dtype=float), (len(linkages),))
     rows: dict[int, list[int]] = {}  # linkages by number of positions: each group is one stack
     for i, (_, ci, errs) in enumerate(linkages):
         rows.setdefault(len(errs[ci].parameters), []).append(i)
     out: list[Defects] = [None] * len(linkages)  # type: ignore[list-item]
     for group in rows.values():
-        for i, d in zip(group, _stacked_defects([linkages[i] for i in group], size)):
+        for i, d in zip(group, _stacked_defects([linkages[i] for i in group], sizes[group])):
             out[i] = d
     return out
 
 
-def _stacked_defects(linkages: list, size: float) -> list[Defects]:
-    """:func:`linkage_defects_many` of linkages with the same number of positions."""
+def _stacked_defects(linkages: list, sizes: np.ndarray) -> list[Defects]:
+    """:func:`linkage_defects_many` of linkages with the same number of positions (``sizes``: one each)."""
     fourbars = [fb for fb, _, _ in linkages]
     index = np.array([ci for _, ci, _ in linkages])
     # the cost of each position on each circuit, one row per distinct CircuitErrors (+ a row of inf)
     rows: dict[int, int] = {}
     errors: list[CircuitErrors] = []
+    error_sizes: list[float] = []
     table = []
-    for _, _, errs in linkages:
+    for (_, _, errs), size in zip(linkages, sizes):
         table.append([rows.setdefault(id(e), len(rows)) for e in errs])
         if len(rows) > len(errors):
-            errors += [e for e in errs if rows[id(e)] >= len(errors)]
+            new = [e for e in errs if rows[id(e)] >= len(errors)]
+            errors += new
+            error_sizes += [size] * len(new)
     N = len(errors[0].parameters)
-    cost = np.vstack([np.array([e.path_errors for e in errors]).reshape(-1, N) / size
+    cost = np.vstack([np.array([e.path_errors for e in errors]).reshape(-1, N) / np.array(error_sizes)[:, None]
                       + np.nan_to_num(np.abs(np.array([e.angle_errors for e in errors]).reshape(-1, N))),
                       np.full((1, N), np.inf)])
     width = max(len(t) for t in table)

@@ -52,6 +52,25 @@ def test_batch_evaluation_gives_the_best_linkage_of_synthesize(shape):
         assert len(ev.linkages[i]) == len(synthesize(p).linkages)
 
 
+@pytest.mark.parametrize("shape", [(5, 0), (5, 7)])
+def test_batch_evaluation_with_defects_gives_the_best_linkage_of_synthesize(shape):
+    cases = problems(*shape, 6, seed=11, noise=0.02)
+    ev = solve_batch(*stack_problems([p for _, p in cases])).evaluate(defects=True)
+    differs = 0  # problems where ranking by defects changes the best linkage
+    for i, (_, p) in enumerate(cases):
+        result = synthesize(p)
+        if result.best is None:
+            assert np.isnan(ev.score[i])
+            continue
+        assert ev.mean_path_error[i] == pytest.approx(result.best.mean_path_error, abs=1e-9)
+        assert ev.max_angle_error[i] == pytest.approx(result.best.max_angle_error, abs=1e-9)
+        assert ev.defects[i][0].defect_free == result.best.defects.defect_free
+        assert sum(d.defect_free for d in ev.defects[i]) == sum(l.defects.defect_free for l in result.linkages)
+        differs += result.best is not min(result.linkages, key=lambda l: l.score)
+    if shape == (5, 7):
+        assert differs > 0  # the noisy mixed problems are where defects change the ranking
+
+
 def test_exact_poses_of_simulated_mechanisms_give_back_both_dyads():
     cases = problems(5, 0, 200, seed=2019)
     result = solve_batch(*stack_problems([p for _, p in cases]))
