@@ -484,13 +484,16 @@ def _max_last(a: np.ndarray) -> np.ndarray:
     return m
 
 
-def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 24) -> np.ndarray:
+def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 24, bounds: bool = False):
     """Index of the sample X + jY (curves, count) nearest to each point of ``z`` (curves, N): (curves, N).
 
     The same as ``argmin |point[:, None, :] - z[None, :, None]|`` (first index on
     ties), found without computing every distance: the samples are grouped in
     blocks of ``block``, each bounded by a circle about its middle sample, and
     only blocks whose circle comes as close as the nearest middle sample are searched.
+    With ``bounds``, also the blocks' circles: distances D (curves, N, blocks) of
+    their middle samples and radii r (curves, blocks); None, None where count is
+    not a multiple of ``block``.
     """
     C, count = X.shape
     N = z.shape[-1]
@@ -498,7 +501,8 @@ def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 2
     if count % block:
         dx = X[:, None, :] - zx[:, :, None]
         dy = Y[:, None, :] - zy[:, :, None]
-        return np.argmin(dx * dx + dy * dy, axis=2)
+        index = np.argmin(dx * dx + dy * dy, axis=2)
+        return (index, None, None) if bounds else index
     nb = count // block
     Xb, Yb = X.reshape(C, nb, block), Y.reshape(C, nb, block)
     cx, cy = Xb[:, :, block // 2], Yb[:, :, block // 2]  # each block's middle sample
@@ -527,7 +531,52 @@ def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 2
     starts = np.cumsum(sizes) - sizes
     best = np.minimum.reduceat(dmin, starts)
     index = np.where(dmin == np.repeat(best, sizes), bi * block + k, count)
-    return np.minimum.reduceat(index, starts).reshape(C, N)
+    index = np.minimum.reduceat(index, starts).reshape(C, N)
+    return (index, D, r) if bounds else index
+
+
+def _other_passes(X: np.ndarray, Y: np.ndarray, z: np.ndarray, index: np.ndarray, reach: np.ndarray,
+                  D: np.ndarray, r: np.ndarray, block: int = 24) -> np.ndarray:
+    """For each point of ``z`` (curves, N), a sample of another pass of the curve that could come
+    nearer than ``reach`` (curves, N), the distance found from the nearest sample ``index``;
+    -1 where there is none.
+
+    The samples X + jY (curves, count) are taken in blocks of ``block``. A block of
+    radius r about its middle sample at distance D holds no sample nearer than D - r;
+    in the blocks that pass that test, a curve point between two samples lies within
+    about half their chord of one of them, so a sample at distance d with chords c to
+    its neighbours bounds the curve near it by d - max(c) / 2 (with a margin for the
+    arc's bulge). Blocks next to the nearest sample's block are the same pass. D and
+    r are the blocks' circles from :func:`_nearest_samples` (None: no blocks, no search).
+    """
+    C, count = X.shape
+    N = z.shape[-1]
+    out = np.full((C, N), -1)
+    if D is None or count < 4 * block:
+        return out
+    nb = count // block
+    gap = np.abs((np.arange(nb) - (index // block)[..., None] + nb // 2) % nb - nb // 2)  # blocks apart, cyclic
+    c, n, b = np.nonzero((D - r[:, None, :] < reach[..., None]) & (gap > 1))
+    if not len(c):
+        return out
+    # chords to both neighbours of every sample of the candidate blocks (cyclic in s)
+    j = (b * block)[:, None] + np.arange(-1, block + 1)
+    px, py = X[c[:, None], j % count], Y[c[:, None], j % count]
+    chord = np.hypot(np.diff(px, axis=1), np.diff(py, axis=1))
+    half = 0.6 * np.maximum(chord[:, 1:], chord[:, :-1])  # half a chord, and a margin for the bulge
+    d = np.hypot(px[:, 1:-1] - z.real[c, n][:, None], py[:, 1:-1] - z.imag[c, n][:, None]) - half
+    k = np.argmin(d, axis=1)
+    dk = d[np.arange(len(k)), k]
+    keep = dk < reach[c, n]
+    if not keep.any():
+        return out
+    c, n, b, k, dk = c[keep], n[keep], b[keep], k[keep], dk[keep]
+    order = np.lexsort((dk, n, c))  # per (curve, point), the most promising candidate first
+    c, n, b, k = c[order], n[order], b[order], k[order]
+    first = np.ones(len(c), dtype=bool)
+    first[1:] = (c[1:] != c[:-1]) | (n[1:] != n[:-1])
+    out[c[first], n[first]] = b[first] * block + k[first]
+    return out
 
 
 _GRIDS: dict = {}
@@ -689,6 +738,11 @@ class CircuitBatch:
 
         The same search as :meth:`Circuit.nearest`, on all circuits at once; ``z``
         is one set of points (N,) for every circuit, or one per circuit (circuits, N).
+        Newton's method refines the nearest of ``count`` samples; where the curve
+        passes a point twice and its samples are sparse on the nearer pass, the
+        nearest sample can lie on the farther one, so the best sample of any other
+        stretch of the curve that could come nearer (:func:`_other_passes`) is refined
+        too and the nearer of the two kept.
         """
         z = np.atleast_1d(np.asarray(z, dtype=complex))
         C = len(self.circuits)
@@ -696,11 +750,33 @@ class CircuitBatch:
             return np.zeros((0, z.shape[-1]))
         z = np.broadcast_to(z, (C, z.shape[-1]))  # one set of points for all, or one per circuit
         s = np.arange(count) / count
-        si = s[_nearest_samples(*self._sample_points(count), z)]
+        X, Y = self._sample_points(count)
+        index, D, r = _nearest_samples(X, Y, z, bounds=True)
+        si, reach = self._newton(s[index], z, count, newton_steps)
+        other = _other_passes(X, Y, z, index, reach, D, r)
+        rows = np.flatnonzero((other >= 0).any(axis=1))
+        if len(rows):
+            sub = CircuitBatch([self.circuits[r] for r in rows])
+            so, _ = sub._newton(s[np.maximum(other[rows], 0)], z[rows], count, newton_steps)
+            d_own = np.abs(sub.at(si[rows])[0] - z[rows])
+            d_other = np.abs(sub.at(so)[0] - z[rows])
+            # the other pass only where it is nearer by more than rounding (the same minimum keeps its bits)
+            better = (other[rows] >= 0) & (d_other < d_own - 1e-12 * (1 + np.abs(z[rows])))
+            si[rows] = np.where(better, so, si[rows])
+        return si
+
+    def _newton(self, si: np.ndarray, z: np.ndarray, count: int, steps: int):
+        """Newton's method on |P(s) - z|² from the samples si (circuits, points), within a sample each way.
+
+        Returns the loop parameters and the distances at the last iterate but one
+        (an upper bound of the distance, within rounding, that costs no evaluation).
+        """
         h = 0.05 / count
         lo, hi = si - 1.0 / count, si + 1.0 / count
         zx, zy = z.real, z.imag
-        for _ in range(newton_steps):
+        if steps < 1:
+            return frac(si), np.abs(self.at(si)[0] - z)
+        for _ in range(steps):
             phi, sign = self.parameters(np.stack([si, si + h, si - h]))
             (x0, xp, xm), (y0, yp, ym) = _points(self._k, np.cos(phi), np.sin(phi), sign)
             d1x, d1y = (xp - xm) / (2 * h), (yp - ym) / (2 * h)
@@ -714,4 +790,4 @@ class CircuitBatch:
             si = new
             if moved <= 1e-7:  # quadratic convergence: the next step would move s by ~1e-12
                 break
-        return frac(si)
+        return frac(si), np.hypot(rx, ry)

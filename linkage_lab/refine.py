@@ -561,7 +561,7 @@ def levenberg_marquardt(fun, jac, x, max_nfev: int, xtol: float = 1e-13, ftol: f
             small = step_norm <= xtol * (xnorm + xtol)
             if actual > 0:
                 rho = actual / max(predicted, 1e-300)
-                lam, nu = lam * max(1 / 3, 1 - (2 * rho - 1) ** 3), 2.0
+                lam, nu = lam * max(1 / 3, 1 - (2 * min(rho, 1e3) - 1) ** 3), 2.0  # (ρ capped: no overflow)
                 x, r = x_new, r_new
                 done = small or (actual <= ftol * ss and predicted <= ftol * ss and rho <= 2)
                 ss = ss_new

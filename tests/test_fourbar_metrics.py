@@ -87,3 +87,31 @@ def test_nearest_configuration_is_on_the_curve():
 
 def test_wrap_angle():
     assert wrap_angle(np.array([np.pi + 0.1, -np.pi - 0.1, 0.3])) == pytest.approx([-np.pi + 0.1, np.pi - 0.1, 0.3])
+
+
+def test_nearest_points_are_the_nearest_of_a_dense_trace():
+    """CircuitBatch.nearest against brute force on 600 circuits x 12 points near their curves.
+
+    With seed 7, one of the 7,200 points lies where the curve passes twice and the nearest
+    of 720 samples is on the farther pass; refining the other pass too finds the nearer one.
+    """
+    from linkage_lab.fourbar import CircuitBatch
+    from linkage_lab.mechanisms import random_grashof_fourbar
+
+    rng = np.random.default_rng(7)
+    circuits, zs = [], []
+    for _ in range(300):
+        for c in random_grashof_fourbar(rng).circuits():
+            _, P, _ = c.sample(720)
+            spread = np.abs(P - P.mean()).mean()
+            circuits.append(c)
+            zs.append(P[rng.integers(0, 720, 12)] + (rng.normal(size=12) + 1j * rng.normal(size=12)) * 0.1 * spread)
+    zs = np.array(zs)
+    batch = CircuitBatch(circuits)
+    found = np.abs(batch.at(batch.nearest(zs))[0] - zs)
+    for c, z, d in zip(circuits, zs, found):
+        _, dense, _ = c.sample(40000)
+        spacing = np.abs(np.diff(dense)).max()
+        truth = np.abs(dense[None, :] - z[:, None]).min(axis=1)
+        assert np.all(d <= truth + spacing**2 + 1e-9)
+        assert np.all(d >= truth - spacing)  # a point of the curve: never nearer than the curve allows

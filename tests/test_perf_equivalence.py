@@ -40,13 +40,28 @@ def test_synthesis_matches_the_reference(name):
     key = lambda l: (tuple(l["dyads"]), l["circuit"])
     ref_l, new_l = {key(l): l for l in ref["linkages"]}, {key(l): l for l in new["linkages"]}
     assert set(new_l) == set(ref_l)
+    nearer = 0  # positions met nearer than in the reference: another pass of the curve (below)
     for k, r in ref_l.items():
         n = new_l[k]
         assert n["grashof"] == r["grashof"]
-        np.testing.assert_allclose(n["path_errors"], r["path_errors"], atol=1e-9)
+        new_pe, ref_pe = np.array(n["path_errors"]), np.array(r["path_errors"])
+        # the nearest-point search now also refines the best sample of another pass of the curve
+        # (fourbar._other_passes): a path error may only drop, and then to the true distance
+        # (tests/test_robustness.py::test_nearest_configuration_is_the_global_one)
+        closer = new_pe < ref_pe - 1e-9
+        np.testing.assert_allclose(new_pe[~closer], ref_pe[~closer], atol=1e-9)
+        nearer += int(closer.sum())
+        if closer.any():
+            continue
         assert n["mean_path_error"] == pytest.approx(r["mean_path_error"], abs=1e-9)
         if r["max_angle_error"] is not None:
             assert n["max_angle_error"] == pytest.approx(r["max_angle_error"], abs=1e-9)
+    total = sum(len(l["path_errors"]) for l in ref["linkages"])
+    assert nearer <= max(1, total // 100), f"{nearer} of {total} positions moved"
     # the best linkage is the same one, up to ties within 1e-9 in the score (by score alone:
     # synthesize ranks defect-free linkages first, which the reference predates)
-    assert min(l["score"] for l in new["linkages"]) == pytest.approx(ref["linkages"][0]["score"], abs=1e-9)
+    best = min(l["score"] for l in new["linkages"])
+    if nearer:
+        assert best <= ref["linkages"][0]["score"] + 1e-9
+    else:
+        assert best == pytest.approx(ref["linkages"][0]["score"], abs=1e-9)

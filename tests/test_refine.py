@@ -305,18 +305,20 @@ def test_refined_pure_path_linkages_are_sane_and_in_input_order(seed, k):
         assert abs(extent(best.fourbar) - extent(fb)) < 1e-6 * d
 
 
-@pytest.mark.parametrize("seed, k", [(99, 9), (2024, 13)])
-def test_poor_pure_path_linkages_get_the_fallback(seed, k):
-    """Seeded (0, 12) problems whose best refined linkage ended at 1.2e-2 and 4.3e-3 diagonals (scores 0.032 and
-    0.012, under the old PATH_POOR 0.05): the fallback over every candidate and set finds the sampled mechanism."""
-    from linkage_lab.refine import PATH_POOR
+@pytest.mark.parametrize("seed, k, exact", [(2024, 13, 1e-9), (7, 2, 1e-6)])
+def test_poor_pure_path_linkages_get_the_fallback(seed, k, exact, monkeypatch):
+    """Seeded (0, 12) problems whose best refined linkage ends at 4.3e-3 and 6.0e-3 diagonals (scores 0.012
+    and 0.017) without the fallback over every candidate and set: with it, the sampled mechanism is found."""
+    import linkage_lab.refine as refine
 
-    assert PATH_POOR <= 0.012
+    assert refine.PATH_POOR <= 0.012
     fb, p = list(random_problems(0, 12, k + 1, np.random.default_rng(seed)))[k]
-    best = synthesize(p, refine=True).best
     d = diagonal(p.z)
-    assert best.mean_path_error < 1e-9 * d
+    best = synthesize(p, refine=True).best
+    assert best.mean_path_error < exact * d
     assert best.defects.in_order and extent(best.fourbar) <= 10 * d
+    monkeypatch.setattr(refine, "PATH_POOR", np.inf)  # no fallback
+    assert synthesize(p, refine=True).best.mean_path_error > 1e-3 * d
 
 
 def test_refinement_is_reproducible():

@@ -548,9 +548,10 @@ def test_batch_api_validates_its_arrays(change, words):
         stack_problems([bad])
 
 
-@pytest.mark.xfail(strict=True, reason="known: Circuit.nearest refines only the best of 720 samples; where the "
-                   "curve passes a position twice, a coarse sample can pick the farther pass (here 0.0115 for 0.0062)")
 def test_nearest_configuration_is_the_global_one():
+    # the curve passes a position twice and its samples are sparse on the nearer pass: the nearest of
+    # 720 samples lies on the farther one (0.0115 where the true distance is 0.0062); the search
+    # refines the best sample of the other pass too (fourbar._other_passes)
     rng = np.random.default_rng(1570437)
     p = sample_problem(random_grashof_fourbar(rng), 3, 5, rng)
     result = synthesize(p)
