@@ -64,11 +64,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
 import numpy as np
 from scipy.linalg.lapack import dposv
 
-from .defects import linkage_defects
+from .defects import linkage_defects, linkage_defects_many
 from .dyads import Dyad, q_from_dyad
 from .fourbar import FourBar, trace_circuits
 from .metrics import circuit_errors_many, wrap_angle
@@ -88,6 +89,8 @@ PATH_FINALISTS = 64  # the same for pure path synthesis (every start)
 FALLBACK_FINALISTS = 4  # the same for the defect-free fallback over every candidate and set
 RACE_FACTOR = 10.0  # a start whose cost after screening exceeds the best's this many times is dropped
 POLISH_COUNT = 1  # best linkages refitted to the mean distance
+POLISH_NFEV = 30  # evaluations of each reweighted round of the polish, with poses
+POLISH_ALGEBRAIC = True  # with poses, whether an algebraic best linkage is refined and polished too
 REPARAMETRIZE_ROUNDS = 1  # re-solves at the crank angles before the first refinement
 PATH_REPARAMETRIZE_ROUNDS = 4  # the same for pure path synthesis
 ALT_CANDIDATES = 2  # candidates refined in each round of the alternation of pure path synthesis
@@ -290,6 +293,35 @@ def _constrained(point: complex, constraints, kind: str) -> _Affine:
     return a
 
 
+@lru_cache(maxsize=64)
+def _columns(bases: tuple, crank_free: bool, N: int, sense: int):
+    """M, the lower bounds of x and pinv(M) of :class:`_Model` (read-only): one column per unknown."""
+    columns: list[np.ndarray] = []
+    lower: list[float] = []
+
+    def column(entries: dict, low=-np.inf):
+        col = np.zeros(10 + N)
+        for k, v in entries.items():
+            col[k] = v
+        columns.append(col)
+        lower.append(low)
+
+    for row, basis in zip((0, 3, 5, 7), bases):
+        for b in basis:
+            column({row: b.real, row + 1: b.imag})
+    if crank_free:
+        column({2: 1.0}, 0.0)
+        column({10 + k: 1.0 for k in range(N)})  # φ_1 moves every angle
+    column({9: 1.0}, 0.0)
+    for k in range(1, N):  # the step δ_k from φ_(k-1) to φ_k, along the sense
+        column({10 + j: float(sense) for j in range(k, N)}, 0.0)
+    M = np.array(columns).T.reshape(10 + N, -1)
+    out = (M, np.array(lower), np.linalg.pinv(M))
+    for a in out:
+        a.setflags(write=False)
+    return out
+
+
 class _Model:
     """The unknowns x of a RR-RR four-bar meeting N positions.
 
@@ -310,37 +342,23 @@ class _Model:
                   (3, _Affine(-1 / mic.z1, ()) if mic.z1 is not None else _constrained(i.moving_pivot, mocs, "moving")),
                   (5, _constrained(o.fixed_pivot, mocs, "fixed")),
                   (7, _constrained(o.moving_pivot, mocs, "moving"))]
-        columns: list[np.ndarray] = []
         c0 = np.zeros(10 + N)
-        lower: list[float] = []
-
-        def column(entries: dict, low=-np.inf):
-            col = np.zeros(10 + N)
-            for k, v in entries.items():
-                col[k] = v
-            columns.append(col)
-            lower.append(low)
-
         for row, a in pivots:
             c0[row], c0[row + 1] = a.base.real, a.base.imag
-            for b in a.basis:
-                column({row: b.real, row + 1: b.imag})
-        if mic.z3 is None:
-            column({2: 1.0}, 0.0)
-            column({10 + k: 1.0 for k in range(N)})  # φ_1 moves every angle
-        else:
+        if mic.z3 is not None:
             c0[2] = abs(mic.z3)
             c0[10:] = float(np.angle(-mic.z3))
-        column({9: 1.0}, 0.0)
-        for k in range(1, N):  # the step δ_k from φ_(k-1) to φ_k, along the sense
-            column({10 + j: float(sense) for j in range(k, N)}, 0.0)
-        self.c0, self.M = c0, np.array(columns).T.reshape(10 + N, -1)
-        self.lower = np.array(lower)
+        # M and the bounds depend on the constraints only (the bases, not where the pivots are)
+        self.M, self.lower, pinv = _columns(tuple(a.basis for _, a in pivots), mic.z3 is None, N, sense)
+        self.c0 = c0
         start = np.concatenate([[i.fixed_pivot.real, i.fixed_pivot.imag, i.length, i.moving_pivot.real,
                                  i.moving_pivot.imag, o.fixed_pivot.real, o.fixed_pivot.imag, o.moving_pivot.real,
                                  o.moving_pivot.imag, o.length],
                                 phi[0] + sense * np.concatenate([[0.0], np.cumsum(np.maximum(sense * np.diff(phi), 0))])])
-        x0, *_ = np.linalg.lstsq(self.M, start - c0, rcond=None)
+        if problem.m:  # the least-squares solution by the cached pseudo-inverse
+            x0 = pinv @ (start - c0)
+        else:  # pure path synthesis: lstsq, as its (chaotic) refinement was tuned with
+            x0, *_ = np.linalg.lstsq(self.M, start - c0, rcond=None)
         self.x0 = np.maximum(x0, self.lower)
 
     def full(self, x) -> np.ndarray:
@@ -370,6 +388,9 @@ class _Residuals:
     """
 
     BETWEEN = np.array([0.25, 0.5, 0.75])
+    # derivatives of c = b_m - a_m and of a_m by the ten link entries (and θ, column 10)
+    DC = np.array([0, 0, 0, -1, -1j, 0, 0, 1, 1j, 0, 0], dtype=complex)
+    DAM = np.array([0, 0, 0, 1, 1j, 0, 0, 0, 0, 0, 0], dtype=complex)
 
     def __init__(self, problem: Problem, size: float, sign: int, sense: int):
         z = problem.z
@@ -379,9 +400,7 @@ class _Residuals:
         self.angles = problem.angles[self.pose]
         self.weights = np.ones(N)
         self._last = None  # (f, closure at f) of the last evaluation
-        # derivatives of c = b_m - a_m and of a_m by the ten link entries (and θ, column 10)
-        self._dc = np.array([0, 0, 0, -1, -1j, 0, 0, 1, 1j, 0, 0], dtype=complex)
-        self._dam = np.array([0, 0, 0, 1, 1j, 0, 0, 0, 0, 0, 0], dtype=complex)
+        self._dc, self._dam = self.DC, self.DAM
         # the evaluation angles θ = Θ φ: the φ_i, then three between each φ_k and φ_(k+1)
         u = self.BETWEEN
         theta = np.zeros((N + 3 * (N - 1), N))
@@ -573,6 +592,229 @@ def levenberg_marquardt(fun, jac, x, max_nfev: int, xtol: float = 1e-13, ftol: f
                 return x, r, True  # no step that helps is left above the tolerances
             lam, nu = lam * nu, 2 * nu
     return x, r, False
+
+
+class _Stack:
+    """The residuals and Jacobians of :class:`_Residuals` for K fits of one problem at once (rows of x).
+
+    The fits share the positions, poses and evaluation angles Θ; each has its own
+    model (c0, M: the sense enters M), assembly sign, order-step matrix and IRLS
+    weights. The arithmetic is :class:`_Residuals`' with a leading axis of fits,
+    every evaluation angle differentiated (the assembly rows are masked), so that
+    one numpy call serves every fit: the per-call overhead, not the flops, is the
+    cost at these sizes (12 positions, 22 unknowns).
+    """
+
+    def __init__(self, fits):
+        res = fits[0].res
+        self.fits = fits
+        self.N, self.size, self.z, self.pose, self.angles = res.N, res.size, res.z, res.pose, res.angles
+        self.theta, self.theta_rows = res.theta, res.theta_rows
+        self.c0 = np.array([f.model.c0 for f in fits])
+        self.M = np.array([f.model.M for f in fits])
+        self.sign = np.array([float(f.res.sign) for f in fits])
+        self.step = np.array([f.res.step for f in fits])
+        self.weights = np.array([f.res.weights for f in fits])
+        self._last = None  # (rows, x, closure) of the last residual evaluation
+
+    def _closure(self, rows, x):
+        f = self.c0[rows] + (self.M[rows] @ x[:, :, None])[:, :, 0]
+        A0, am = (f[:, 0] + 1j * f[:, 1])[:, None], (f[:, 3] + 1j * f[:, 4])[:, None]
+        B0, bm = (f[:, 5] + 1j * f[:, 6])[:, None], (f[:, 7] + 1j * f[:, 8])[:, None]
+        la, lb = f[:, 2:3], f[:, 9:10]
+        e = np.exp(1j * (f[:, 10:] @ self.theta.T))  # (K, T)
+        A = A0 + la * e
+        c = bm - am
+        w = A - B0
+        K = np.conj(w) * c
+        E, F = 2 * K.real, -2 * K.imag
+        G = lb * lb - (w.real ** 2 + w.imag ** 2) - (c.real ** 2 + c.imag ** 2)
+        R = np.hypot(E, F)
+        ratio = G / np.where(R > 0, R, 1e-300)
+        zeta = np.arctan2(F, E) + self.sign[rows, None] * np.arccos(np.clip(ratio, -1.0, 1.0))
+        return f, e, A, w, c, E, F, G, R, ratio, zeta
+
+    def residuals(self, rows, x) -> np.ndarray:
+        N = self.N
+        out = self._closure(rows, x)
+        self._last = (rows, x, out)
+        f, e, A, w, c, E, F, G, R, ratio, zeta = out
+        am = (f[:, 3] + 1j * f[:, 4])[:, None]
+        d = self.weights[rows] * (A[:, :N] - am * np.exp(1j * zeta[:, :N]) - self.z) / self.size
+        phi = f[:, 10:]
+        steps = (self.step[rows] @ phi[:, :, None])[:, :, 0]
+        travel = np.maximum(np.abs(phi[:, -1] - phi[:, 0]) - TWO_PI, 0.0)[:, None]
+        return np.concatenate([d.real, d.imag, ANGLE_WEIGHT * wrap_angle(zeta[:, self.pose] - self.angles),
+                               ASSEMBLY_WEIGHT * np.maximum(np.abs(ratio) - 1, 0), ORDER_WEIGHT * np.minimum(steps, 0),
+                               ASSEMBLY_WEIGHT * travel], axis=1)
+
+    def jacobian(self, rows, x) -> np.ndarray:
+        """dr/dx of the fits ``rows`` at ``x`` (see :meth:`_Residuals.jacobian`), (K, residuals, unknowns).
+
+        Differentiated are the positions' evaluations and those between where
+        some fit's assembly penalty acts (the rest of its rows are zero).
+        """
+        N = self.N
+        last = self._last
+        if last is not None and np.array_equal(last[0], rows) and np.array_equal(last[1], x):
+            out = last[2]
+        else:
+            out = self._closure(rows, x)
+        f, e, A, w, c, E, F, G, R, ratio, zeta = out
+        k, T = e.shape
+        over = np.abs(ratio) > 1
+        extra = np.flatnonzero(over[:, N:].any(axis=0)) + N
+        sel = np.concatenate([np.arange(N), extra]) if len(extra) else slice(0, N)
+        e, w, E, F, ratio, R = e[:, sel], w[:, sel], E[:, sel], F[:, sel], ratio[:, sel], R[:, sel]
+        n = e.shape[1]
+        am = (f[:, 3] + 1j * f[:, 4])[:, None, None]
+        la, lb = f[:, 2, None], f[:, 9]
+        Rs = np.where(R > 0, R, 1e-300)
+        # derivatives of A, w (K, n, 11), c and a_m (11,) by the ten link entries and θ (column 10)
+        dA = np.zeros((k, n, 11), dtype=complex)
+        dA[:, :, 0], dA[:, :, 1], dA[:, :, 2], dA[:, :, 10] = 1.0, 1j, e, 1j * la * e
+        dw = dA.copy()
+        dw[:, :, 5], dw[:, :, 6] = -1.0, -1j
+        dc, dam = _Residuals.DC, _Residuals.DAM
+        wc, cc = np.conj(w)[:, :, None], c[:, :n, None]
+        dK = np.conj(dw) * cc + wc * dc
+        dE, dF = 2 * dK.real, -2 * dK.imag
+        dG = -2 * (wc * dw).real - 2 * (np.conj(cc) * dc).real
+        dG[:, :, 9] += 2 * lb[:, None]
+        E3, F3, R3, ratio3 = E[:, :, None], F[:, :, None], Rs[:, :, None], ratio[:, :, None]
+        # the coupler angle at the positions (and poses): implicit where it assembles, d atan2(F, E) where clipped
+        En, Fn, Rn = E3[:, :N], F3[:, :N], R3[:, :N]
+        cz, sz = np.cos(zeta[:, :N])[:, :, None], np.sin(zeta[:, :N])[:, :, None]
+        dzeta = (En * dF[:, :N] - Fn * dE[:, :N]) / (Rn * Rn)
+        np.divide(dG[:, :N] - cz * dE[:, :N] - sz * dF[:, :N], Fn * cz - En * sz, out=dzeta,
+                  where=np.abs(ratio3[:, :N]) < 1)
+        dP = dA[:, :N] - (cz + 1j * sz) * (dam + 1j * am * dzeta)
+        dP *= (self.weights[rows] / self.size)[:, :, None]
+        top = 2 * N + len(self.pose)
+        Jf = np.zeros((k, top + T + N, 10 + N))
+        V = np.concatenate([dP.real, dP.imag, ANGLE_WEIGHT * dzeta[:, self.pose]], axis=1)  # (K, top, 11)
+        Jf[:, :top, :10] = V[:, :, :10]
+        Jf[:, :top, 10:] = V[:, :, 10:] * self.theta_rows[:top]
+        o = over[:, sel]
+        if o.any():  # the assembly penalty: d|ratio| = sign(ratio) (dG - ratio dR) / R, dR = (E dE + F dF) / R
+            dR = (E3 * dE + F3 * dF) / R3
+            d = np.where(o[:, :, None], (dG - ratio3 * dR) / R3 * (ASSEMBLY_WEIGHT * np.sign(ratio3)), 0.0)
+            at = top + np.arange(T)[sel]
+            Jf[:, at, :10] = d[:, :, :10]
+            Jf[:, at, 10:] = d[:, :, 10:] * self.theta[sel]
+        step = self.step[rows]
+        phi = f[:, 10:]
+        steps = (step @ phi[:, :, None])[:, :, 0]
+        if np.any(steps < 0):
+            Jf[:, top + T:top + T + N - 1, 10:] = ORDER_WEIGHT * (steps < 0)[:, :, None] * step
+        travel = phi[:, -1] - phi[:, 0]
+        s = np.where(np.abs(travel) > TWO_PI, np.sign(travel) * ASSEMBLY_WEIGHT, 0.0)
+        Jf[:, -1, 10], Jf[:, -1, -1] = -s, s
+        return Jf @ self.M[rows]
+
+
+def _lm_stack(stack: _Stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 1e-13, gtol: float = 1e-13,
+              lam0: float = LM_DAMPING):
+    """:func:`levenberg_marquardt` of every fit of a :class:`_Stack` at once, each with its own λ and tests.
+
+    Each round solves the damped normal equations of every fit still running,
+    evaluates their trial points in one call and the Jacobians of those that
+    accepted theirs in another. Per fit it is the iteration of
+    :func:`levenberg_marquardt` (same scaling, gain ratio, tolerances).
+
+    Returns
+    -------
+    x, r, converged, failed
+        (K, unknowns), (K, residuals), (K,), (K,): failed where the residuals were
+        not finite at the start.
+    """
+    x = np.array(x, dtype=float)
+    K, P = x.shape
+    every = np.arange(K)
+    r = stack.residuals(every, x)
+    ss = (r * r).sum(axis=1)
+    failed = ~np.isfinite(ss)
+    done, conv = failed.copy(), np.zeros(K, bool)
+    nfev = np.ones(K, int)
+    D, inv = np.zeros((K, P)), np.ones((K, P))
+    As, gs, xnorm = np.zeros((K, P, P)), np.zeros((K, P)), np.zeros(K)
+    lam, nu = np.full(K, lam0), np.full(K, 2.0)
+    new = np.flatnonzero(~failed)  # fits at a new point: Jacobian, scaled normal equations, gradient test
+    diag = np.arange(P)
+    while True:
+        if len(new):
+            Jn = stack.jacobian(new, x[new])
+            Jt = Jn.transpose(0, 2, 1)
+            H, g = Jt @ Jn, (Jt @ r[new][:, :, None])[:, :, 0]
+            Dn = np.maximum(D[new], np.sqrt(np.diagonal(H, axis1=1, axis2=2)))
+            iv = 1.0 / np.where(Dn > 0, Dn, 1.0)
+            D[new], inv[new] = Dn, iv
+            As[new] = H * iv[:, :, None] * iv[:, None, :]  # columns scaled to unit norm (at most)
+            gs[new] = g = g * iv
+            stop = (ss[new] == 0) | (np.abs(g).max(axis=1) <= gtol * np.sqrt(ss[new]))
+            done[new[stop]] = conv[new[stop]] = True
+            xs = x[new] / iv
+            xnorm[new] = np.sqrt((xs * xs).sum(axis=1))
+        live = np.flatnonzero(~done & (nfev < max_nfev))
+        if not len(live):
+            break
+        step = np.empty((len(live), P))
+        ok = np.ones(len(live), bool)
+        damped = As[live]
+        damped[:, diag, diag] += lam[live, None]
+        rhs = -gs[live]
+        for j in range(len(live)):  # Cholesky of each: the scaled step D δ
+            _, step[j], bad = dposv(damped[j], rhs[j])
+            ok[j] = not bad
+        step_norm = np.sqrt((step * step).sum(axis=1))
+        ok &= np.isfinite(step_norm)
+        if not ok.all():  # not positive definite to rounding: damp more, no evaluation this round
+            b = live[~ok]
+            done[b[lam[b] > 1e30]] = True
+            lam[b], nu[b] = lam[b] * nu[b], 2 * nu[b]
+            live, step, step_norm = live[ok], step[ok], step_norm[ok]
+            if not len(live):
+                new = live
+                continue
+        x_new = x[live] + step * inv[live]
+        r_new = stack.residuals(live, x_new)
+        nfev[live] += 1
+        ss_new = (r_new * r_new).sum(axis=1)
+        s_old = ss[live]
+        # the decrease of |r|² the linear model predicts, and the actual one
+        predicted = -(step * (2 * gs[live] + (As[live] @ step[:, :, None])[:, :, 0])).sum(axis=1)
+        actual = np.where(np.isfinite(ss_new), s_old - np.where(np.isfinite(ss_new), ss_new, 0.0), -np.inf)
+        small = step_norm <= xtol * (xnorm[live] + xtol)
+        good = actual > 0
+        tiny = predicted <= ftol * s_old
+        rho = actual / np.maximum(predicted, 1e-300)
+        # accepted: λ by the gain ratio (Nielsen), converged on a small step or decrease
+        a = live[good]
+        lam[a] *= np.maximum(1 / 3, 1 - (2 * rho[good] - 1) ** 3)
+        nu[a] = 2.0
+        x[a], r[a], ss[a] = x_new[good], r_new[good], ss_new[good]
+        fin_a = small[good] | ((actual[good] <= ftol * s_old[good]) & tiny[good] & (rho[good] <= 2))
+        done[a[fin_a]] = conv[a[fin_a]] = True
+        # rejected: converged where no step that helps is left above the tolerances, else damp more
+        b = live[~good]
+        fin_b = small[~good] | ((-actual[~good] <= ftol * s_old[~good]) & tiny[~good])
+        done[b[fin_b]] = conv[b[fin_b]] = True
+        rest = b[~fin_b]
+        lam[rest], nu[rest] = lam[rest] * nu[rest], 2 * nu[rest]
+        new = a[~fin_a]
+    return x, r, conv, failed
+
+def _run_stacked(fits, nfev: int) -> None:
+    """:meth:`_Fit.run` of many fits of one problem in one :func:`_lm_stack` (those not converged or failed)."""
+    todo = [f for f in fits if not (f.converged or f.failed)]
+    if not todo or nfev <= 0:
+        return
+    x, r, conv, failed = _lm_stack(_Stack(todo), np.array([f.x for f in todo]), nfev)
+    for k, fit in enumerate(todo):
+        if failed[k] or not np.all(np.isfinite(x[k])):
+            fit.failed = True
+            continue
+        fit.x, fit.cost, fit.converged = x[k], 0.5 * float(r[k] @ r[k]), bool(conv[k])
 
 
 def _mic_input(problem: Problem, fourbar: FourBar) -> bool:
@@ -776,8 +1018,8 @@ def extent(fourbar: FourBar) -> float:
     return float(max(list(L.values()) + [abs(fourbar.input.moving_pivot), abs(fourbar.output.moving_pivot)]))
 
 
-def _as_linkage(result, start, fb: FourBar, ci: int, errs):
-    """A refined four-bar as a ranked Linkage (None if it grew out of all proportion)."""
+def _as_linkage(result, start, fb: FourBar, ci: int, errs, defects=None):
+    """A refined four-bar as a ranked Linkage (None if it grew out of all proportion); ``defects`` if known."""
     from .synthesis import Linkage
 
     size = result.frame.scale
@@ -789,7 +1031,7 @@ def _as_linkage(result, start, fb: FourBar, ci: int, errs):
     score = err.mean_path_error / size + (err.max_angle_error or 0.0)
     i = len(result.dyads)
     return Linkage((i, i + 1), start.orientation_set, fb, ci, err, fb.grashof(), conf, float(score),
-                   linkage_defects(fb, ci, errs, size), refined=True)
+                   defects if defects is not None else linkage_defects(fb, ci, errs, size), refined=True)
 
 
 def _free(linkage) -> bool:
@@ -824,12 +1066,15 @@ class _Start:
     sign: int = 1
 
 
-def msp_starts(problem: Problem, result, sets) -> list[_Start]:
+def msp_starts(problem: Problem, result, sets, scored: bool = True) -> list[_Start]:
     """Starts that meet the MIC exactly: the MSP's own input link paired with each RR dyad of its set.
 
     The MSP z1, z2, z3 of an orientation set are a whole input dyad: fixed pivot
     A0 = -z2, crank length |z3| and moving pivot -1/z1 in the moving frame
     (Eqs. 13-16). It is the input link the orientations were computed from.
+    With ``scored`` False the starts' circuits are not traced (errors None,
+    circuit 0): the least squares start from the MSP's own input angles φ_i and
+    need neither, and the refined linkage is scored on its own.
     """
     frame = result.frame
     z, angles = problem.z, problem.angles
@@ -847,6 +1092,8 @@ def msp_starts(problem: Problem, result, sets) -> list[_Start]:
         for d, s in zip(result.dyads, result.dyad_sets):
             if s == k and d.type == "RR":
                 pending.append((FourBar(crank, d), k, phi))
+    if not scored:
+        return [_Start(fb, 0, None, k, phi, _msp_sign(fb, phi, z)) for fb, k, phi in pending]
     # every circuit of every start traced and scored in one stacked computation
     traced = trace_circuits([fb for fb, _, _ in pending])
     errors = iter(circuit_errors_many([c for cs in traced for c in cs], z, angles))
@@ -855,9 +1102,14 @@ def msp_starts(problem: Problem, result, sets) -> list[_Start]:
         if not errs:
             continue
         ci = int(np.argmin([e.mean_path_error / size + (e.max_angle_error or 0.0) for e in errs]))
-        miss = [np.sum(np.abs(fb.coupler_pose(phi, sign)[0] - z)) for sign in (1, -1)]
-        starts.append(_Start(fb, ci, errs[ci], k, phi, 1 if miss[0] <= miss[1] else -1))
+        starts.append(_Start(fb, ci, errs[ci], k, phi, _msp_sign(fb, phi, z)))
     return starts
+
+
+def _msp_sign(fb: FourBar, phi, z) -> int:
+    """The assembly sign whose coupler points at the input angles φ_i miss the positions least."""
+    miss = [np.sum(np.abs(fb.coupler_pose(phi, sign)[0] - z)) for sign in (1, -1)]
+    return 1 if miss[0] <= miss[1] else -1
 
 
 def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool = False,
@@ -869,6 +1121,12 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     the best linkage's otherwise) joins the list where it ranks better than the
     best. Refined linkages get new dyads, appended to ``result.dyads`` with the
     orientation set of their start; the linkages are ranked again.
+
+    With poses, the starts are screened together and the finalists carried on
+    together (:func:`_lm_stack`), and the finalists' circuits, errors and
+    defects computed in one stacked computation (:func:`_results`); in pure
+    path synthesis each start is run in turn (the reference iteration,
+    :func:`levenberg_marquardt`).
     """
     key = ranking(problem)
 
@@ -890,7 +1148,7 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         # an MSP input link far larger than the positions and the best linkage fits them by a
         # near-straight coupler curve of an outsized linkage: no start for a sane one
         limit = SIZE_LIMIT * max(span, extent(result.best.fourbar))
-        msps = [(None, s) for s in msp_starts(problem, result, sets) if extent(s.fourbar) <= limit]
+        msps = [(None, s) for s in msp_starts(problem, result, sets, scored=path) if extent(s.fourbar) <= limit]
         starts += msps[:PATH_MSP_STARTS] if path and not all_sets else msps  # all of them in the fallback
     # screen every start with a few evaluations, then carry the most promising on to convergence
     fits = []
@@ -899,46 +1157,102 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         if fit is not None:
             fits.append((k, link, fit))
     if screen < MAX_NFEV:
-        for _, _, fit in fits:
-            fit.run(screen)
+        if path:
+            for _, _, fit in fits:
+                fit.run(screen)
+        else:
+            _run_stacked([fit for _, _, fit in fits], screen)
         fits.sort(key=lambda e: e[2].cost)
     else:  # no screening: in the order of the starts, each run when its turn comes
         screen = 0
-    done: list[np.ndarray] = []
     converged = getattr(result, "_converged", [])  # refined linkages at a least-squares minimum (kept, not
     # by id: the id of a linkage dropped meanwhile may be reused by a new one)
-    for k, link, fit in fits:
+    kept = getattr(result, "_fits", [])  # (refined linkage, its fit): polish continues the fit
+
+    def finished() -> bool:
         top = min(out, key=key) if out else None
-        if top is not None and _finished(top, problem):
-            break  # met exactly, without defects: nothing left to gain
-        if len(done) >= finalists or fit.failed or (screen and fit.cost > race * fits[0][2].cost):
-            break
-        f = fit.model.full(fit.x)[:10]
-        if any(np.abs(f - g).max() < 1e-6 * size for g in done):
-            continue  # the same four-bar as one carried on already
-        fit.run(MAX_NFEV - screen)
-        done.append(fit.model.full(fit.x)[:10])
-        refined = fit.result()
+        return top is not None and _finished(top, problem)  # met exactly, without defects: nothing left to gain
+
+    def take(k, link, fit, refined, defects=None) -> None:
+        """Keep a refined linkage where it ranks better than its start (or, from an MSP start, than all)."""
         if refined is None:
-            continue
-        new = _as_linkage(result, link, *refined)
-        start_score = link.errors.mean_path_error / size + (link.errors.max_angle_error or 0.0)
+            return
+        new = _as_linkage(result, link, *refined, defects=defects)
+        e = link.errors
+        start_score = e.mean_path_error / size + (e.max_angle_error or 0.0) if e is not None else np.inf
         if new is None or (new.score > start_score and not (path and k is not None and key(new)[0] < key(link)[0])):
-            continue  # a refinement that fits worse than its start failed (unless it made a path linkage sane)
+            return  # a refinement that fits worse than its start failed (unless it made a path linkage sane)
         if k is not None and key(new) < key(link):
             out[k] = new
         elif k is None and (not out or key(new) < min(key(l) for l in out)):
             out.append(new)
         else:
-            continue
+            return
         _add_dyads(result, new)
+        kept.append((new, fit))
         if fit.converged:
             converged.append(new)
+
+    done: list[np.ndarray] = []
+    chosen = []
+    for k, link, fit in fits:
+        if path and finished():
+            break
+        if len(done) >= finalists or fit.failed or (screen and fit.cost > race * fits[0][2].cost):
+            break
+        f = fit.model.full(fit.x)[:10]
+        if any(np.abs(f - g).max() < 1e-6 * size for g in done):
+            continue  # the same four-bar as one carried on already
+        if not path:  # chosen now, carried on together below
+            done.append(f)
+            chosen.append((k, link, fit))
+            continue
+        fit.run(MAX_NFEV - screen)
+        done.append(fit.model.full(fit.x)[:10])
+        take(k, link, fit, fit.result())
+    if chosen and not finished():
+        if len(chosen) > 1:
+            _run_stacked([fit for _, _, fit in chosen], MAX_NFEV - screen)
+        else:
+            chosen[0][2].run(MAX_NFEV - screen)
+        for (k, link, fit), (refined, defects) in zip(chosen, _results([fit for _, _, fit in chosen], size)):
+            if finished():
+                break
+            take(k, link, fit, refined, defects)
     result.linkages = _ranked(out, problem, result.frame, result.notes)
     result._converged = converged
+    result._fits = kept
     result.notes.append(f"refined {len(starts)} start(s) by nonlinear least squares "
                         "(input order, one circuit, MIC and MOC kept)")
     return result
+
+
+def _results(fits, size: float) -> list:
+    """(:meth:`_Fit.result`, defects) of many fits, their circuits traced and scored in one stacked computation."""
+    fbs = []
+    for fit in fits:
+        fb = None
+        if not fit.failed and np.all(np.isfinite(fit.x)):
+            fb = fit.model.fourbar(fit.x)
+            if fb.input.length <= 0 or fb.output.length <= 0:
+                fb = None
+        fbs.append(fb)
+    live = [fb for fb in fbs if fb is not None]
+    traced = iter(trace_circuits(live))
+    circuits = {id(fb): next(traced) for fb in live}
+    errors = iter(circuit_errors_many([c for fb in live for c in circuits[id(fb)]], fits[0].problem.z,
+                                      fits[0].problem.angles))
+    out, scored = [], []
+    for fit, fb in zip(fits, fbs):
+        errs = [next(errors) for _ in circuits[id(fb)]] if fb is not None else []
+        if not errs:
+            out.append(None)
+            continue
+        ci = int(np.argmin([e.mean_path_error / fit.size + (e.max_angle_error or 0.0) for e in errs]))
+        out.append((fb, ci, errs))
+        scored.append((fb, ci, errs))
+    defects = iter(linkage_defects_many(scored, size))
+    return [(r, next(defects) if r is not None else None) for r in out]
 
 
 def refine_problem(problem: Problem, solve, result, candidates: int | None = None, rounds: int | None = None,
@@ -1039,15 +1353,32 @@ def other_parameters(problem: Problem, solve, result):
 
 
 def polish(problem: Problem, result, count: int | None = None):
-    """Refit the best ``count`` RR-RR linkages to the paper's mean distance (IRLS), where not exact."""
+    """Refit the best ``count`` RR-RR linkages to the paper's mean distance (IRLS), where not exact.
+
+    With poses, a linkage refined by :func:`refine_result` continues from its own
+    least-squares fit (no new start, no second L2 solve), each reweighted round
+    with at most ``POLISH_NFEV`` evaluations; an algebraic one is refined first
+    (:func:`refine_linkage`) where ``POLISH_ALGEBRAIC``.
+    """
     key = ranking(problem)
 
     size = result.frame.scale
+    fits = getattr(result, "_fits", [])
     for k, link in enumerate(result.linkages[:POLISH_COUNT if count is None else count]):
         if link.score < 1e-9 or link.fourbar.output.type != "RR":
             continue
-        rounds = PATH_IRLS_ROUNDS if problem.m == 0 else IRLS_ROUNDS
-        refined = refine_linkage(problem, link, size, irls_rounds=rounds)
+        if problem.m == 0:
+            refined = refine_linkage(problem, link, size, irls_rounds=PATH_IRLS_ROUNDS)
+        else:
+            fit = next((f for l, f in fits if l is link), None)
+            if fit is None:
+                if not POLISH_ALGEBRAIC:
+                    continue
+                fit = _Fit.of(problem, link, size)
+                if fit is None:
+                    continue
+                fit.run(MAX_NFEV)
+            refined = fit.irls(IRLS_ROUNDS, POLISH_NFEV).result()
         if refined is None:
             continue
         new = _as_linkage(result, link, *refined)
