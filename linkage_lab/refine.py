@@ -90,7 +90,7 @@ FALLBACK_FINALISTS = 4  # the same for the defect-free fallback over every candi
 RACE_FACTOR = 10.0  # a start whose cost after screening exceeds the best's this many times is dropped
 POLISH_COUNT = 1  # best linkages refitted to the mean distance
 POLISH_NFEV = 30  # evaluations of each reweighted round of the polish, with poses
-POLISH_ALGEBRAIC = True  # with poses, whether an algebraic best linkage is refined and polished too
+POLISH_ALGEBRAIC = False  # with poses, whether an algebraic best linkage is refined and polished too
 REPARAMETRIZE_ROUNDS = 1  # re-solves at the crank angles before the first refinement
 PATH_REPARAMETRIZE_ROUNDS = 4  # the same for pure path synthesis
 ALT_CANDIDATES = 2  # candidates refined in each round of the alternation of pure path synthesis
@@ -809,6 +809,9 @@ def _run_stacked(fits, nfev: int) -> None:
     todo = [f for f in fits if not (f.converged or f.failed)]
     if not todo or nfev <= 0:
         return
+    if len(todo) == 1:  # one alone: the plain iteration is cheaper
+        todo[0].run(nfev)
+        return
     x, r, conv, failed = _lm_stack(_Stack(todo), np.array([f.x for f in todo]), nfev)
     for k, fit in enumerate(todo):
         if failed[k] or not np.all(np.isfinite(x[k])):
@@ -966,15 +969,19 @@ class _Fit:
         e, A, *_, zeta = self.res._closure(f, f[10:])
         return np.abs(A - complex(f[3], f[4]) * np.exp(1j * zeta) - self.problem.z) / self.size
 
+    def reweight(self) -> None:
+        """IRLS weights 1/sqrt(distance) (floored at 1e-3 of the mean distance), RMS 1."""
+        dist = self.distances(self.x)
+        weights = 1 / np.sqrt(np.maximum(dist, 1e-3 * np.mean(dist)))
+        self.res.weights = weights / np.sqrt(np.mean(weights ** 2))
+
     def irls(self, rounds: int, nfev: int) -> "_Fit":
         """Reweighted rounds (weights 1/sqrt(distance)) that turn the fit towards the paper's mean distance."""
         if self.failed:
             return self
         best = float(np.mean(self.distances(self.x)))
         for _ in range(rounds if best > 1e-9 else 0):
-            dist = self.distances(self.x)
-            weights = 1 / np.sqrt(np.maximum(dist, 1e-3 * np.mean(dist)))
-            self.res.weights = weights / np.sqrt(np.mean(weights ** 2))
+            self.reweight()
             x, cost = self.x, self.cost
             self.converged = False
             self.run(nfev)
@@ -1167,7 +1174,7 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         screen = 0
     converged = getattr(result, "_converged", [])  # refined linkages at a least-squares minimum (kept, not
     # by id: the id of a linkage dropped meanwhile may be reused by a new one)
-    kept = getattr(result, "_fits", [])  # (refined linkage, its fit): polish continues the fit
+    kept = getattr(result, "_fits", [])  # (refined linkage, its fit): the polish continues the fit
 
     def finished() -> bool:
         top = min(out, key=key) if out else None
@@ -1211,10 +1218,7 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         done.append(fit.model.full(fit.x)[:10])
         take(k, link, fit, fit.result())
     if chosen and not finished():
-        if len(chosen) > 1:
-            _run_stacked([fit for _, _, fit in chosen], MAX_NFEV - screen)
-        else:
-            chosen[0][2].run(MAX_NFEV - screen)
+        _run_stacked([fit for _, _, fit in chosen], MAX_NFEV - screen)
         for (k, link, fit), (refined, defects) in zip(chosen, _results([fit for _, _, fit in chosen], size)):
             if finished():
                 break
@@ -1294,6 +1298,10 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
             break
         if any(l is best.best for l in getattr(best, "_converged", ())):
             break  # a least-squares minimum: solved again at its crank angles, it is refined back to itself
+        if not path and not best.best.refined:
+            # no refinement beat the algebraic best: its crank angles were those of the re-parametrization's
+            # solve, or near them (seeded (3, 5), (5, 7) and noisy (5, 7) problems: 2 small gains in 10)
+            break
         start = crank_parameters(best.best)
         if start is None:
             break
@@ -1357,8 +1365,9 @@ def polish(problem: Problem, result, count: int | None = None):
 
     With poses, a linkage refined by :func:`refine_result` continues from its own
     least-squares fit (no new start, no second L2 solve), each reweighted round
-    with at most ``POLISH_NFEV`` evaluations; an algebraic one is refined first
-    (:func:`refine_linkage`) where ``POLISH_ALGEBRAIC``.
+    with at most ``POLISH_NFEV`` evaluations; an algebraic best linkage is
+    refined first where ``POLISH_ALGEBRAIC`` (on seeded and noisy problems its
+    refinement lost to it in refine_result already, and lost again here).
     """
     key = ranking(problem)
 
