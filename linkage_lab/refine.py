@@ -83,6 +83,8 @@ IRLS_ROUNDS = 12  # reweighted rounds that turn the best linkage's least squares
 EXACT = 1e-12  # a score below this (relative path error + angle error) meets the positions exactly
 SIZE_LIMIT = 3.0  # a refined linkage may grow to this many times max(its start, the positions' extent)
 MAX_NFEV = 60  # evaluations of one least-squares refinement
+POSE_NFEV = 30  # the same with poses (screening included): seeded (3, 5), (5, 7) and noisy (5, 7) problems
+# converge in fewer where they converge at all, and the rest crawl (noisy (5, 7): 60 -> 30, median score 0.038 -> 0.037)
 SCREEN_NFEV = 8  # evaluations every start gets before the most promising are carried on
 FINALISTS = 2  # starts carried on to convergence, by cost after screening
 PATH_FINALISTS = 64  # the same for pure path synthesis (every start)
@@ -229,6 +231,7 @@ def reparametrize(problem: Problem, result, solve, rounds: int = 4):
     key = ranking(problem)
     best = result = _resorted(result)
     current = result
+    declined = None
     for _ in range(rounds):
         start = next((p for p in (crank_parameters(l) for l in current.linkages) if p is not None), None)
         if start is None:
@@ -239,6 +242,7 @@ def reparametrize(problem: Problem, result, solve, rounds: int = 4):
         except Exception:  # a solve that cannot be done at these parameters: keep what we have
             break
         if not new.linkages or key(new.best) >= key(best.best):
+            declined = (sense, t, new)  # not refined here: refine_problem may take it up
             break
         best = current = new
         if best.best.score < EXACT:
@@ -246,6 +250,7 @@ def reparametrize(problem: Problem, result, solve, rounds: int = 4):
     if best is not result:
         best.notes.append("re-parametrized: the positions' parameters t_i were taken from the crank angles "
                           "of the best linkage and the problem solved again")
+    best._declined = declined  # (sense, t, the solve) of a re-solve that did not improve, or None
     return best
 
 
@@ -1218,7 +1223,7 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         done.append(fit.model.full(fit.x)[:10])
         take(k, link, fit, fit.result())
     if chosen and not finished():
-        _run_stacked([fit for _, _, fit in chosen], MAX_NFEV - screen)
+        _run_stacked([fit for _, _, fit in chosen], POSE_NFEV - screen)
         for (k, link, fit), (refined, defects) in zip(chosen, _results([fit for _, _, fit in chosen], size)):
             if finished():
                 break
@@ -1298,18 +1303,22 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
             break
         if any(l is best.best for l in getattr(best, "_converged", ())):
             break  # a least-squares minimum: solved again at its crank angles, it is refined back to itself
-        if not path and not best.best.refined:
-            # no refinement beat the algebraic best: its crank angles were those of the re-parametrization's
-            # solve, or near them (seeded (3, 5), (5, 7) and noisy (5, 7) problems: 2 small gains in 10)
-            break
         start = crank_parameters(best.best)
         if start is None:
             break
         sense, t = start
-        try:
-            new = _resorted(solve(problem, (sense,), {sense: t}))
-        except Exception:  # no solve at these parameters: keep what we have
+        declined = getattr(best, "_declined", None) if not path else None
+        if declined is not None and declined[0] == sense and np.array_equal(declined[1], t):
+            new, best._declined = declined[2], None  # solved at these t_i already by reparametrize (unrefined)
+        elif not path and not best.best.refined:
+            # no refinement beat the algebraic best, which came from the re-parametrized solve: solving again
+            # at its crank angles gained 2 small steps in 10 (seeded (3, 5), (5, 7) and noisy (5, 7) problems)
             break
+        else:
+            try:
+                new = _resorted(solve(problem, (sense,), {sense: t}))
+            except Exception:  # no solve at these parameters: keep what we have
+                break
         if not new.linkages:
             break
         new = refine_result(problem, new, ALT_CANDIDATES if path else candidates, msp=ALT_MSP or not path)
