@@ -92,7 +92,7 @@ FALLBACK_FINALISTS = 4  # the same for the defect-free fallback over every candi
 RACE_FACTOR = 10.0  # a start whose cost after screening exceeds the best's this many times is dropped
 POLISH_COUNT = 1  # best linkages refitted to the mean distance
 POLISH_NFEV = 30  # evaluations of each reweighted round of the polish, with poses
-POLISH_ALGEBRAIC = False  # with poses, whether an algebraic best linkage is refined and polished too
+POLISH_ALGEBRAIC = False  # with poses, whether a defect-free algebraic best linkage is refined and polished too
 REPARAMETRIZE_ROUNDS = 1  # re-solves at the crank angles before the first refinement
 PATH_REPARAMETRIZE_ROUNDS = 4  # the same for pure path synthesis
 ALT_CANDIDATES = 2  # candidates refined in each round of the alternation of pure path synthesis
@@ -1374,9 +1374,11 @@ def polish(problem: Problem, result, count: int | None = None):
 
     With poses, a linkage refined by :func:`refine_result` continues from its own
     least-squares fit (no new start, no second L2 solve), each reweighted round
-    with at most ``POLISH_NFEV`` evaluations; an algebraic best linkage is
-    refined first where ``POLISH_ALGEBRAIC`` (on seeded and noisy problems its
-    refinement lost to it in refine_result already, and lost again here).
+    with at most ``POLISH_NFEV`` evaluations. An algebraic best linkage is
+    refined first where it has defects (the long refinement of the polish may
+    still end at a defect-free one), or where ``POLISH_ALGEBRAIC`` (a defect-free
+    one beat the refinements of refine_result already; on seeded and noisy
+    problems its polish lost to it again).
     """
     key = ranking(problem)
 
@@ -1390,8 +1392,8 @@ def polish(problem: Problem, result, count: int | None = None):
         else:
             fit = next((f for l, f in fits if l is link), None)
             if fit is None:
-                if not POLISH_ALGEBRAIC:
-                    continue
+                if _good(link, problem) and not POLISH_ALGEBRAIC:
+                    continue  # a defect-free algebraic best beat every refinement already
                 fit = _Fit.of(problem, link, size)
                 if fit is None:
                     continue
