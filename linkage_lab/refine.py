@@ -83,10 +83,14 @@ IRLS_ROUNDS = 12  # reweighted rounds that turn the best linkage's least squares
 EXACT = 1e-12  # a score below this (relative path error + angle error) meets the positions exactly
 SIZE_LIMIT = 3.0  # a refined linkage may grow to this many times max(its start, the positions' extent)
 MAX_NFEV = 60  # evaluations of one least-squares refinement
+POSE_FTOL = 1e-10  # ftol of levenberg_marquardt with poses (1e-13 spent most evaluations at the minimum, unchanged
+# to 9 digits: Example 1 and noisy (5, 7) problems)
+IRLS_FTOL = 1e-10  # the same in each IRLS round of the polish, with poses
 POSE_NFEV = 30  # the same with poses (screening included): seeded (3, 5), (5, 7) and noisy (5, 7) problems
 # converge in fewer where they converge at all, and the rest crawl (noisy (5, 7): 60 -> 30, median score 0.038 -> 0.037)
 SCREEN_NFEV = 8  # evaluations every start gets before the most promising are carried on
 FINALISTS = 2  # starts carried on to convergence, by cost after screening
+POSE_CANDIDATES = 2  # best algebraic candidates refined (with poses), besides the MSP starts
 PATH_FINALISTS = 64  # the same for pure path synthesis (every start)
 FALLBACK_FINALISTS = 4  # the same for the defect-free fallback over every candidate and set
 RACE_FACTOR = 10.0  # a start whose cost after screening exceeds the best's this many times is dropped
@@ -817,7 +821,8 @@ def _run_stacked(fits, nfev: int) -> None:
     if len(todo) == 1:  # one alone: the plain iteration is cheaper
         todo[0].run(nfev)
         return
-    x, r, conv, failed = _lm_stack(_Stack(todo), np.array([f.x for f in todo]), nfev)
+    x, r, conv, failed = _lm_stack(_Stack(todo), np.array([f.x for f in todo]), nfev,
+                                   ftol=POSE_FTOL if todo[0].problem.m else 1e-13)
     for k, fit in enumerate(todo):
         if failed[k] or not np.all(np.isfinite(x[k])):
             fit.failed = True
@@ -953,12 +958,15 @@ class _Fit:
     def _jacobian(self, x):
         return self.res.jacobian(self.model.full(x)) @ self.model.M
 
-    def run(self, nfev: int) -> "_Fit":
-        """At most ``nfev`` more evaluations of Levenberg-Marquardt (nothing once converged or failed)."""
+    def run(self, nfev: int, ftol: float | None = None) -> "_Fit":
+        """At most ``nfev`` more evaluations of Levenberg-Marquardt (nothing once converged or failed);
+        ``ftol`` by default ``POSE_FTOL`` with poses, 1e-13 without."""
         if self.converged or self.failed or nfev <= 0:
             return self
+        if ftol is None:
+            ftol = POSE_FTOL if self.problem.m else 1e-13
         try:
-            x, r, converged = levenberg_marquardt(self._residuals, self._jacobian, self.x, nfev)
+            x, r, converged = levenberg_marquardt(self._residuals, self._jacobian, self.x, nfev, ftol=ftol)
         except (ValueError, np.linalg.LinAlgError):
             self.failed = True
             return self
@@ -989,7 +997,7 @@ class _Fit:
             self.reweight()
             x, cost = self.x, self.cost
             self.converged = False
-            self.run(nfev)
+            self.run(nfev, IRLS_FTOL if self.problem.m else None)
             if self.failed:
                 self.failed, self.x, self.cost = False, x, cost
                 break
@@ -1291,7 +1299,7 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
         return result  # the algebraic solve is exact already (five exact poses, say)
     path = problem.m == 0
     if candidates is None:
-        candidates = PATH_CANDIDATES if path else 4
+        candidates = PATH_CANDIDATES if path else POSE_CANDIDATES
     if rounds is None:
         rounds = PATH_ROUNDS if path else 3
     rr = reparametrize_rounds
