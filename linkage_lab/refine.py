@@ -385,6 +385,31 @@ def _unit(q):
     return q / np.linalg.norm(q)
 
 
+@lru_cache(maxsize=64)
+def _evaluation_rows(N: int, pose: tuple, sense: int):
+    """Θ, the evaluation each residual row reads, its rows of Θ and the step matrix of :class:`_Residuals`
+    (read-only, shared by every fit of a shape)."""
+    # the evaluation angles θ = Θ φ: the φ_i, then three between each φ_k and φ_(k+1)
+    u = _Residuals.BETWEEN
+    theta = np.zeros((N + 3 * (N - 1), N))
+    theta[np.arange(N), np.arange(N)] = 1.0
+    rows = N + np.arange(3 * (N - 1))
+    k = np.repeat(np.arange(N - 1), 3)
+    theta[rows, k] = np.tile(1 - u, N - 1)
+    theta[rows, k + 1] = np.tile(u, N - 1)
+    # the evaluation each residual row of the first five blocks reads, and its φ weights
+    at = np.arange(N)
+    rows_of = np.concatenate([at, at, np.array(pose, dtype=int), np.arange(len(theta))])
+    theta_rows = theta[rows_of]
+    step = np.zeros((N - 1, N))
+    step[np.arange(N - 1), np.arange(N - 1)] = -sense
+    step[np.arange(N - 1), np.arange(1, N)] = sense  # sense (φ_(k+1) - φ_k) = step @ φ
+    out = (theta, rows_of, theta_rows, step)
+    for a in out:
+        a.setflags(write=False)
+    return out
+
+
 class _Residuals:
     """The residuals of :func:`refine_linkage` and their analytic Jacobian, functions of the full vector f.
 
@@ -410,23 +435,7 @@ class _Residuals:
         self.weights = np.ones(N)
         self._last = None  # (f, closure at f) of the last evaluation
         self._dc, self._dam = self.DC, self.DAM
-        # the evaluation angles θ = Θ φ: the φ_i, then three between each φ_k and φ_(k+1)
-        u = self.BETWEEN
-        theta = np.zeros((N + 3 * (N - 1), N))
-        theta[np.arange(N), np.arange(N)] = 1.0
-        rows = N + np.arange(3 * (N - 1))
-        k = np.repeat(np.arange(N - 1), 3)
-        theta[rows, k] = np.tile(1 - u, N - 1)
-        theta[rows, k + 1] = np.tile(u, N - 1)
-        self.theta = theta
-        # the evaluation each residual row of the first five blocks reads, and its φ weights
-        at = np.arange(N)
-        self.rows_of = np.concatenate([at, at, self.pose, np.arange(len(theta))])
-        self.theta_rows = theta[self.rows_of]
-        step = np.zeros((N - 1, N))
-        step[np.arange(N - 1), np.arange(N - 1)] = -sense
-        step[np.arange(N - 1), np.arange(1, N)] = sense
-        self.step = step  # sense (φ_(k+1) - φ_k) = step @ φ
+        self.theta, self.rows_of, self.theta_rows, self.step = _evaluation_rows(N, tuple(self.pose.tolist()), sense)
 
     def _closure(self, f, theta):
         """e^{jθ}, A, w, c, E, F, G, R = √(E² + F²), G / R and ζ at the angles θ (see :meth:`jacobian`)."""
@@ -664,10 +673,14 @@ class _Stack:
         some fit's assembly penalty acts (the rest of its rows are zero).
         """
         N = self.N
+        out = None
         last = self._last
-        if last is not None and np.array_equal(last[0], rows) and np.array_equal(last[1], x):
-            out = last[2]
-        else:
+        if last is not None:  # the fits' rows of the last evaluation, where their unknowns are the same
+            at = np.searchsorted(last[0], rows)
+            if np.all(at < len(last[0])) and np.array_equal(last[0][np.minimum(at, len(last[0]) - 1)], rows) \
+                    and np.array_equal(last[1][at], x):
+                out = [a[at] for a in last[2]]
+        if out is None:
             out = self._closure(rows, x)
         f, e, A, w, c, E, F, G, R, ratio, zeta = out
         k, T = e.shape
@@ -1406,7 +1419,11 @@ def polish(problem: Problem, result, count: int | None = None):
                 if fit is None:
                     continue
                 fit.run(MAX_NFEV)
-            refined = fit.irls(IRLS_ROUNDS, POLISH_NFEV).result()
+            x = fit.x
+            fit.irls(IRLS_ROUNDS, POLISH_NFEV)
+            if fit.x is x and link.refined:
+                continue  # no reweighted round helped: the same linkage
+            refined = fit.result()
         if refined is None:
             continue
         new = _as_linkage(result, link, *refined)
