@@ -327,3 +327,61 @@ def test_refinement_is_reproducible():
         assert a.mean_path_error == b.mean_path_error
         for da, db in [(a.fourbar.input, b.fourbar.input), (a.fourbar.output, b.fourbar.output)]:
             assert (da.fixed_pivot, da.moving_pivot, da.length) == (db.fixed_pivot, db.moving_pivot, db.length)
+
+
+def stacked_fits(examples_dir, count=8):
+    """Fits of Example 1's best candidates (several senses and assembly signs), for the stacked refinement."""
+    from linkage_lab.refine import _Fit
+
+    p = load_problem(examples_dir / "example1.json")
+    result = synthesize(p)
+    fits = [f for f in (_Fit.of(p, l, result.frame.scale) for l in result.linkages[:count]) if f is not None]
+    assert len(fits) >= 4
+    return p, fits
+
+
+def test_stacked_residuals_and_jacobians_are_each_fits_own(examples_dir):
+    """_Stack evaluates K fits at once: the same rows as each fit's _Residuals, penalties included."""
+    from linkage_lab.refine import _Stack
+
+    _, fits = stacked_fits(examples_dir)
+    rng = np.random.default_rng(0)
+    for f in fits:
+        f.res.weights = rng.uniform(0.5, 2.0, f.res.N)
+    stack = _Stack(fits)
+    rows = np.arange(len(fits))
+    for disturb in (0.05, 0.5):  # the larger one stretches links past assembly and steps out of order
+        X = np.array([f.x + rng.normal(0, disturb, len(f.x)) for f in fits])
+        r, J = stack.residuals(rows, X), stack.jacobian(rows, X)
+        for k, f in enumerate(fits):
+            assert np.abs(r[k] - f._residuals(X[k])).max() < 1e-12
+            assert np.abs(J[k] - f._jacobian(X[k])).max() < 1e-10 * max(1.0, np.abs(J[k]).max())
+        # a subset of the fits: the Jacobian of the last evaluation's rows, sliced
+        sub = rows[1::2]
+        assert np.array_equal(stack.jacobian(sub, X[sub]), J[sub])
+    res = fits[0].res
+    top = 2 * res.N + len(res.pose)
+    assert np.any(r[:, top:top + len(res.theta)] > 0)  # the assembly penalty acted (and was differentiated)
+
+
+def test_stacked_levenberg_marquardt_ends_where_each_fit_alone_does(examples_dir):
+    """_lm_stack is levenberg_marquardt for every fit at once: converged fits reach the same minimum."""
+    from linkage_lab.refine import _lm_stack, _Stack, levenberg_marquardt
+
+    _, fits = stacked_fits(examples_dir)
+    x, r, conv, failed = _lm_stack(_Stack(fits), np.array([f.x for f in fits]), 60)
+    assert not failed.any() and conv.sum() >= 2
+    for k, f in enumerate(fits):
+        xs, rs, cs = levenberg_marquardt(f._residuals, f._jacobian, f.x, 60)
+        if conv[k] and cs:
+            assert 0.5 * r[k] @ r[k] == pytest.approx(0.5 * rs @ rs, rel=1e-8, abs=1e-20)
+
+
+def test_refinement_with_poses_is_reproducible():
+    """The stacked refinement (poses) gives the same linkage twice in one process, bit for bit."""
+    problems = [p for _, p in random_problems(5, 7, 3, np.random.default_rng(19), noise=0.02)]
+    runs = [[synthesize(p, refine=True).best for p in problems] for _ in range(2)]
+    for a, b in zip(*runs):
+        assert a.score == b.score and a.refined == b.refined
+        for da, db in [(a.fourbar.input, b.fourbar.input), (a.fourbar.output, b.fourbar.output)]:
+            assert (da.fixed_pivot, da.moving_pivot, da.length) == (db.fixed_pivot, db.moving_pivot, db.length)
