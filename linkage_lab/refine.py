@@ -83,19 +83,23 @@ IRLS_ROUNDS = 12  # reweighted rounds that turn the best linkage's least squares
 EXACT = 1e-12  # a score below this (relative path error + angle error) meets the positions exactly
 SIZE_LIMIT = 3.0  # a refined linkage may grow to this many times max(its start, the positions' extent)
 MAX_NFEV = 60  # evaluations of one least-squares refinement
-POSE_FTOL = 1e-10  # ftol of levenberg_marquardt with poses (1e-13 spent most evaluations at the minimum, unchanged
-# to 9 digits: Example 1 and noisy (5, 7) problems)
-IRLS_FTOL = 1e-10  # the same in each IRLS round of the polish, with poses
-POSE_NFEV = 30  # the same with poses (screening included): seeded (3, 5), (5, 7) and noisy (5, 7) problems
-# converge in fewer where they converge at all, and the rest crawl (noisy (5, 7): 60 -> 30, median score 0.038 -> 0.037)
 SCREEN_NFEV = 8  # evaluations every start gets before the most promising are carried on
 FINALISTS = 2  # starts carried on to convergence, by cost after screening
-POSE_CANDIDATES = 2  # best algebraic candidates refined (with poses), besides the MSP starts
 PATH_FINALISTS = 64  # the same for pure path synthesis (every start)
 FALLBACK_FINALISTS = 4  # the same for the defect-free fallback over every candidate and set
 RACE_FACTOR = 10.0  # a start whose cost after screening exceeds the best's this many times is dropped
 POLISH_COUNT = 1  # best linkages refitted to the mean distance
-POLISH_NFEV = 30  # evaluations of each reweighted round of the polish, with poses
+# With poses (m > 0) the refinement has a budget of its own, for Example 1 and noisy (5, 7) problems at about 100
+# times the speed of generic least squares (benchmarks/run.py, section e); pure path synthesis keeps MAX_NFEV etc.
+POSE_NFEV = 30  # evaluations of one refinement, screening included: seeded (3, 5), (5, 7) and noisy (5, 7) problems
+# converge in fewer where they converge at all, and the rest crawl (noisy (5, 7): 60 -> 30, median score 0.038 -> 0.037)
+POSE_FTOL = 1e-10  # ftol of levenberg_marquardt (1e-13 spent most evaluations at the minimum, its cost unchanged
+# to 9 digits: Example 1 and noisy (5, 7) problems)
+IRLS_FTOL = 1e-10  # the same in each reweighted round of the polish
+# Example 1, noisy (5, 7), seeded (3, 5) and (5, 7) x 20: the same figures with 2 and 1 as with 4 and all
+POSE_CANDIDATES = 2  # best algebraic candidates refined, besides the MSP starts
+POSE_MSP_STARTS = 1  # MSP starts refined (no MIC, not the fallback): those with the least residuals at their start
+POLISH_NFEV = 30  # evaluations of each reweighted round of the polish
 POLISH_ALGEBRAIC = False  # with poses, whether a defect-free algebraic best linkage is refined and polished too
 REPARAMETRIZE_ROUNDS = 1  # re-solves at the crank angles before the first refinement
 PATH_REPARAMETRIZE_ROUNDS = 4  # the same for pure path synthesis
@@ -1182,13 +1186,24 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         # near-straight coupler curve of an outsized linkage: no start for a sane one
         limit = SIZE_LIMIT * max(span, extent(result.best.fourbar))
         msps = [(None, s) for s in msp_starts(problem, result, sets, scored=path) if extent(s.fourbar) <= limit]
-        starts += msps[:PATH_MSP_STARTS] if path and not all_sets else msps  # all of them in the fallback
+        if path and not all_sets:  # all of them in the fallback
+            msps = msps[:PATH_MSP_STARTS]
+        starts += msps
     # screen every start with a few evaluations, then carry the most promising on to convergence
     fits = []
     for k, link in starts:
         fit = _Fit.of(problem, link, size)
         if fit is not None:
             fits.append((k, link, fit))
+    if not path and not all_sets and not problem.mixed_constraints.count:
+        # the MSP starts (no MIC to meet) that start nearest to the positions, by their residuals at the start
+        msp_fits = [e for e in fits if e[0] is None]
+        if len(msp_fits) > POSE_MSP_STARTS:
+            stack = _Stack([fit for _, _, fit in msp_fits])
+            r = stack.residuals(np.arange(len(msp_fits)), np.array([fit.x for _, _, fit in msp_fits]))
+            cost = np.where(np.isfinite(r).all(axis=1), (r * r).sum(axis=1), np.inf)
+            keep = {id(msp_fits[j][2]) for j in np.argsort(cost, kind="stable")[:POSE_MSP_STARTS]}
+            fits = [e for e in fits if e[0] is not None or id(e[2]) in keep]
     if screen < MAX_NFEV:
         if path:
             for _, _, fit in fits:
