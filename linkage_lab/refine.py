@@ -673,61 +673,93 @@ class _Stack:
     def jacobian(self, rows, x) -> np.ndarray:
         """dr/dx of the fits ``rows`` at ``x`` (see :meth:`_Residuals.jacobian`), (K, residuals, unknowns).
 
-        Differentiated are the positions' evaluations and those between where
-        some fit's assembly penalty acts (the rest of its rows are zero).
+        The same derivatives, written out per unknown in real arithmetic: with
+        w = A - B0 and c = b_m - a_m, E = 2(w_r c_r + w_i c_i), F = 2(w_i c_r - w_r c_i)
+        and G = l_b² - |w|² - |c|², so dζ = (Q_w · dw + Q_c · dc + 2 l_b dl_b) / (F cos ζ - E sin ζ)
+        with Q = ∇G - cos ζ ∇E - sin ζ ∇F (by w and by c); where the linkage does
+        not assemble, dζ = d atan2(F, E). The assembly penalty rows (where some fit's
+        ratio exceeds 1) are differentiated as in :class:`_Residuals`.
         """
         N = self.N
         out = None
         last = self._last
         if last is not None:  # the fits' rows of the last evaluation, where their unknowns are the same
-            at = np.searchsorted(last[0], rows)
-            if np.all(at < len(last[0])) and np.array_equal(last[0][np.minimum(at, len(last[0]) - 1)], rows) \
-                    and np.array_equal(last[1][at], x):
-                out = [a[at] for a in last[2]]
+            lr = last[0]
+            if len(lr) == len(rows) and np.array_equal(lr, rows):
+                if np.array_equal(last[1], x):
+                    out = last[2]
+            else:
+                at = np.searchsorted(lr, rows)
+                if np.all(at < len(lr)) and np.array_equal(lr[np.minimum(at, len(lr) - 1)], rows) \
+                        and np.array_equal(last[1][at], x):
+                    out = [a[at] for a in last[2]]
         if out is None:
             out = self._closure(rows, x)
         f, e, A, w, c, E, F, G, R, ratio, zeta = out
         k, T = e.shape
-        over = np.abs(ratio) > 1
-        extra = np.flatnonzero(over[:, N:].any(axis=0)) + N
-        sel = np.concatenate([np.arange(N), extra]) if len(extra) else slice(0, N)
-        e, w, E, F, ratio, R = e[:, sel], w[:, sel], E[:, sel], F[:, sel], ratio[:, sel], R[:, sel]
-        n = e.shape[1]
-        am = (f[:, 3] + 1j * f[:, 4])[:, None, None]
-        la, lb = f[:, 2, None], f[:, 9]
-        Rs = np.where(R > 0, R, 1e-300)
-        # derivatives of A, w (K, n, 11), c and a_m (11,) by the ten link entries and θ (column 10)
-        dA = np.zeros((k, n, 11), dtype=complex)
-        dA[:, :, 0], dA[:, :, 1], dA[:, :, 2], dA[:, :, 10] = 1.0, 1j, e, 1j * la * e
-        dw = dA.copy()
-        dw[:, :, 5], dw[:, :, 6] = -1.0, -1j
-        dc, dam = _Residuals.DC, _Residuals.DAM
-        wc, cc = np.conj(w)[:, :, None], c[:, :n, None]
-        dK = np.conj(dw) * cc + wc * dc
-        dE, dF = 2 * dK.real, -2 * dK.imag
-        dG = -2 * (wc * dw).real - 2 * (np.conj(cc) * dc).real
-        dG[:, :, 9] += 2 * lb[:, None]
-        E3, F3, R3, ratio3 = E[:, :, None], F[:, :, None], Rs[:, :, None], ratio[:, :, None]
-        # the coupler angle at the positions (and poses): implicit where it assembles, d atan2(F, E) where clipped
-        En, Fn, Rn = E3[:, :N], F3[:, :N], R3[:, :N]
-        cz, sz = np.cos(zeta[:, :N])[:, :, None], np.sin(zeta[:, :N])[:, :, None]
-        dzeta = (En * dF[:, :N] - Fn * dE[:, :N]) / (Rn * Rn)
-        np.divide(dG[:, :N] - cz * dE[:, :N] - sz * dF[:, :N], Fn * cz - En * sz, out=dzeta,
-                  where=np.abs(ratio3[:, :N]) < 1)
-        dP = dA[:, :N] - (cz + 1j * sz) * (dam + 1j * am * dzeta)
-        dP *= (self.weights[rows] / self.size)[:, :, None]
+        la, lb = f[:, 2:3], f[:, 9:10]
+        am = f[:, 3:4] + 1j * f[:, 4:5]
+        # the positions' rows (the first N evaluations)
+        en, wn, cn, En, Fn, Rn, rn, zn = e[:, :N], w[:, :N], c, E[:, :N], F[:, :N], R[:, :N], ratio[:, :N], zeta[:, :N]
+        er, ei, wr, wi, cr, ci = en.real, en.imag, wn.real, wn.imag, cn.real, cn.imag
+        cz, sz = np.cos(zn), np.sin(zn)
+        inside = np.abs(rn) < 1
+        # ∇E = 2 (c_r, c_i | w_r, w_i), ∇F = 2 (-c_i, c_r | w_i, -w_r), ∇G = -2 (w_r, w_i | c_r, c_i) by (w | c)
+        h = -2 / np.where(inside, Fn * cz - En * sz, 1.0)
+        qwr, qwi = (wr + cz * cr - sz * ci) * h, (wi + cz * ci + sz * cr) * h
+        qcr, qci = (cr + cz * wr + sz * wi) * h, (ci + cz * wi - sz * wr) * h
+        ql = -lb * h
+        if not inside.all():  # clipped: d atan2(F, E) = (E dF - F dE) / R²
+            g = 2 / np.where(Rn > 0, Rn, 1e-300) ** 2
+            qwr = np.where(inside, qwr, -(En * ci + Fn * cr) * g)
+            qwi = np.where(inside, qwi, (En * cr - Fn * ci) * g)
+            qcr = np.where(inside, qcr, (En * wi - Fn * wr) * g)
+            qci = np.where(inside, qci, -(En * wr + Fn * wi) * g)
+            ql = np.where(inside, ql, 0.0)
+        # columns: A0 (2), l_a, a_m (2), B0 (2), b_m (2), l_b, θ; dw = (1, i, e, 0, 0, -1, -i, 0, 0, 0, i l_a e)
+        dzeta = np.stack([qwr, qwi, qwr * er + qwi * ei, -qcr, -qci, -qwr, -qwi, qcr, qci, ql,
+                          la * (qwi * er - qwr * ei)], axis=2)
+        # P = A - a_m e^{jζ}: dP = dA - e^{jζ} da_m - j a_m e^{jζ} dζ
+        u = cz + 1j * sz
+        v = -1j * am * u
+        scale = (self.weights[rows] / self.size)[:, :, None]
+        dPr = v.real[:, :, None] * dzeta
+        dPi = v.imag[:, :, None] * dzeta
+        dPr[:, :, 0] += 1.0
+        dPr[:, :, 2] += er
+        dPr[:, :, 3] -= u.real
+        dPr[:, :, 4] += u.imag
+        dPr[:, :, 10] -= la * ei
+        dPi[:, :, 1] += 1.0
+        dPi[:, :, 2] += ei
+        dPi[:, :, 3] -= u.imag
+        dPi[:, :, 4] -= u.real
+        dPi[:, :, 10] += la * er
         top = 2 * N + len(self.pose)
         Jf = np.zeros((k, top + T + N, 10 + N))
-        V = np.concatenate([dP.real, dP.imag, ANGLE_WEIGHT * dzeta[:, self.pose]], axis=1)  # (K, top, 11)
+        V = np.concatenate([dPr * scale, dPi * scale, ANGLE_WEIGHT * dzeta[:, self.pose]], axis=1)  # (K, top, 11)
         Jf[:, :top, :10] = V[:, :, :10]
         Jf[:, :top, 10:] = V[:, :, 10:] * self.theta_rows[:top]
-        o = over[:, sel]
-        if o.any():  # the assembly penalty: d|ratio| = sign(ratio) (dG - ratio dR) / R, dR = (E dE + F dF) / R
+        over = np.abs(ratio) > 1
+        if over.any():  # the assembly penalty: d|ratio| = sign(ratio) (dG - ratio dR) / R, dR = (E dE + F dF) / R
+            sel = np.flatnonzero(over.any(axis=0))
+            e, w, E, F, ratio, R, o = e[:, sel], w[:, sel], E[:, sel], F[:, sel], ratio[:, sel], R[:, sel], over[:, sel]
+            n = len(sel)
+            dw = np.zeros((k, n, 11), dtype=complex)
+            dw[:, :, 0], dw[:, :, 1], dw[:, :, 2], dw[:, :, 10] = 1.0, 1j, e, 1j * la * e
+            dw[:, :, 5], dw[:, :, 6] = -1.0, -1j
+            dc = _Residuals.DC
+            wc, cc = np.conj(w)[:, :, None], c[:, :n, None]
+            dK = np.conj(dw) * cc + wc * dc
+            dE, dF = 2 * dK.real, -2 * dK.imag
+            dG = -2 * (wc * dw).real - 2 * (np.conj(cc) * dc).real
+            dG[:, :, 9] += 2 * lb
+            E3, F3, ratio3 = E[:, :, None], F[:, :, None], ratio[:, :, None]
+            R3 = np.where(R > 0, R, 1e-300)[:, :, None]
             dR = (E3 * dE + F3 * dF) / R3
             d = np.where(o[:, :, None], (dG - ratio3 * dR) / R3 * (ASSEMBLY_WEIGHT * np.sign(ratio3)), 0.0)
-            at = top + np.arange(T)[sel]
-            Jf[:, at, :10] = d[:, :, :10]
-            Jf[:, at, 10:] = d[:, :, 10:] * self.theta[sel]
+            Jf[:, top + sel, :10] = d[:, :, :10]
+            Jf[:, top + sel, 10:] = d[:, :, 10:] * self.theta[sel]
         step = self.step[rows]
         phi = f[:, 10:]
         steps = (step @ phi[:, :, None])[:, :, 0]
