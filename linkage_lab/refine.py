@@ -84,7 +84,8 @@ EXACT = 1e-12  # a score below this (relative path error + angle error) meets th
 SIZE_LIMIT = 3.0  # a refined linkage may grow to this many times max(its start, the positions' extent)
 MAX_NFEV = 60  # evaluations of one least-squares refinement
 SCREEN_NFEV = 8  # evaluations every start gets before the most promising are carried on
-FINALISTS = 2  # starts carried on to convergence, by cost after screening
+FINALISTS = 1  # starts carried on to convergence, by cost after screening (with poses; 2 gained nothing on the
+# problems of POSE_CANDIDATES)
 PATH_FINALISTS = 64  # the same for pure path synthesis (every start)
 FALLBACK_FINALISTS = 4  # the same for the defect-free fallback over every candidate and set
 RACE_FACTOR = 10.0  # a start whose cost after screening exceeds the best's this many times is dropped
