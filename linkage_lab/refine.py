@@ -849,7 +849,7 @@ def _lm_stack(stack: _Stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float 
         rho = actual / np.maximum(predicted, 1e-300)
         # accepted: λ by the gain ratio (Nielsen), converged on a small step or decrease
         a = live[good]
-        lam[a] *= np.maximum(1 / 3, 1 - (2 * rho[good] - 1) ** 3)
+        lam[a] *= np.maximum(1 / 3, 1 - (2 * np.minimum(rho[good], 1e3) - 1) ** 3)  # (ρ capped: no overflow)
         nu[a] = 2.0
         x[a], r[a], ss[a] = x_new[good], r_new[good], ss_new[good]
         fin_a = small[good] | ((actual[good] <= ftol * s_old[good]) & tiny[good] & (rho[good] <= 2))
