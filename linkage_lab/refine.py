@@ -96,7 +96,8 @@ POSE_NFEV = 30  # evaluations of one refinement, screening included: seeded (3, 
 # converge in fewer where they converge at all, and the rest crawl (noisy (5, 7): 60 -> 30, median score 0.038 -> 0.037)
 POSE_FTOL = 1e-10  # ftol of levenberg_marquardt (1e-13 spent most evaluations at the minimum, its cost unchanged
 # to 9 digits: Example 1 and noisy (5, 7) problems)
-IRLS_FTOL = 1e-10  # the same in each reweighted round of the polish
+IRLS_FTOL = 1e-5  # the same in each reweighted round of the polish (approximate anyway: 1e-10 gave the same figures
+# on Example 1, 2 and noisy (5, 7) problems, with a quarter more evaluations)
 # Example 1, noisy (5, 7), seeded (3, 5) and (5, 7) x 20: the same figures with 2 and 1 as with 4 and all
 POSE_CANDIDATES = 2  # best algebraic candidates refined, besides the MSP starts
 POSE_MSP_STARTS = 1  # MSP starts refined (no MIC, not the fallback): those with the least residuals at their start
