@@ -35,13 +35,23 @@ steps close the gap:
    to convergence (:func:`refine_result`); in pure path synthesis the least
    squares crawl along flat valleys and every start is carried on. The least
    squares are this module's own :func:`levenberg_marquardt`, reproducible
-   bit for bit (scipy's MINPACK was not, see there).
+   bit for bit (scipy's MINPACK was not, see there). With poses the starts
+   are screened together, one stacked residual and Jacobian evaluation for
+   all of them per iteration (:class:`_Stack`, :func:`_lm_stack`), within a
+   budget of their own (``POSE_*``: a few starts, one finalist, a looser
+   ``ftol``) that keeps Example 1 and noisy (5, 7) problems at about 100 times
+   the speed of generic least squares from random starts; pure path synthesis
+   keeps its own budget and iteration, bit for bit.
 3. **Alternation and polish** (:func:`refine_problem`, :func:`polish`): the
    refined best linkage's crank angles give new t_i, the problem is solved and
    refined again while it improves (not from a converged least-squares
    minimum, which it would only find again); last, the best linkage is
    refitted by iteratively reweighted least squares towards the paper's
-   *mean* distance.
+   *mean* distance. With poses, a solve of the re-parametrization that did
+   not improve is refined there instead of solved again, an algebraic best
+   linkage from the re-parametrized solve ends the alternation, and the
+   polish continues the refined linkage's own fit (a defect-free algebraic
+   best linkage beat every refinement already and is not polished).
 4. **Pure path synthesis** (0 poses) has nothing to hold the coupler: least
    squares may fit the points by a near-straight stretch of the coupler curve
    of an outsized linkage. Its ranking (:func:`ranking`) puts *sane* linkages
