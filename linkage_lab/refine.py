@@ -1194,8 +1194,10 @@ def _msp_sign(fb: FourBar, phi, z) -> int:
 
 
 def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool = False,
-                  finalists: int | None = None, screen: int | None = None, msp: bool = True):
+                  finalists: int | None = None, screen: int | None = None, msp: bool = True, bar: float = np.inf):
     """Refine the best ``candidates`` linkages of a result, and the MSP starts; keep what ranks better.
+
+    With poses, a start whose cost after screening is not below ``bar`` is not carried on.
 
     A refined linkage replaces its start where it ranks better; one refined from
     an MSP start (:func:`msp_starts`, all orientation sets when MIC are given,
@@ -1290,7 +1292,8 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     for k, link, fit in fits:
         if path and finished():
             break
-        if len(done) >= finalists or fit.failed or (screen and fit.cost > race * fits[0][2].cost):
+        if len(done) >= finalists or fit.failed or (screen and fit.cost > race * fits[0][2].cost) \
+                or (not path and fit.cost >= bar):
             break
         f = fit.model.full(fit.x)[:10]
         if any(np.abs(f - g).max() < 1e-6 * size for g in done):
@@ -1304,6 +1307,7 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         take(k, link, fit, fit.result())
     if chosen and not finished():
         _run_stacked([fit for _, _, fit in chosen], POSE_NFEV - screen)
+        result._cost = min([fit.cost for _, _, fit in chosen if not fit.failed] + [getattr(result, "_cost", np.inf)])
         for (k, link, fit), (refined, defects) in zip(chosen, _results([fit for _, _, fit in chosen], size)):
             if finished():
                 break
@@ -1387,9 +1391,13 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
         if start is None:
             break
         sense, t = start
+        bar = np.inf
         declined = getattr(best, "_declined", None) if not path else None
         if declined is not None and declined[0] == sense and np.array_equal(declined[1], t):
-            new, best._declined = declined[2], None  # solved at these t_i already by reparametrize (unrefined)
+            # solved at these t_i already by reparametrize (unrefined); its starts race the refined finalists
+            # (seeded (2, 4) with a fixed pivot, noisy (5, 7): the declined solve gained only where one of its
+            # starts was below their cost after screening)
+            new, bar, best._declined = declined[2], getattr(best, "_cost", np.inf), None
         elif not path and not best.best.refined:
             # no refinement beat the algebraic best, which came from the re-parametrized solve: solving again
             # at its crank angles gained 2 small steps in 10 (seeded (3, 5), (5, 7) and noisy (5, 7) problems)
@@ -1401,7 +1409,7 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
                 break
         if not new.linkages:
             break
-        new = refine_result(problem, new, ALT_CANDIDATES if path else candidates, msp=ALT_MSP or not path)
+        new = refine_result(problem, new, ALT_CANDIDATES if path else candidates, msp=ALT_MSP or not path, bar=bar)
         if key(new.best) >= key(best.best):
             break
         new.notes.append("solved again at the crank angles of the refined linkage, and refined")
