@@ -1306,7 +1306,8 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         done.append(fit.model.full(fit.x)[:10])
         take(k, link, fit, fit.result())
     if chosen and not finished():
-        _run_stacked([fit for _, _, fit in chosen], POSE_NFEV - screen)
+        # the fallback over every candidate and set (no defect-free linkage yet) gets the whole MAX_NFEV
+        _run_stacked([fit for _, _, fit in chosen], (MAX_NFEV if all_sets else POSE_NFEV) - screen)
         result._cost = min([fit.cost for _, _, fit in chosen if not fit.failed] + [getattr(result, "_cost", np.inf)])
         for (k, link, fit), (refined, defects) in zip(chosen, _results([fit for _, _, fit in chosen], size)):
             if finished():
@@ -1381,43 +1382,51 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
     rr = reparametrize_rounds
     if rr is None:
         rr = PATH_REPARAMETRIZE_ROUNDS if path else REPARAMETRIZE_ROUNDS
-    best = refine_result(problem, reparametrize(problem, result, solve, rr), candidates)
-    for _ in range(rounds if problem.n else 0):
-        if not best.linkages or best.best.score < exact:
-            break
-        if any(l is best.best for l in getattr(best, "_converged", ())):
-            break  # a least-squares minimum: solved again at its crank angles, it is refined back to itself
-        start = crank_parameters(best.best)
-        if start is None:
-            break
-        sense, t = start
-        bar = np.inf
-        declined = getattr(best, "_declined", None) if not path else None
-        if declined is not None and declined[0] == sense and np.array_equal(declined[1], t):
-            # solved at these t_i already by reparametrize (unrefined); its starts race the refined finalists
-            # (seeded (2, 4) with a fixed pivot, noisy (5, 7): the declined solve gained only where one of its
-            # starts was below their cost after screening)
-            new, bar, best._declined = declined[2], getattr(best, "_cost", np.inf), None
-        elif not path and not best.best.refined:
-            # no refinement beat the algebraic best, which came from the re-parametrized solve: solving again
-            # at its crank angles gained 2 small steps in 10 (seeded (3, 5), (5, 7) and noisy (5, 7) problems)
-            break
-        else:
-            try:
-                new = _resorted(solve(problem, (sense,), {sense: t}))
-            except Exception:  # no solve at these parameters: keep what we have
+    def alternate(best, rounds: int):
+        """Solve again at the best linkage's crank angles and refine, at most ``rounds`` times while it improves."""
+        for _ in range(rounds if problem.n else 0):
+            if not best.linkages or best.best.score < exact:
                 break
-        if not new.linkages:
-            break
-        new = refine_result(problem, new, ALT_CANDIDATES if path else candidates, msp=ALT_MSP or not path, bar=bar)
-        if key(new.best) >= key(best.best):
-            break
-        new.notes.append("solved again at the crank angles of the refined linkage, and refined")
-        best = new
+            if any(l is best.best for l in getattr(best, "_converged", ())) and (path or _good(best.best, problem)):
+                # a least-squares minimum: solved again at its crank angles, it is refined back to itself (with poses,
+                # a defective one goes on: the solve may have defect-free candidates)
+                break
+            start = crank_parameters(best.best)
+            if start is None:
+                break
+            sense, t = start
+            bar = np.inf
+            declined = getattr(best, "_declined", None) if not path else None
+            if declined is not None and declined[0] == sense and np.array_equal(declined[1], t):
+                # solved at these t_i already by reparametrize (unrefined); its starts race the refined finalists
+                # (seeded (2, 4) with a fixed pivot, noisy (5, 7): the declined solve gained only where one of its
+                # starts was below their cost after screening)
+                new, bar, best._declined = declined[2], getattr(best, "_cost", np.inf), None
+            elif not path and not best.best.refined:
+                # no refinement beat the algebraic best, which came from the re-parametrized solve: solving again
+                # at its crank angles gained 2 small steps in 10 (seeded (3, 5), (5, 7) and noisy (5, 7) problems)
+                break
+            else:
+                try:
+                    new = _resorted(solve(problem, (sense,), {sense: t}))
+                except Exception:  # no solve at these parameters: keep what we have
+                    break
+            if not new.linkages:
+                break
+            new = refine_result(problem, new, ALT_CANDIDATES if path else candidates, msp=ALT_MSP or not path, bar=bar)
+            if key(new.best) >= key(best.best):
+                break
+            new.notes.append("solved again at the crank angles of the refined linkage, and refined")
+            best = new
+        return best
+
+    best = alternate(refine_result(problem, reparametrize(problem, result, solve, rr), candidates), rounds)
     if best.linkages and (not _good(best.best, problem) or (path and best.best.score > PATH_POOR)):
         # no defect-free linkage yet: start from every candidate and every orientation set's input link
         best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True,
                              finalists=None if path else FALLBACK_FINALISTS)
+        if not path and best.linkages and best.best.refined and not _good(best.best, problem):
+            best = alternate(best, 1)  # a refined, defective linkage: the solve at its crank angles may have better
     if path and not (best.linkages and _good(best.best, problem) and best.best.score <= PATH_OTHER_POOR):
         best = other_parameters(problem, solve, best)
     return polish(problem, best)
