@@ -923,14 +923,18 @@ def _start(problem: Problem, linkage):
     circuit = fb.circuits()[linkage.circuit]
     phi, signs = circuit.parameters(linkage.errors.parameters)
     phi = np.unwrap(phi)
-    conf = fb.pivots(phi, signs)
-    psi = np.unwrap(np.angle(conf["moving"][1] - fb.output.fixed_pivot))
+
+    def output_angles():
+        conf = fb.pivots(phi, signs)
+        return conf, np.unwrap(np.angle(conf["moving"][1] - fb.output.fixed_pivot))
+
     if problem.mixed_constraints.count:
         swap = _mic_input(problem, fb)
-    else:
-        swap = not _monotone(phi) and _monotone(psi)
+    else:  # the output's angles only where the input's are not monotone
+        swap = not _monotone(phi) and _monotone(output_angles()[1])
     if not swap:
         return fb, phi, int(np.sign(np.sum(signs)) or 1)
+    conf, psi = output_angles()
     # drive by the other dyad: its angles, and the assembly sign that gives the same configurations
     swapped = FourBar(fb.output, fb.input)
     miss = [np.abs(swapped.coupler_pose(psi, s)[0] - conf["point"]) for s in (1, -1)]
