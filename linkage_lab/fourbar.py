@@ -18,6 +18,7 @@ two signs meet at the arc's ends and form one closed circuit.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from scipy.optimize import brentq
@@ -232,8 +233,9 @@ class FourBar:
         if self.output.type != "RR":
             base = "slider" if self.output.type == "PR" else "inverted slider"
             return f"{base}-{'crank' if self.input_turns_fully() else 'rocker'}"
-        L = self.link_lengths()
-        lengths = list(L.values())
+        inp, out = self.input, self.output  # the lengths of link_lengths(), in its order
+        lengths = [abs(out.fixed_pivot - inp.fixed_pivot), inp.length, abs(out.moving_pivot - inp.moving_pivot),
+                   out.length]
         s, l = min(lengths), max(lengths)
         total = sum(lengths)
         excess = s + l - (total - s - l)
@@ -241,9 +243,7 @@ class FourBar:
             return "change-point"
         if excess > 0:
             return "triple-rocker"
-        shortest = list(L)[lengths.index(s)]
-        return {"ground": "double-crank", "input": "crank-rocker",
-                "coupler": "double-rocker", "output": "rocker-crank"}[shortest]
+        return ("double-crank", "crank-rocker", "double-rocker", "rocker-crank")[lengths.index(s)]
 
 
 def _dyad_closure(kind: str, A, k):
@@ -445,7 +445,10 @@ def trace_circuits(fourbars, grid: int = 720) -> list[list[Circuit]]:
         full = ok.all(axis=1)
         # each change of sign between grid points i and i + 1, in the order of a walk once around
         # from the first grid point outside the arcs (so edges come in (on, off) pairs)
-        rows, cols = np.nonzero(ok != np.roll(ok, -1, axis=1))
+        change = np.empty_like(ok)
+        np.not_equal(ok[:, :-1], ok[:, 1:], out=change[:, :-1])
+        np.not_equal(ok[:, -1], ok[:, 0], out=change[:, -1])
+        rows, cols = np.divmod(np.flatnonzero(change), grid)
         start = np.argmin(ok, axis=1)  # first grid point outside
         order = np.lexsort(((cols - start[rows]) % grid, rows))
         rows, cols = rows[order], cols[order]
@@ -469,6 +472,18 @@ def trace_circuits(fourbars, grid: int = 720) -> list[list[Circuit]]:
     return [fb._cache["circuits"] for fb in fourbars]
 
 
+def _max_last(a: np.ndarray) -> np.ndarray:
+    """``a.max(axis=-1)`` for a short last axis, by halving it (numpy reduces a short inner axis slowly)."""
+    while a.shape[-1] > 3 and a.shape[-1] % 2 == 0:
+        a = np.maximum(a[..., 0::2], a[..., 1::2])
+    if a.shape[-1] > 5:
+        return a.max(axis=-1)
+    m = a[..., 0]
+    for i in range(1, a.shape[-1]):
+        m = np.maximum(m, a[..., i])
+    return m
+
+
 def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 24) -> np.ndarray:
     """Index of the sample X + jY (curves, count) nearest to each point of ``z`` (curves, N): (curves, N).
 
@@ -487,22 +502,24 @@ def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 2
     nb = count // block
     Xb, Yb = X.reshape(C, nb, block), Y.reshape(C, nb, block)
     cx, cy = Xb[:, :, block // 2], Yb[:, :, block // 2]  # each block's middle sample
-    # block radii, reduced over an outer axis (a reduction over the 24 inner samples is slow)
-    ex = np.subtract(Xb.transpose(0, 2, 1), cx[:, None, :], order="C")
-    ey = np.subtract(Yb.transpose(0, 2, 1), cy[:, None, :], order="C")
+    ex = Xb - cx[..., None]
+    ey = Yb - cy[..., None]
     ex *= ex
     ey *= ey
     ex += ey
-    r = np.sqrt(ex.max(axis=1))
+    r = np.sqrt(_max_last(ex))  # block radii
     ex, ey = cx[:, None, :] - zx[:, :, None], cy[:, None, :] - zy[:, :, None]
     D = np.sqrt(ex * ex + ey * ey)  # (C, N, nb)
     upper = D.min(axis=2)  # the middle samples are samples: the nearest is no farther
     slack = 1e-9 * (1.0 + D.max(initial=0.0))  # round-off: only ever adds candidates
-    ci, ni, bi = np.nonzero(D - r[:, None, :] <= upper[..., None] + slack)
-    group = ci * N + ni  # sorted, and every (curve, point) has a candidate
-    rows = ci * nb + bi  # candidate blocks as rows of (curves * blocks, block): whole-row gathers
-    dx = X.reshape(-1, block)[rows] - zx.reshape(-1)[group, None]
-    dy = Y.reshape(-1, block)[rows] - zy.reshape(-1)[group, None]
+    f = np.flatnonzero(D - r[:, None, :] <= upper[..., None] + slack)  # (curve, point, block), in order
+    group = f // nb  # curve * N + point: sorted, and every (curve, point) has a candidate
+    bi = f - group * nb
+    rows = (group // N) * nb + bi  # candidate blocks as rows of (curves * blocks, block): whole-row gathers
+    dx = np.take(X.reshape(-1, block), rows, axis=0)
+    dx -= np.take(zx.reshape(-1), group)[:, None]
+    dy = np.take(Y.reshape(-1, block), rows, axis=0)
+    dy -= np.take(zy.reshape(-1), group)[:, None]
     d = dx * dx + dy * dy  # (candidates, block)
     k = np.argmin(d, axis=1)
     dmin = d[np.arange(len(k)), k]
@@ -550,22 +567,34 @@ class CircuitBatch:
 
     def __init__(self, circuits):
         self.circuits = list(circuits)
-        k = _coefficient_arrays([c.linkage for c in self.circuits])
-        self._k = tuple(c[:, None] for c in k)
         self._full = np.array([c.arc is None for c in self.circuits], dtype=bool)[:, None]
         self._sign = np.array([c.sign for c in self.circuits], dtype=float)[:, None]
         arcs = np.array([c.arc if c.arc is not None else (0.0, 0.0) for c in self.circuits], dtype=float)
         arcs = arcs.reshape(-1, 2)
         self._a, self._b = arcs[:, :1], arcs[:, 1:]
         self._arc_rows = np.flatnonzero(~self._full[:, 0])
-        self._a_arc, self._b_arc = self._a[self._arc_rows], self._b[self._arc_rows]
-        # the full-turn circuits' linkages, each once (a linkage's two circuits share its closure)
-        rows = np.flatnonzero(self._full[:, 0])
-        first: dict[int, int] = {}
-        of = [first.setdefault(id(self.circuits[r].linkage), len(first)) for r in rows]
-        firsts = rows[[of.index(i) for i in range(len(first))]] if len(first) else rows[:0]
-        self._full_of = np.array(of, dtype=int)
-        self._full_k = tuple(c[firsts] for c in self._k)
+        rows = self._arc_rows  # the rocking circuits: a slice where they come last (no gathers then)
+        self._arc = slice(rows[0], None) if len(rows) and rows[0] == len(self.circuits) - len(rows) else rows
+        self._a_arc, self._b_arc = self._a[self._arc], self._b[self._arc]
+
+    @cached_property
+    def _k(self) -> tuple:
+        """The circuits' :meth:`FourBar.coefficients`, stacked as columns (circuits, 1)."""
+        return tuple(c[:, None] for c in _coefficient_arrays([c.linkage for c in self.circuits]))
+
+    @cached_property
+    def _full_of(self) -> np.ndarray:
+        """For each full-turn circuit, its linkage's row in :attr:`_full_k`."""
+        first: dict[int, int] = {}  # the full-turn circuits' linkages, each once, by their first circuit
+        firsts, of = [], []
+        for r in np.flatnonzero(self._full[:, 0]).tolist():
+            key = id(self.circuits[r].linkage)
+            if key not in first:
+                first[key] = len(firsts)
+                firsts.append(r)
+            of.append(first[key])
+        self._full_k = tuple(c[firsts] for c in self._k)  # a linkage's two circuits share its closure
+        return np.array(of, dtype=int)
 
     def __len__(self) -> int:
         return len(self.circuits)
@@ -573,13 +602,16 @@ class CircuitBatch:
     def parameters(self, s):
         """Input angle φ and assembly sign at loop parameters s, shape (circuits, k)."""
         s = frac(s)
+        if len(self._arc_rows) == len(self.circuits) and len(self.circuits):  # all rocking: no gathering
+            u = np.where(s < 0.5, 2 * s, 2 - 2 * s)
+            return self._a + (self._b - self._a) * (1 - np.cos(np.pi * u)) / 2, np.where(s < 0.5, 1.0, -1.0)
         phi = TWO_PI * s
         sign = np.broadcast_to(self._sign, s.shape).copy()
         if len(self._arc_rows):  # the rocking circuits' arcs, as in Circuit.parameters
-            sa = s[..., self._arc_rows, :]
+            sa = s[..., self._arc, :]
             u = np.where(sa < 0.5, 2 * sa, 2 - 2 * sa)
-            phi[..., self._arc_rows, :] = self._a_arc + (self._b_arc - self._a_arc) * (1 - np.cos(np.pi * u)) / 2
-            sign[..., self._arc_rows, :] = np.where(sa < 0.5, 1.0, -1.0)
+            phi[..., self._arc, :] = self._a_arc + (self._b_arc - self._a_arc) * (1 - np.cos(np.pi * u)) / 2
+            sign[..., self._arc, :] = np.where(sa < 0.5, 1.0, -1.0)
         return phi, sign
 
     def at(self, s):
@@ -595,10 +627,15 @@ class CircuitBatch:
         the same as it to the last bit; the output's is NaN for an RP output (it has none).
         """
         phi, sign = self.parameters(s)
+        return self._pivots(np.exp(1j * phi), sign)
+
+    def _pivots(self, u, sign):
+        """:meth:`moving_pivots` at u = exp(jφ) and assembly signs, φ and signs from :meth:`parameters`."""
         fourbars = [c.linkage for c in self.circuits]
-        kinds = np.array([fb.output.type for fb in fourbars])
-        groups = np.unique(kinds).tolist()
-        out = None if len(groups) == 1 else (np.empty(phi.shape, dtype=complex), np.empty(phi.shape, dtype=complex))
+        kinds = [fb.output.type for fb in fourbars]
+        groups = sorted(set(kinds))
+        kinds = np.array(kinds)
+        out = None if len(groups) == 1 else (np.empty(u.shape, dtype=complex), np.empty(u.shape, dtype=complex))
         for kind in groups:
             rows = slice(None) if out is None else np.flatnonzero(kinds == kind)
             fbs = fourbars if out is None else [fourbars[r] for r in rows]
@@ -606,7 +643,7 @@ class CircuitBatch:
             A0, length, a_m, b_m = (np.array(v)[:, None] for v in zip(*[
                 (fb.input.fixed_pivot, fb.input.length, fb.input.moving_pivot,
                  np.nan if fb.output.moving_pivot is None else fb.output.moving_pivot) for fb in fbs]))
-            A = A0 + length * np.exp(1j * phi[rows])
+            A = A0 + length * u[rows]
             zeta = _coupler_angle(*_dyad_closure(kind, A, k), sign[rows])
             rot = np.exp(1j * zeta)
             point = A - a_m * rot
@@ -627,13 +664,16 @@ class CircuitBatch:
         X, Y = np.empty((C, count)), np.empty((C, count))
         full = self._full[:, 0]
         if full.any():  # each full-turn linkage once, then its circuits by sign
+            u, rows = self._full_of, np.flatnonzero(full)
             M = _closure_matrix(tuple(c[:, 0] for c in self._full_k))
             xb, xd, yb, yd = _halves(self._full_k[2], *(M @ grid["basis"]).transpose(1, 0, 2))
-            u, sign = self._full_of, self._sign[full]
-            X[full] = xb[u] + sign * xd[u]
-            Y[full] = yb[u] + sign * yd[u]
-        arc = self._arc_rows
-        if len(arc):  # out on sign +1 for i < m, back on sign -1 at the angle of sample count - i
+            plus = self._sign[rows, 0] > 0  # x = xb + sign xd: each sign's sum once a linkage
+            for sign, pick in ((1, plus), (-1, ~plus)):
+                if pick.any():
+                    X[rows[pick]] = (xb + xd if sign > 0 else xb - xd)[u[pick]]
+                    Y[rows[pick]] = (yb + yd if sign > 0 else yb - yd)[u[pick]]
+        arc = self._arc
+        if len(self._arc_rows):  # out on sign +1 for i < m, back on sign -1 at the angle of sample count - i
             phi = self._a_arc + (self._b_arc - self._a_arc) * grid["w"]
             M = _closure_matrix(tuple(c[arc, 0] for c in self._k))
             basis = np.stack([np.ones_like(phi), np.cos(phi), np.sin(phi)], axis=1)
