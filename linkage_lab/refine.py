@@ -810,10 +810,10 @@ def _lm_stack(stack: _Stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float 
     As, gs, xnorm = np.zeros((K, P, P)), np.zeros((K, P)), np.zeros(K)
     lam, nu = np.full(K, lam0), np.full(K, 2.0)
     new = np.flatnonzero(~failed)  # fits at a new point: Jacobian, scaled normal equations, gradient test
+    Jn = stack.jacobian(new, x[new]) if len(new) else None  # their Jacobians
     diag = np.arange(P)
     while True:
         if len(new):
-            Jn = stack.jacobian(new, x[new])
             Jt = Jn.transpose(0, 2, 1)
             H, g = Jt @ Jn, (Jt @ r[new][:, :, None])[:, :, 0]
             Dn = np.maximum(D[new], np.sqrt(np.diagonal(H, axis1=1, axis2=2)))
@@ -872,6 +872,10 @@ def _lm_stack(stack: _Stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float 
         rest = b[~fin_b]
         lam[rest], nu[rest] = lam[rest] * nu[rest], 2 * nu[rest]
         new = a[~fin_a]
+        if len(new):  # the Jacobians of every fit just evaluated (one call on its closure), those accepted kept
+            Jn = stack.jacobian(live, x_new)
+            if len(new) < len(live):
+                Jn = Jn[np.flatnonzero(good)[~fin_a]]
     return x, r, conv, failed
 
 def _run_stacked(fits, nfev: int) -> None:
