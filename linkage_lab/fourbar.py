@@ -491,9 +491,9 @@ def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 2
     ties), found without computing every distance: the samples are grouped in
     blocks of ``block``, each bounded by a circle about its middle sample, and
     only blocks whose circle comes as close as the nearest middle sample are searched.
-    With ``bounds``, also the blocks' circles: distances D (curves, N, blocks) of
-    their middle samples and radii r (curves, blocks); None, None where count is
-    not a multiple of ``block``.
+    With ``bounds``, also the blocks searched: their flat indices into (curves, N,
+    blocks) and a lower bound of their samples' distances (None where count is not
+    a multiple of ``block``: every sample is searched then).
     """
     C, count = X.shape
     N = z.shape[-1]
@@ -502,7 +502,7 @@ def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 2
         dx = X[:, None, :] - zx[:, :, None]
         dy = Y[:, None, :] - zy[:, :, None]
         index = np.argmin(dx * dx + dy * dy, axis=2)
-        return (index, None, None) if bounds else index
+        return (index, None) if bounds else index
     nb = count // block
     Xb, Yb = X.reshape(C, nb, block), Y.reshape(C, nb, block)
     cx, cy = Xb[:, :, block // 2], Yb[:, :, block // 2]  # each block's middle sample
@@ -516,7 +516,8 @@ def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 2
     D = np.sqrt(ex * ex + ey * ey)  # (C, N, nb)
     upper = D.min(axis=2)  # the middle samples are samples: the nearest is no farther
     slack = 1e-9 * (1.0 + D.max(initial=0.0))  # round-off: only ever adds candidates
-    f = np.flatnonzero(D - r[:, None, :] <= upper[..., None] + slack)  # (curve, point, block), in order
+    D -= r[:, None, :]  # no sample of a block is nearer than this
+    f = np.flatnonzero(D <= upper[..., None] + slack)  # (curve, point, block), in order
     group = f // nb  # curve * N + point: sorted, and every (curve, point) has a candidate
     bi = f - group * nb
     rows = (group // N) * nb + bi  # candidate blocks as rows of (curves * blocks, block): whole-row gathers
@@ -532,39 +533,50 @@ def _nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 2
     best = np.minimum.reduceat(dmin, starts)
     index = np.where(dmin == np.repeat(best, sizes), bi * block + k, count)
     index = np.minimum.reduceat(index, starts).reshape(C, N)
-    return (index, D, r) if bounds else index
+    return (index, (f, np.take(D, f))) if bounds else index
 
 
 def _other_passes(X: np.ndarray, Y: np.ndarray, z: np.ndarray, index: np.ndarray, reach: np.ndarray,
-                  D: np.ndarray, r: np.ndarray, block: int = 24) -> np.ndarray:
+                  blocks, block: int = 24) -> np.ndarray:
     """For each point of ``z`` (curves, N), a sample of another pass of the curve that could come
     nearer than ``reach`` (curves, N), the distance found from the nearest sample ``index``;
     -1 where there is none.
 
-    The samples X + jY (curves, count) are taken in blocks of ``block``. A block of
-    radius r about its middle sample at distance D holds no sample nearer than D - r;
-    in the blocks that pass that test, a curve point between two samples lies within
-    about half their chord of one of them, so a sample at distance d with chords c to
-    its neighbours bounds the curve near it by d - max(c) / 2 (with a margin for the
-    arc's bulge). Blocks next to the nearest sample's block are the same pass. D and
-    r are the blocks' circles from :func:`_nearest_samples` (None: no blocks, no search).
+    The samples X + jY (curves, count) are taken in blocks of ``block``
+    (:func:`_nearest_samples`, whose ``blocks`` are those it searched, with a lower
+    bound of their samples' distances: only they can hold a nearer sample). In the
+    blocks whose bound is below ``reach``, a curve point between two samples lies
+    within about half their chord of one of them, so a sample at distance d with
+    chords c to its neighbours bounds the curve near it by d - max(c) / 2 (with a
+    margin for the arc's bulge). Blocks next to the nearest sample's block are the
+    same pass.
     """
     C, count = X.shape
     N = z.shape[-1]
     out = np.full((C, N), -1)
-    if D is None or count < 4 * block:
+    if blocks is None or count < 4 * block:
         return out
     nb = count // block
-    gap = np.abs((np.arange(nb) - (index // block)[..., None] + nb // 2) % nb - nb // 2)  # blocks apart, cyclic
-    c, n, b = np.nonzero((D - r[:, None, :] < reach[..., None]) & (gap > 1))
-    if not len(c):
+    f, lower = blocks
+    cn, b = np.divmod(f, nb)
+    keep = lower < np.take(reach, cn)
+    cn, b = cn[keep], b[keep]
+    c, n = np.divmod(cn, N)
+    gap = np.abs((b - index[c, n] // block + nb // 2) % nb - nb // 2)  # blocks apart, cyclic
+    keep = gap > 1
+    if not keep.any():
         return out
+    c, n, b = c[keep], n[keep], b[keep]
     # chords to both neighbours of every sample of the candidate blocks (cyclic in s)
-    j = (b * block)[:, None] + np.arange(-1, block + 1)
-    px, py = X[c[:, None], j % count], Y[c[:, None], j % count]
-    chord = np.hypot(np.diff(px, axis=1), np.diff(py, axis=1))
+    j = (c * count)[:, None] + (b * block)[:, None] + np.arange(-1, block + 1)
+    j[:, 0] += np.where(b == 0, count, 0)  # the neighbours across s = 0 and s = 1
+    j[:, -1] -= np.where(b == nb - 1, count, 0)
+    px, py = np.take(X, j), np.take(Y, j)
+    ex, ey = np.diff(px, axis=1), np.diff(py, axis=1)
+    chord = np.sqrt(ex * ex + ey * ey)
     half = 0.6 * np.maximum(chord[:, 1:], chord[:, :-1])  # half a chord, and a margin for the bulge
-    d = np.hypot(px[:, 1:-1] - z.real[c, n][:, None], py[:, 1:-1] - z.imag[c, n][:, None]) - half
+    ex, ey = px[:, 1:-1] - np.take(z.real, c * N + n)[:, None], py[:, 1:-1] - np.take(z.imag, c * N + n)[:, None]
+    d = np.sqrt(ex * ex + ey * ey) - half
     k = np.argmin(d, axis=1)
     dk = d[np.arange(len(k)), k]
     keep = dk < reach[c, n]
@@ -751,9 +763,9 @@ class CircuitBatch:
         z = np.broadcast_to(z, (C, z.shape[-1]))  # one set of points for all, or one per circuit
         s = np.arange(count) / count
         X, Y = self._sample_points(count)
-        index, D, r = _nearest_samples(X, Y, z, bounds=True)
+        index, blocks = _nearest_samples(X, Y, z, bounds=True)
         si, reach = self._newton(s[index], z, count, newton_steps)
-        other = _other_passes(X, Y, z, index, reach, D, r)
+        other = _other_passes(X, Y, z, index, reach, blocks)
         rows = np.flatnonzero((other >= 0).any(axis=1))
         if len(rows):
             sub = CircuitBatch([self.circuits[r] for r in rows])
