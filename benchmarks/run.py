@@ -178,6 +178,10 @@ def batch_rows(quick: bool):
             te = median_seconds(lambda: small.evaluate(), 1 if quick else 3, warmup=1)
         rows.append((f"   + evaluate (pairs, circuits, errors) {shape}", f"{100 / te:,.0f}/s", f"{100 / te.cpu:,.0f}/s",
                      "", None, None))
+        with one_core():
+            td = median_seconds(lambda: small.evaluate(defects=True), 1 if quick else 3, warmup=1)
+        rows.append((f"   + evaluate(defects=True) {shape}", f"{100 / td:,.0f}/s", f"{100 / td.cpu:,.0f}/s",
+                     "", None, None))
     return rows
 
 
