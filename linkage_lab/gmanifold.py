@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cmath
 import math
 
 import numpy as np
@@ -39,6 +40,8 @@ G2 = np.zeros((8, 8))
 G2[0, 6] = G2[6, 0] = 1.0
 G2[1, 3] = G2[3, 1] = -0.5
 G2[2, 4] = G2[4, 2] = -0.5
+
+_G12 = np.vstack([G1, G2])  # both quadrics stacked: one product gives G1 P and G2 P
 
 # Fitted coefficients are q' = S^-1 q with column 6 doubled (see module docstring).
 _COLUMN_SCALE = np.array([1, 1, 1, 1, 1, 2, 1, 1], dtype=float)
@@ -191,13 +194,16 @@ def _solve3(J, b):
     return x0, x1, x2
 
 
-def _polish(x: np.ndarray, Q1: np.ndarray, Q2: np.ndarray, steps: int = 4) -> np.ndarray:
+def _polish(x, Q1, Q2, steps: int = 4) -> tuple[tuple, float, float]:
     """Gauss-Newton on x^T Q1 x = x^T Q2 x = 0 with |x| = 1 (3-vectors, in plain floats).
 
-    A step is taken only while it lowers the residual: at a double root J is
-    singular, so the better point is kept and the polish never steps away.
+    ``Q1``, ``Q2``: 3x3 (arrays or nested sequences). Returns the unit x and its two
+    residuals x^T Q1 x, x^T Q2 x. A step is taken only while it lowers the residual:
+    at a double root J is singular, so the better point is kept and the polish never
+    steps away.
     """
-    (A0, A1, A2), (B0, B1, B2) = Q1.tolist(), Q2.tolist()
+    (A0, A1, A2) = Q1.tolist() if isinstance(Q1, np.ndarray) else Q1
+    (B0, B1, B2) = Q2.tolist() if isinstance(Q2, np.ndarray) else Q2
 
     def residual(v0, v1, v2):
         a = (A0[0] * v0 + A0[1] * v1 + A0[2] * v2, A1[0] * v0 + A1[1] * v1 + A1[2] * v2,
@@ -206,12 +212,14 @@ def _polish(x: np.ndarray, Q1: np.ndarray, Q2: np.ndarray, steps: int = 4) -> np
              B2[0] * v0 + B2[1] * v1 + B2[2] * v2)
         return a, b, a[0] * v0 + a[1] * v1 + a[2] * v2, b[0] * v0 + b[1] * v1 + b[2] * v2
 
-    v0, v1, v2 = x.tolist()
+    v0, v1, v2 = x.tolist() if isinstance(x, np.ndarray) else x
     n = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
     x = (v0 / n, v1 / n, v2 / n)
     a, b, f1, f2 = residual(*x)
     best = math.hypot(f1, f2)
     for _ in range(steps):
+        if best == 0.0:
+            break
         dx = _solve3(((2 * a[0], 2 * a[1], 2 * a[2]), (2 * b[0], 2 * b[1], 2 * b[2]), x), (-f1, -f2, 0.0))
         if dx is None:
             break
@@ -223,7 +231,7 @@ def _polish(x: np.ndarray, Q1: np.ndarray, Q2: np.ndarray, steps: int = 4) -> np
         if not r < best:
             break
         x, a, b, f1, f2, best = y, ya, yb, g1, g2, r
-    return np.array(x)
+    return x, f1, f2
 
 
 def _eigvals(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -246,6 +254,219 @@ def _line_basis(line: np.ndarray) -> np.ndarray:
     if not s[0] > 0:
         return scipy.linalg.null_space(line[None, :])
     return Vt[1:].T
+
+
+# -- the pencil's intersection in plain floats (3x3 and 2x2 closed forms) -------------------------
+# The matrices here are 3x3 and 2x2: numpy's and LAPACK's fixed cost per call (microseconds) is many
+# times their arithmetic, so they are written out on Python floats. A symmetric 3x3 matrix is the
+# tuple of its upper triangle (s00, s01, s02, s11, s12, s22); a 3-vector is a tuple.
+_RETRY = object()  # a closed form met a case it does not decide reliably: use the LAPACK route
+
+
+def _full(S: tuple) -> tuple:
+    """The 3x3 symmetric matrix (rows) of an upper triangle."""
+    a, b, c, d, e, f = S
+    return (a, b, c), (b, d, e), (c, e, f)
+
+
+def _sym(M) -> tuple:
+    """Upper triangle of a 3x3 matrix (nested sequences) as the tuple (m00, m01, m02, m11, m12, m22)."""
+    (a, b, c), (_, d, e), (_, _, f) = M
+    return a, b, c, d, e, f
+
+
+def _cofactors(S: tuple) -> tuple:
+    """Cofactor matrix of the symmetric S (symmetric again, in the same upper-triangle order)."""
+    a, b, c, d, e, f = S
+    return d * f - e * e, c * e - b * f, b * e - c * d, a * f - c * c, b * c - a * e, a * d - b * b
+
+
+def _pencil_cubic(A: tuple, B: tuple) -> tuple[float, float, float, float]:
+    """Coefficients (c0, c1, c2, c3) of det(A + μB) = c0 + c1 μ + c2 μ² + c3 μ³ for symmetric 3x3 A, B.
+
+    c0 = det A and c3 = det B; c1 = tr(adj(A) B), c2 = tr(adj(B) A) (Jacobi's formula),
+    each trace a sum of products of cofactors with the other matrix's entries.
+    """
+    ca, cb = _cofactors(A), _cofactors(B)
+
+    def tr(C, S):  # tr(C S) for symmetric C, S: off-diagonal products count twice
+        return C[0] * S[0] + C[3] * S[3] + C[5] * S[5] + 2 * (C[1] * S[1] + C[2] * S[2] + C[4] * S[4])
+
+    return (A[0] * ca[0] + A[1] * ca[1] + A[2] * ca[2], tr(ca, B), tr(cb, A),
+            B[0] * cb[0] + B[1] * cb[1] + B[2] * cb[2])
+
+
+def _cubic_real_roots(c0: float, c1: float, c2: float, c3: float, sep: float = 1e-5):
+    """Real roots of c0 + c1 x + c2 x² + c3 x³ in closed form, each refined by Newton's method.
+
+    Three real roots by the trigonometric method, one by Cardano's (cosh or sinh
+    form). Returns None where a closed form is unreliable: a root near infinity
+    (|c3| small), or two roots closer than ``sep`` relative to their size (a
+    double root, real or a complex pair nearly so), where the caller uses LAPACK.
+
+    Examples
+    --------
+    >>> [round(r, 12) for r in sorted(_cubic_real_roots(-6.0, 11.0, -6.0, 1.0))]  # (x-1)(x-2)(x-3)
+    [1.0, 2.0, 3.0]
+    >>> [round(r, 12) for r in _cubic_real_roots(-2.0, 1.0, -2.0, 1.0)]  # (x-2)(x²+1)
+    [2.0]
+    >>> _cubic_real_roots(-4.0, 8.0, -5.0, 1.0) is None  # (x-1)(x-2)²: a double root
+    True
+    """
+    scale = max(abs(c0), abs(c1), abs(c2), abs(c3))
+    if not abs(c3) > 1e-6 * scale:  # also for scale 0 or NaN
+        return None
+    a, b, c = c2 / c3, c1 / c3, c0 / c3
+    # x = y - a/3 gives the depressed cubic y³ + p y + q = 0
+    p = b - a * a / 3
+    q = (2 * a * a - 9 * b) * a / 27 + c
+    shift = a / 3
+    if p < 0:
+        r = math.sqrt(-p / 3)  # y = 2 r cos θ (three real) or 2 r cosh θ (one real)
+        h = q / (2 * r * r * r)  # cos 3θ = -h
+        if abs(h) <= 1:
+            phi = math.acos(-h) / 3
+            roots = [2 * r * math.cos(phi - 2 * math.pi * k / 3) - shift for k in range(3)]
+            pair = None
+        else:
+            y = -math.copysign(2 * r * math.cosh(math.acosh(abs(h)) / 3), q)
+            roots, pair = [y - shift], y
+    elif p > 0:
+        r = math.sqrt(p / 3)
+        y = -2 * r * math.sinh(math.asinh(q / (2 * r * r * r)) / 3)
+        roots, pair = [y - shift], y
+    else:
+        y = -math.copysign(abs(q) ** (1 / 3), q)
+        roots, pair = [y - shift], y
+    big = max(1.0, max(abs(x) for x in roots))
+    if pair is not None:
+        # the other two roots of y³ + p y + q: y² + y0 y + (y0² + p) = 0, complex here
+        disc = 3 * pair * pair + 4 * p  # minus the discriminant of that quadratic
+        if not disc > (2 * sep * big) ** 2:  # imaginary part sqrt(disc) / 2
+            return None
+    else:
+        roots.sort()
+        if not min(roots[1] - roots[0], roots[2] - roots[1]) > sep * big:
+            return None
+    out = []
+    for x in roots:  # Newton on the cubic as given (Horner), while it helps
+        f = ((c3 * x + c2) * x + c1) * x + c0
+        for _ in range(3):
+            d = (3 * c3 * x + 2 * c2) * x + c1
+            if d == 0:
+                break
+            y = x - f / d
+            g = ((c3 * y + c2) * y + c1) * y + c0
+            if not abs(g) < abs(f):
+                break
+            x, f = y, g
+        out.append(x)
+    return out
+
+
+def _eig2(p: float, r: float, s: float):
+    """Eigen-decomposition of the symmetric 2x2 [[p, r], [r, s]]: (f0, f1), (g0, g1) with f0 <= f1.
+
+    Closed form: f = (p+s)/2 ∓ hypot((p-s)/2, r), and the eigenvector of f1 at angle
+    θ = atan2(2r, p-s)/2 (the eigenvector of f0 is it turned by 90°).
+
+    Examples
+    --------
+    >>> f, g = _eig2(2.0, 1.0, 2.0)
+    >>> [round(v, 12) for v in f], [round(v, 12) for v in g[1]]
+    ([1.0, 3.0], [0.707106781187, 0.707106781187])
+    """
+    mean, h = (p + s) / 2, math.hypot((p - s) / 2, r)
+    theta = math.atan2(2 * r, p - s) / 2
+    c, sn = math.cos(theta), math.sin(theta)
+    return (mean - h, mean + h), ((-sn, c), (c, sn))
+
+
+def _complement(v: tuple) -> tuple[tuple, tuple]:
+    """An orthonormal basis (b0, b1) of the plane orthogonal to the non-zero 3-vector v (cross products)."""
+    x, y, z = v
+    n = math.sqrt(x * x + y * y + z * z)
+    x, y, z = x / n, y / n, z / n
+    ax, ay, az = abs(x), abs(y), abs(z)
+    # b0 = v × e_k for the axis e_k least aligned with v, then b1 = v × b0
+    if ax <= ay and ax <= az:
+        b0 = (0.0, z, -y)
+    elif ay <= az:
+        b0 = (-z, 0.0, x)
+    else:
+        b0 = (y, -x, 0.0)
+    m = math.sqrt(b0[0] * b0[0] + b0[1] * b0[1] + b0[2] * b0[2])
+    b0 = (b0[0] / m, b0[1] / m, b0[2] / m)
+    return b0, (y * b0[2] - z * b0[1], z * b0[0] - x * b0[2], x * b0[1] - y * b0[0])
+
+
+def _form(S: tuple, u: tuple, v: tuple) -> float:
+    """uᵀ S v for the symmetric 3x3 S."""
+    a, b, c, d, e, f = S
+    return (u[0] * (a * v[0] + b * v[1] + c * v[2]) + u[1] * (b * v[0] + d * v[1] + e * v[2])
+            + u[2] * (c * v[0] + e * v[1] + f * v[2]))
+
+
+def _restrict(S: tuple, basis: tuple) -> tuple[float, float, float]:
+    """The 2x2 matrix Bᵀ S B of S on the plane with orthonormal basis B = (b0, b1): (p, r, s)."""
+    b0, b1 = basis
+    return _form(S, b0, b0), _form(S, b0, b1), _form(S, b1, b1)
+
+
+def _on_basis(basis: tuple, g: tuple) -> tuple:
+    """The 3-vector g[0] b0 + g[1] b1."""
+    (b0, b1), (s, t) = basis, g
+    return (s * b0[0] + t * b1[0], s * b0[1] + t * b1[1], s * b0[2] + t * b1[2])
+
+
+def _line_conic_points(line: tuple, Q: tuple, tol: float) -> list[tuple]:
+    """Real points of the conic Q on a line (as in :func:`_conic_points`): on the line's plane
+    Q is a 2x2 form, whose signature gives two points, a double point (tangency) or none."""
+    basis = _complement(line)
+    (f0, f1), (g0, g1) = _eig2(*_restrict(Q, basis))
+    fs = max(abs(f0), abs(f1))
+    if fs == 0:
+        return []
+    if abs(f0) <= tol * fs or abs(f1) <= tol * fs:  # tangent: one double point
+        return [_on_basis(basis, g0 if abs(f0) <= abs(f1) else g1)]
+    if f0 * f1 < 0:
+        a, b = math.sqrt(abs(f1)), math.sqrt(abs(f0))
+        return [_on_basis(basis, (a * g0[0] + b * g1[0], a * g0[1] + b * g1[1])),
+                _on_basis(basis, (a * g0[0] - b * g1[0], a * g0[1] - b * g1[1]))]
+    return []
+
+
+def _line_pair_points(D: tuple, Q: tuple, tol: float, gap: float = 1e-4):
+    """:func:`_conic_points` in closed form: real points of the degenerate conic D on Q.
+
+    The lines of D = λ0 v0 v0ᵀ + λ1 v1 v1ᵀ (rank 2) meet in its null vector p, the
+    largest column of adj(D) = λ0 λ1 p pᵀ; on the plane orthogonal to p, D is the
+    2x2 form of eigenvalues λ0, λ1: of opposite signs two real lines
+    √|λ0| v0 ± √|λ1| v1, of one sign two complex lines through the real point p.
+
+    Returns ``_RETRY`` where LAPACK should decide: D near rank 1 (|λ1| < ``gap`` |λ0|,
+    the double-line case and its neighbourhood) or D not degenerate (μ inaccurate).
+    """
+    C = _cofactors(D)
+    k = max((0, 3, 5), key=lambda i: abs(C[i]))
+    if C[k] == 0:
+        return _RETRY
+    p = {0: (C[0], C[1], C[2]), 3: (C[1], C[3], C[4]), 5: (C[2], C[4], C[5])}[k]
+    n = math.sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2])
+    p = (p[0] / n, p[1] / n, p[2] / n)
+    basis = _complement(p)
+    (f0, f1), (g0, g1) = _eig2(*_restrict(D, basis))
+    (w0, v0), (w1, v1) = ((f0, g0), (f1, g1)) if abs(f0) >= abs(f1) else ((f1, g1), (f0, g0))
+    if not abs(w1) > gap * abs(w0) or abs(_form(D, p, p)) > 1e-8 * abs(w0):
+        return _RETRY
+    if w0 * w1 > 0:  # two complex lines meeting in one real point
+        return [p] if abs(_form(Q, p, p)) <= 1e-8 * max(map(abs, Q)) else []
+    a, b = math.sqrt(abs(w0)), math.sqrt(abs(w1))
+    V0, V1 = _on_basis(basis, v0), _on_basis(basis, v1)
+    points = []
+    for s in (1, -1):
+        points += _line_conic_points(tuple(a * V0[i] + s * b * V1[i] for i in range(3)), Q, tol)
+    return points
 
 
 def intersect_pencil(pencil: np.ndarray, tol: float = 1e-9) -> list[np.ndarray]:
@@ -279,23 +500,35 @@ def intersect_pencil(pencil: np.ndarray, tol: float = 1e-9) -> list[np.ndarray]:
     >>> any(np.allclose(q[[2, 4]], [u, a]) for q in qs)
     True
     """
-    Q1 = pencil.T @ G1 @ pencil
-    Q2 = pencil.T @ G2 @ pencil
-    n1, n2 = np.abs(Q1).max(), np.abs(Q2).max()
+    P = np.asarray(pencil, dtype=float)
+    Q1, Q2 = np.matmul(P.T, (_G12 @ P).reshape(2, 8, 3)).tolist()  # Pᵀ G1 P and Pᵀ G2 P
+    A, B = _sym(Q1), _sym(Q2)
+    n1, n2 = max(map(abs, A)), max(map(abs, B))
     if n1 == 0 or n2 == 0:
         return []
-    Q1, Q2 = Q1 / n1, Q2 / n2
-    mus = _eigvals(Q1, -Q2)
-    candidates: list[tuple[float, list[np.ndarray]]] = []
+    A, B = tuple(v / n1 for v in A), tuple(v / n2 for v in B)
+    S1, S2 = _full(A), _full(B)
+    mus = _cubic_real_roots(*_pencil_cubic(A, B))  # det(Q1 + μ Q2) = 0 in closed form
+    if mus is None:  # a root near infinity or a (nearly) double root: LAPACK's ggev
+        mus = _eigvals(np.array(S1), -np.array(S2)).tolist()
+    candidates: list[tuple[int, list]] = []
     for mu in mus:
-        if not np.isfinite(mu):
-            D, other = Q2, Q1
-        elif abs(mu.imag) > 1e-8 * max(1.0, abs(mu)):
-            continue
+        if isinstance(mu, complex):  # from ggev
+            if not cmath.isfinite(mu):
+                mu = math.inf
+            elif abs(mu.imag) > 1e-8 * max(1.0, abs(mu)):
+                continue
+            else:
+                mu = mu.real
+        if not math.isfinite(mu):  # ggev's infinite eigenvalue: Q2 itself is degenerate
+            D, other = B, A
+        elif abs(mu) <= 1:
+            D, other = tuple(a + mu * b for a, b in zip(A, B)), B
         else:
-            mu = mu.real
-            D, other = (Q1 + mu * Q2, Q2) if abs(mu) <= 1 else (Q1 / mu + Q2, Q1)
-        pts = _conic_points(D, other, tol)
+            D, other = tuple(a / mu + b for a, b in zip(A, B)), A
+        pts = _line_pair_points(D, other, tol)
+        if pts is _RETRY:  # near a double line: LAPACK's eigh decides
+            pts = [tuple(p.tolist()) for p in _conic_points(np.array(_full(D)), np.array(_full(other)), tol)]
         candidates.append((len(pts), pts))
         if len(pts) == 4:  # no member has more: the choice below would be this one
             break
@@ -303,14 +536,18 @@ def intersect_pencil(pencil: np.ndarray, tol: float = 1e-9) -> list[np.ndarray]:
         return []
     # the degenerate member with the most real points sees them all
     _, pts = max(candidates, key=lambda c: c[0])
+    rows = P.tolist()
     out: list[np.ndarray] = []
+    kept: list[list[float]] = []
     for p in pts:
-        lam = _polish(p, Q1, Q2)
-        if abs(lam @ Q1 @ lam) > 1e-6 or abs(lam @ Q2 @ lam) > 1e-6:
+        (l0, l1, l2), f1, f2 = _polish(p, S1, S2)
+        if abs(f1) > 1e-6 or abs(f2) > 1e-6:
             continue
-        q = pencil @ lam
-        q = q / np.linalg.norm(q)
-        if any(abs(abs(q @ r) - 1) < 1e-9 for r in out):
+        q = [r[0] * l0 + r[1] * l1 + r[2] * l2 for r in rows]  # q = pencil @ λ
+        n = math.sqrt(sum(v * v for v in q))
+        q = [v / n for v in q]
+        if any(abs(abs(sum(a * b for a, b in zip(q, r))) - 1) < 1e-9 for r in kept):
             continue
-        out.append(q)
+        kept.append(q)
+        out.append(np.array(q))
     return out
