@@ -13,6 +13,7 @@ PR from RP.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -64,53 +65,73 @@ def dyad_from_q(q: np.ndarray, tol: float = PRISMATIC_TOL) -> Dyad | None:
     >>> d.type, d.fixed_pivot, d.moving_pivot, round(d.length, 12)
     ('RR', (0.5+1j), (2-1j), 3.0)
     """
-    q = np.asarray(q, dtype=float)
-    norm = np.linalg.norm(q)
-    if norm == 0 or not np.all(np.isfinite(q)):
+    # 8 numbers: plain floats (numpy's cost per call on arrays this small is many times the arithmetic)
+    if not isinstance(q, list):
+        q = np.asarray(q, dtype=float).tolist()
+    if not all(map(math.isfinite, q)):
         return None
-    q = q / norm
-    if abs(q[0]) > tol:
-        p = q / q[0]
-        u, v, a, b = p[2], -p[1], p[4], -p[3]
-        l2 = u * u + v * v + a * a + b * b - 4 * p[7]
+    norm = math.sqrt(sum(v * v for v in q))
+    if norm == 0:
+        return None
+    q = [v / norm for v in q]
+    q1, q2, q3, q4, q5, q6, q7, q8 = q
+    if abs(q1) > tol:
+        u, v, a, b = q3 / q1, -q2 / q1, q5 / q1, -q4 / q1
+        l2 = u * u + v * v + a * a + b * b - 4 * (q8 / q1)
         if l2 <= 0:
             return None
-        return Dyad("RR", q * np.sign(q[0]), complex(a, b), complex(u, v), float(np.sqrt(l2)))
-    s23, s45 = np.hypot(q[1], q[2]), np.hypot(q[3], q[4])
+        return Dyad("RR", np.array(q if q1 > 0 else [-v for v in q]), complex(a, b), complex(u, v), math.sqrt(l2))
+    s23, s45 = math.hypot(q2, q3), math.hypot(q4, q5)
     if max(s23, s45) <= tol:
         return None  # only an orientation condition: no dyad
-    if s23 <= s45:  # PR
-        L1, L2, L3 = -q[4] / 2, q[3] / 2, q[7]
-        M = np.array([[2 * L2, -2 * L1], [-L1, -L2]])
-        u, v = np.linalg.solve(M, q[5:7])
-        k = np.hypot(L1, L2)
-        return Dyad("PR", q, moving_pivot=complex(u, v), line=(L1 / k, L2 / k, L3 / k))
-    M1, M2, M3 = -q[2] / 2, q[1] / 2, q[7]
-    M = np.array([[-2 * M2, 2 * M1], [-M1, -M2]])
-    c1, c2 = np.linalg.solve(M, q[5:7])
-    k = np.hypot(M1, M2)
-    return Dyad("RP", q, fixed_pivot=complex(c1, c2), line=(M1 / k, M2 / k, M3 / k))
+    if s23 <= s45:  # PR: [[2 L2, -2 L1], [-L1, -L2]] (u, v) = (q6, q7), by Cramer's rule
+        L1, L2, L3 = -q5 / 2, q4 / 2, q8
+        det = -2 * (L1 * L1 + L2 * L2)
+        u, v = (2 * L1 * q7 - L2 * q6) / det, (2 * L2 * q7 + L1 * q6) / det
+        k = math.hypot(L1, L2)
+        return Dyad("PR", np.array(q), moving_pivot=complex(u, v), line=(L1 / k, L2 / k, L3 / k))
+    # RP: [[-2 M2, 2 M1], [-M1, -M2]] (c1, c2) = (q6, q7)
+    M1, M2, M3 = -q3 / 2, q2 / 2, q8
+    det = 2 * (M1 * M1 + M2 * M2)
+    c1, c2 = (-M2 * q6 - 2 * M1 * q7) / det, (M1 * q6 - 2 * M2 * q7) / det
+    k = math.hypot(M1, M2)
+    return Dyad("RP", np.array(q), fixed_pivot=complex(c1, c2), line=(M1 / k, M2 / k, M3 / k))
+
+
+def q_rr_values(fixed_pivot: complex, moving_pivot: complex, length: float) -> list[float]:
+    """:func:`q_from_rr` as a list of floats."""
+    a, b = fixed_pivot.real, fixed_pivot.imag
+    u, v = moving_pivot.real, moving_pivot.imag
+    return [1.0, -v, u, -b, a, a * v - b * u, (a * u + b * v) / 2, (u * u + v * v + a * a + b * b - length**2) / 4]
+
+
+def q_pr_values(line: tuple[float, float, float], moving_pivot: complex) -> list[float]:
+    """:func:`q_from_pr` as a list of floats."""
+    L1, L2, L3 = line
+    u, v = moving_pivot.real, moving_pivot.imag
+    return [0.0, 0.0, 0.0, 2 * L2, -2 * L1, 2 * (L2 * u - L1 * v), -(L1 * u + L2 * v), L3]
+
+
+def q_rp_values(fixed_pivot: complex, line: tuple[float, float, float]) -> list[float]:
+    """:func:`q_from_rp` as a list of floats."""
+    M1, M2, M3 = line
+    c1, c2 = fixed_pivot.real, fixed_pivot.imag
+    return [0.0, 2 * M2, -2 * M1, 0.0, 0.0, 2 * (M1 * c2 - M2 * c1), -(M1 * c1 + M2 * c2), M3]
 
 
 def q_from_rr(fixed_pivot: complex, moving_pivot: complex, length: float) -> np.ndarray:
     """G-manifold coefficients of an RR dyad, q1 = 1 (notes, sec. 1)."""
-    a, b = fixed_pivot.real, fixed_pivot.imag
-    u, v = moving_pivot.real, moving_pivot.imag
-    return np.array([1, -v, u, -b, a, a * v - b * u, (a * u + b * v) / 2, (u * u + v * v + a * a + b * b - length**2) / 4])
+    return np.array(q_rr_values(fixed_pivot, moving_pivot, length))
 
 
 def q_from_pr(line: tuple[float, float, float], moving_pivot: complex) -> np.ndarray:
     """Coefficients of a PR dyad: moving point ``moving_pivot`` on the fixed ``line``."""
-    L1, L2, L3 = line
-    u, v = moving_pivot.real, moving_pivot.imag
-    return np.array([0, 0, 0, 2 * L2, -2 * L1, 2 * (L2 * u - L1 * v), -(L1 * u + L2 * v), L3])
+    return np.array(q_pr_values(line, moving_pivot))
 
 
 def q_from_rp(fixed_pivot: complex, line: tuple[float, float, float]) -> np.ndarray:
     """Coefficients of an RP dyad: the moving-frame ``line`` passes through ``fixed_pivot``."""
-    M1, M2, M3 = line
-    c1, c2 = fixed_pivot.real, fixed_pivot.imag
-    return np.array([0, 2 * M2, -2 * M1, 0, 0, 2 * (M1 * c2 - M2 * c1), -(M1 * c1 + M2 * c2), M3])
+    return np.array(q_rp_values(fixed_pivot, line))
 
 
 def q_from_dyad(dyad: Dyad) -> np.ndarray:

@@ -12,9 +12,10 @@ least-squares problem on the design matrix, which is better conditioned.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.linalg.lapack
 
 P_MAX = 5  # up to eleven descriptors, k in [-5, 5] (Sec. 3)
 
@@ -33,10 +34,10 @@ def chord_parameters(z: np.ndarray) -> tuple[np.ndarray, float]:
     ([0.0, 0.25, 0.5, 0.75], 0.75)
     """
     z = np.asarray(z, dtype=complex)
-    chords = np.abs(np.diff(z))
-    closing = abs(z[-1] - z[0])
-    total = chords.sum() + closing
-    t = np.concatenate([[0.0], np.cumsum(chords)]) / total
+    t = np.empty(len(z))
+    t[0] = 0.0
+    np.cumsum(np.abs(z[1:] - z[:-1]), out=t[1:])  # chord length travelled
+    t /= t[-1] + abs(complex(z[-1]) - complex(z[0]))  # over the closed polygon's length
     return t, float(t[-1])
 
 
@@ -60,6 +61,66 @@ def harmonic_set(count: int, p_max: int = P_MAX) -> np.ndarray:
     return np.arange(-p, p + 1)
 
 
+def _gelsy(M: np.ndarray, B: np.ndarray):
+    """LAPACK's gelsy on M X ≈ B (B 2-D, as many rows as M): X (n, columns of B), or None where
+    gelsy finds M rank deficient at a relative tolerance of 1e-10."""
+    m, n = M.shape
+    routine = scipy.linalg.lapack.zgelsy if np.iscomplexobj(M) or np.iscomplexobj(B) else scipy.linalg.lapack.dgelsy
+    lwork = max(3 * n + 64 * (n + 1), 2 * n + B.shape[1])  # LAPACK's minimum, with room for a block size of 64
+    _, x, _, rank, info = routine(M, B, np.zeros(n, dtype=np.int32), 1e-10, lwork)
+    return x[:n] if info == 0 and rank == n else None
+
+
+def lstsq(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Least-squares solution x of M x ≈ b (complex, b one right-hand side), as ``np.linalg.lstsq``.
+
+    LAPACK's gelsy (QR with column pivoting) directly, without numpy's wrapper: on
+    the small systems here the wrapper costs several times the arithmetic. Where
+    gelsy finds M rank deficient at a relative tolerance of 1e-10, or M is wider
+    than tall, ``np.linalg.lstsq`` (SVD, minimum norm) decides instead.
+
+    Examples
+    --------
+    >>> M = np.array([[1, 0], [0, 1j], [1, 1]])
+    >>> lstsq(M, M @ np.array([2 - 1j, 0.5])).round(12).tolist()
+    [(2-1j), (0.5+0j)]
+    """
+    if M.shape[0] >= M.shape[1]:
+        x = _gelsy(M, b[:, None])
+        if x is not None:
+            return x[:, 0]
+    return np.linalg.lstsq(M, b, rcond=None)[0]
+
+
+# The design matrix exp(j k ω t_i) of a fit and its pseudo-inverse depend only on (ω, t, k): both senses
+# of one problem (ω = ±2π: complex conjugates) share them, and so do repeated fits of the same positions.
+_DESIGNS: dict = {}
+_DESIGNS_KEPT = 16
+_PINV_ROWS = 64  # the pseudo-inverse is kept for up to this many positions (it is as large as the design)
+
+
+def _design(omega: float, t: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """exp(j k ω t_i) (rows: positions) and its pseudo-inverse (None if rank deficient or large), read-only."""
+    key = (omega, t.tobytes(), k.tobytes())
+    hit = _DESIGNS.get(key)
+    if hit is None:
+        other = _DESIGNS.get((-omega,) + key[1:])
+        if other is not None:  # exp(-j k ω t) = conj(exp(j k ω t))
+            hit = tuple(None if a is None else np.conj(a) for a in other)
+        else:
+            design = np.exp(1j * omega * np.multiply.outer(t, k))
+            m, n = design.shape
+            pinv = _gelsy(design, np.eye(m, dtype=complex)) if n <= m <= _PINV_ROWS else None
+            hit = design, pinv
+        for a in hit:
+            if a is not None:
+                a.setflags(write=False)
+        if len(_DESIGNS) >= _DESIGNS_KEPT:
+            _DESIGNS.pop(next(iter(_DESIGNS)))
+        _DESIGNS[key] = hit
+    return hit
+
+
 @dataclass(frozen=True)
 class TaskCurve:
     """A fitted task curve (Eq. 18).
@@ -76,6 +137,9 @@ class TaskCurve:
         Parameter t_i of each position.
     t_max : float
         End of the parameter interval.
+    basis : ndarray or None
+        The design matrix exp(j k ω t_i) of the fit (one row a position), so that the
+        curve at the positions costs one product; None for a curve built by hand.
     """
 
     harmonics: np.ndarray
@@ -83,11 +147,23 @@ class TaskCurve:
     omega: float
     t: np.ndarray
     t_max: float
+    basis: np.ndarray | None = field(default=None, repr=False, compare=False)  # exp(j k ω t_i), if known
 
     def __call__(self, t) -> np.ndarray:
         """z(t) = sum_k T_k exp(j k ω t) (Eq. 18)."""
         t = np.asarray(t, dtype=float)
+        if t is self.t and self.basis is not None:  # at the positions: the fit's own design matrix
+            return self.basis @ self.T
         return np.exp(1j * self.omega * np.multiply.outer(t, self.harmonics)) @ self.T
+
+    def crank(self, index=None) -> np.ndarray:
+        """exp(j ω t_i) at the positions (those of ``index``): the crank's turn (Eqs. 16-17)."""
+        k = self.harmonics.tolist()
+        if self.basis is not None and 1 in k:
+            column = self.basis[:, k.index(1)]  # the same numbers: exp(j ω t · 1)
+            return column if index is None else column[index]
+        t = self.t if index is None else self.t[index]
+        return np.exp(1j * self.omega * t)
 
     def descriptor(self, k: int) -> complex:
         """P_k, zero for a k outside the fitted set."""
@@ -128,6 +204,7 @@ def fit_task_curve(z: np.ndarray, omega: float = 2 * np.pi, t: np.ndarray | None
     elif t_max is None:
         t_max = float(t[-1])
     k = harmonic_set(len(z)) if harmonics is None else np.asarray(harmonics)
-    design = np.exp(1j * omega * np.multiply.outer(t, k))
-    T, *_ = np.linalg.lstsq(design, z, rcond=None)
-    return TaskCurve(harmonics=k, T=T, omega=float(omega), t=np.asarray(t, float), t_max=float(t_max))
+    t, omega = np.asarray(t, float), float(omega)
+    design, pinv = _design(omega, t, k)
+    T = pinv @ z if pinv is not None else lstsq(design, z)
+    return TaskCurve(harmonics=k, T=T, omega=omega, t=t, t_max=float(t_max), basis=design)

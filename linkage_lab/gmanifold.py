@@ -43,6 +43,15 @@ G2[2, 4] = G2[4, 2] = -0.5
 
 _G12 = np.vstack([G1, G2])  # both quadrics stacked: one product gives G1 P and G2 P
 
+# Eq. 30's eight monomials as signed sums of the products Zi Zj (row 4 i + j of _ROW_MAP, 0-based):
+# Z1²+Z2², Z1Z3-Z2Z4, Z2Z3+Z1Z4, Z1Z3+Z2Z4, Z2Z3-Z1Z4, Z3Z4, Z3²-Z4², Z3²+Z4²
+_ROW_MAP = np.zeros((16, 8))
+for _col, _terms in enumerate([((0, 0, 1), (1, 1, 1)), ((0, 2, 1), (1, 3, -1)), ((1, 2, 1), (0, 3, 1)),
+                               ((0, 2, 1), (1, 3, 1)), ((1, 2, 1), (0, 3, -1)), ((2, 3, 1),),
+                               ((2, 2, 1), (3, 3, -1)), ((2, 2, 1), (3, 3, 1))]):
+    for _i, _j, _sign in _terms:
+        _ROW_MAP[4 * _i + _j, _col] = _sign
+
 # Fitted coefficients are q' = S^-1 q with column 6 doubled (see module docstring).
 _COLUMN_SCALE = np.array([1, 1, 1, 1, 1, 2, 1, 1], dtype=float)
 
@@ -57,9 +66,9 @@ def manifold_rows(Z: np.ndarray) -> np.ndarray:
     [[1.0, 0.0, 1.0, 0.0, -1.0, 0.0, -1.0, 1.0]]
     """
     Z = np.atleast_2d(Z)
-    Z1, Z2, Z3, Z4 = Z[..., 0], Z[..., 1], Z[..., 2], Z[..., 3]
-    return np.stack([Z1**2 + Z2**2, Z1 * Z3 - Z2 * Z4, Z2 * Z3 + Z1 * Z4, Z1 * Z3 + Z2 * Z4,
-                     Z2 * Z3 - Z1 * Z4, Z3 * Z4, Z3**2 - Z4**2, Z3**2 + Z4**2], axis=-1)
+    # every entry is a sum of at most two products Zi Zj: all products at once, then the signs of Eq. 30
+    products = (Z[..., :, None] * Z[..., None, :]).reshape(Z.shape[:-1] + (16,))
+    return products @ _ROW_MAP
 
 
 def quadric_residuals(q: np.ndarray) -> np.ndarray:
@@ -90,8 +99,9 @@ class ManifoldFit:
     @property
     def free_directions(self) -> int:
         """Number of (numerically) zero singular values: more than 3 leaves a family of dyads."""
-        s = self.singular_values
-        return int(np.sum(s <= 1e-9 * max(s[0], 1e-300)))
+        s = self.singular_values.tolist()
+        floor = 1e-9 * max(s[0], 1e-300)
+        return sum(v <= floor for v in s)
 
 
 def fit_manifold(A: np.ndarray, C: np.ndarray | None = None) -> ManifoldFit:
@@ -105,20 +115,22 @@ def fit_manifold(A: np.ndarray, C: np.ndarray | None = None) -> ManifoldFit:
     ((8, 3), 8)
     """
     A = np.asarray(A, dtype=float) * _COLUMN_SCALE
-    A = A / np.linalg.norm(A, axis=1, keepdims=True)
+    A = A / np.sqrt(np.einsum("ij,ij->i", A, A))[:, None]  # unit rows
     if C is None or len(C) == 0:
-        N = np.eye(8)
+        N = None
+        AN, dim = A, 8
     else:
         C = np.asarray(C, dtype=float) / _COLUMN_SCALE
         N = scipy.linalg.null_space(C)
-    AN = A @ N
-    dim = N.shape[1]
+        AN, dim = A @ N, N.shape[1]
     if AN.shape[0] < dim:
         AN = np.vstack([AN, np.zeros((dim - AN.shape[0], dim))])
-    _, s, Vt = np.linalg.svd(AN, full_matrices=False)
+    # LAPACK's gesdd as numpy's svd calls it, without numpy's wrapper
+    _, s, Vt, info = scipy.linalg.lapack.dgesdd(AN, compute_uv=1, full_matrices=0)
+    if info != 0:
+        _, s, Vt = np.linalg.svd(AN, full_matrices=False)
     Y = Vt[-3:].T
-    pencil = (N @ Y) * _COLUMN_SCALE[:, None]
-    pencil, _ = np.linalg.qr(pencil)
+    pencil = _orthonormal((Y if N is None else N @ Y) * _COLUMN_SCALE[:, None])
     return ManifoldFit(singular_values=s, pencil=pencil, dimension=dim)
 
 
@@ -156,82 +168,60 @@ def _conic_points(D: np.ndarray, Q: np.ndarray, tol: float) -> list[np.ndarray]:
     return points
 
 
-def _solve3(J, b):
-    """x with J x = b for a 3x3 J (nested sequences), Gaussian elimination with partial pivoting.
-
-    None if a pivot vanishes (as LAPACK's ``gesv`` refuses an exactly singular J).
-    Unrolled: each row keeps only the entries later steps read.
-    """
-    r0, r1, r2 = (*J[0], b[0]), (*J[1], b[1]), (*J[2], b[2])
-    if abs(r1[0]) > abs(r0[0]):  # the first row of largest |pivot|, as max() picks it
-        if abs(r2[0]) > abs(r1[0]):
-            r0, r2 = r2, r0
-        else:
-            r0, r1 = r1, r0
-    elif abs(r2[0]) > abs(r0[0]):
-        r0, r2 = r2, r0
-    p = r0[0]
-    if p == 0.0:
-        return None
-    f = r1[0] / p
-    if f:
-        r1 = (0.0, r1[1] - f * r0[1], r1[2] - f * r0[2], r1[3] - f * r0[3])
-    f = r2[0] / p
-    if f:
-        r2 = (0.0, r2[1] - f * r0[1], r2[2] - f * r0[2], r2[3] - f * r0[3])
-    if abs(r2[1]) > abs(r1[1]):
-        r1, r2 = r2, r1
-    if r1[1] == 0.0:
-        return None
-    f = r2[1] / r1[1]
-    if f:
-        r2 = (0.0, 0.0, r2[2] - f * r1[2], r2[3] - f * r1[3])
-    if r2[2] == 0.0:
-        return None
-    x2 = r2[3] / r2[2]
-    x1 = (r1[3] - r1[2] * x2) / r1[1]
-    x0 = (r0[3] - r0[1] * x1 - r0[2] * x2) / r0[0]
-    return x0, x1, x2
-
-
 def _polish(x, Q1, Q2, steps: int = 4) -> tuple[tuple, float, float]:
     """Gauss-Newton on x^T Q1 x = x^T Q2 x = 0 with |x| = 1 (3-vectors, in plain floats).
 
     ``Q1``, ``Q2``: 3x3 (arrays or nested sequences). Returns the unit x and its two
-    residuals x^T Q1 x, x^T Q2 x. A step is taken only while it lowers the residual:
-    at a double root J is singular, so the better point is kept and the polish never
-    steps away.
+    residuals f1 = x^T Q1 x, f2 = x^T Q2 x. The step solves J dx = (-f1, -f2, 0) with
+    J = [2 Q1 x; 2 Q2 x; x^T] by Cramer's rule, written with cross products (a = Q1 x,
+    b = Q2 x): dx = -(f1 b × x + f2 x × a) / (2 a · (b × x)). A step is taken only
+    while it lowers the residual: at a double root J is singular, so the better point
+    is kept and the polish never steps away.
+
+    Examples
+    --------
+    >>> Q1 = np.diag([1.0, -1.0, 0.0]); Q2 = np.diag([0.0, 1.0, -1.0])  # x0² = x1² = x2²
+    >>> x, f1, f2 = _polish((0.6, 0.55, 0.5), Q1, Q2)
+    >>> [round(v * 3 ** 0.5, 12) for v in x], abs(f1) < 1e-15 and abs(f2) < 1e-15
+    ([1.0, 1.0, 1.0], True)
     """
     (A0, A1, A2) = Q1.tolist() if isinstance(Q1, np.ndarray) else Q1
     (B0, B1, B2) = Q2.tolist() if isinstance(Q2, np.ndarray) else Q2
 
     def residual(v0, v1, v2):
-        a = (A0[0] * v0 + A0[1] * v1 + A0[2] * v2, A1[0] * v0 + A1[1] * v1 + A1[2] * v2,
-             A2[0] * v0 + A2[1] * v1 + A2[2] * v2)
-        b = (B0[0] * v0 + B0[1] * v1 + B0[2] * v2, B1[0] * v0 + B1[1] * v1 + B1[2] * v2,
-             B2[0] * v0 + B2[1] * v1 + B2[2] * v2)
-        return a, b, a[0] * v0 + a[1] * v1 + a[2] * v2, b[0] * v0 + b[1] * v1 + b[2] * v2
+        a0, a1, a2 = A0[0] * v0 + A0[1] * v1 + A0[2] * v2, A1[0] * v0 + A1[1] * v1 + A1[2] * v2, \
+            A2[0] * v0 + A2[1] * v1 + A2[2] * v2
+        b0, b1, b2 = B0[0] * v0 + B0[1] * v1 + B0[2] * v2, B1[0] * v0 + B1[1] * v1 + B1[2] * v2, \
+            B2[0] * v0 + B2[1] * v1 + B2[2] * v2
+        return a0, a1, a2, b0, b1, b2, a0 * v0 + a1 * v1 + a2 * v2, b0 * v0 + b1 * v1 + b2 * v2
 
     v0, v1, v2 = x.tolist() if isinstance(x, np.ndarray) else x
     n = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
-    x = (v0 / n, v1 / n, v2 / n)
-    a, b, f1, f2 = residual(*x)
+    v0, v1, v2 = v0 / n, v1 / n, v2 / n
+    a0, a1, a2, b0, b1, b2, f1, f2 = residual(v0, v1, v2)
     best = math.hypot(f1, f2)
     for _ in range(steps):
         if best == 0.0:
             break
-        dx = _solve3(((2 * a[0], 2 * a[1], 2 * a[2]), (2 * b[0], 2 * b[1], 2 * b[2]), x), (-f1, -f2, 0.0))
-        if dx is None:
+        c0, c1, c2 = b1 * v2 - b2 * v1, b2 * v0 - b0 * v2, b0 * v1 - b1 * v0  # b × x
+        e0, e1, e2 = v1 * a2 - v2 * a1, v2 * a0 - v0 * a2, v0 * a1 - v1 * a0  # x × a
+        det = a0 * c0 + a1 * c1 + a2 * c2
+        if det == 0.0:
             break
-        y0, y1, y2 = x[0] + dx[0], x[1] + dx[1], x[2] + dx[2]
+        h = -0.5 / det
+        d0, d1, d2 = h * (f1 * c0 + f2 * e0), h * (f1 * c1 + f2 * e1), h * (f1 * c2 + f2 * e2)
+        if d0 * d0 + d1 * d1 + d2 * d2 <= 1e-28:  # |dx| <= 1e-14: converged (the next step is at round-off)
+            break
+        y0, y1, y2 = v0 + d0, v1 + d1, v2 + d2
         n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
-        y = (y0 / n, y1 / n, y2 / n)
-        ya, yb, g1, g2 = residual(*y)
-        r = math.hypot(g1, g2)
-        if not r < best:
+        y0, y1, y2 = y0 / n, y1 / n, y2 / n
+        r = residual(y0, y1, y2)
+        g = math.hypot(r[6], r[7])
+        if not g < best:
             break
-        x, a, b, f1, f2, best = y, ya, yb, g1, g2, r
-    return x, f1, f2
+        v0, v1, v2, best = y0, y1, y2, g
+        a0, a1, a2, b0, b1, b2, f1, f2 = r
+    return (v0, v1, v2), f1, f2
 
 
 def _eigvals(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -297,7 +287,7 @@ def _pencil_cubic(A: tuple, B: tuple) -> tuple[float, float, float, float]:
 
 
 def _cubic_real_roots(c0: float, c1: float, c2: float, c3: float, sep: float = 1e-5):
-    """Real roots of c0 + c1 x + c2 x² + c3 x³ in closed form, each refined by Newton's method.
+    """Real roots of c0 + c1 x + c2 x² + c3 x³ in closed form, each refined by one Newton step.
 
     Three real roots by the trigonometric method, one by Cardano's (cosh or sinh
     form). Returns None where a closed form is unreliable: a root near infinity
@@ -349,18 +339,9 @@ def _cubic_real_roots(c0: float, c1: float, c2: float, c3: float, sep: float = 1
         if not min(roots[1] - roots[0], roots[2] - roots[1]) > sep * big:
             return None
     out = []
-    for x in roots:  # Newton on the cubic as given (Horner), while it helps
-        f = ((c3 * x + c2) * x + c1) * x + c0
-        for _ in range(3):
-            d = (3 * c3 * x + 2 * c2) * x + c1
-            if d == 0:
-                break
-            y = x - f / d
-            g = ((c3 * y + c2) * y + c1) * y + c0
-            if not abs(g) < abs(f):
-                break
-            x, f = y, g
-        out.append(x)
+    for x in roots:  # one Newton step on the cubic as given (Horner) mends the rounding of the closed form
+        d = (3 * c3 * x + 2 * c2) * x + c1
+        out.append(x - (((c3 * x + c2) * x + c1) * x + c0) / d if d else x)
     return out
 
 
@@ -409,8 +390,11 @@ def _form(S: tuple, u: tuple, v: tuple) -> float:
 
 def _restrict(S: tuple, basis: tuple) -> tuple[float, float, float]:
     """The 2x2 matrix Bᵀ S B of S on the plane with orthonormal basis B = (b0, b1): (p, r, s)."""
-    b0, b1 = basis
-    return _form(S, b0, b0), _form(S, b0, b1), _form(S, b1, b1)
+    a, b, c, d, e, f = S
+    (x0, x1, x2), (y0, y1, y2) = basis
+    s0, s1, s2 = a * x0 + b * x1 + c * x2, b * x0 + d * x1 + e * x2, c * x0 + e * x1 + f * x2  # S b0
+    t0, t1, t2 = a * y0 + b * y1 + c * y2, b * y0 + d * y1 + e * y2, c * y0 + e * y1 + f * y2  # S b1
+    return x0 * s0 + x1 * s1 + x2 * s2, x0 * t0 + x1 * t1 + x2 * t2, y0 * t0 + y1 * t1 + y2 * t2
 
 
 def _on_basis(basis: tuple, g: tuple) -> tuple:
@@ -448,10 +432,15 @@ def _line_pair_points(D: tuple, Q: tuple, tol: float, gap: float = 1e-4):
     the double-line case and its neighbourhood) or D not degenerate (μ inaccurate).
     """
     C = _cofactors(D)
-    k = max((0, 3, 5), key=lambda i: abs(C[i]))
-    if C[k] == 0:
+    c0, c1, c2 = abs(C[0]), abs(C[3]), abs(C[5])
+    if c0 >= c1 and c0 >= c2:
+        p = C[0], C[1], C[2]
+    elif c1 >= c2:
+        p = C[1], C[3], C[4]
+    else:
+        p = C[2], C[4], C[5]
+    if max(c0, c1, c2) == 0:
         return _RETRY
-    p = {0: (C[0], C[1], C[2]), 3: (C[1], C[3], C[4]), 5: (C[2], C[4], C[5])}[k]
     n = math.sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2])
     p = (p[0] / n, p[1] / n, p[2] / n)
     basis = _complement(p)
@@ -500,13 +489,31 @@ def intersect_pencil(pencil: np.ndarray, tol: float = 1e-9) -> list[np.ndarray]:
     >>> any(np.allclose(q[[2, 4]], [u, a]) for q in qs)
     True
     """
-    P = np.asarray(pencil, dtype=float)
-    Q1, Q2 = np.matmul(P.T, (_G12 @ P).reshape(2, 8, 3)).tolist()  # Pᵀ G1 P and Pᵀ G2 P
-    A, B = _sym(Q1), _sym(Q2)
-    n1, n2 = max(map(abs, A)), max(map(abs, B))
+    return [np.array(q) for q in _pencil_points(_orthonormal(np.asarray(pencil, dtype=float)), tol)]
+
+
+def _orthonormal(M: np.ndarray) -> np.ndarray:
+    """The Q of a QR decomposition of M, as numpy's qr computes it (LAPACK's geqrf, then orgqr)."""
+    qr, tau, _, info = scipy.linalg.lapack.dgeqrf(M)
+    if info == 0:
+        Q, _, info = scipy.linalg.lapack.dorgqr(qr, tau)
+        if info == 0:
+            return Q
+    return np.linalg.qr(M)[0]
+
+
+def _pencil_points(P: np.ndarray, tol: float = 1e-9) -> list[list[float]]:
+    """:func:`intersect_pencil` on an orthonormal basis P (8, 3): unit q vectors as lists of floats.
+
+    With orthonormal columns |P λ| = |λ|, and q · r = λ · ρ: the points are unit and
+    told apart in pencil coordinates.
+    """
+    Q = np.matmul(P.T, (_G12 @ P).reshape(2, 8, 3))  # Pᵀ G1 P and Pᵀ G2 P
+    n1, n2 = np.abs(Q).max(axis=(1, 2)).tolist()
     if n1 == 0 or n2 == 0:
         return []
-    A, B = tuple(v / n1 for v in A), tuple(v / n2 for v in B)
+    Q1, Q2 = (Q / np.array([n1, n2])[:, None, None]).tolist()
+    A, B = _sym(Q1), _sym(Q2)
     S1, S2 = _full(A), _full(B)
     mus = _cubic_real_roots(*_pencil_cubic(A, B))  # det(Q1 + μ Q2) = 0 in closed form
     if mus is None:  # a root near infinity or a (nearly) double root: LAPACK's ggev
@@ -536,18 +543,12 @@ def intersect_pencil(pencil: np.ndarray, tol: float = 1e-9) -> list[np.ndarray]:
         return []
     # the degenerate member with the most real points sees them all
     _, pts = max(candidates, key=lambda c: c[0])
-    rows = P.tolist()
-    out: list[np.ndarray] = []
-    kept: list[list[float]] = []
+    lams: list[tuple] = []
     for p in pts:
-        (l0, l1, l2), f1, f2 = _polish(p, S1, S2)
+        lam, f1, f2 = _polish(p, S1, S2)
         if abs(f1) > 1e-6 or abs(f2) > 1e-6:
             continue
-        q = [r[0] * l0 + r[1] * l1 + r[2] * l2 for r in rows]  # q = pencil @ λ
-        n = math.sqrt(sum(v * v for v in q))
-        q = [v / n for v in q]
-        if any(abs(abs(sum(a * b for a, b in zip(q, r))) - 1) < 1e-9 for r in kept):
-            continue
-        kept.append(q)
-        out.append(np.array(q))
-    return out
+        if any(abs(abs(lam[0] * r[0] + lam[1] * r[1] + lam[2] * r[2]) - 1) < 1e-9 for r in lams):
+            continue  # a repeated root
+        lams.append(lam)
+    return (np.array(lams) @ P.T).tolist() if lams else []  # q = pencil @ λ, one a row

@@ -22,12 +22,13 @@ chosen so that |P(t) + z2 + z3 exp(jωt)| is as constant as possible.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from .errors import UnderconstrainedError
-from .fourier import TaskCurve
+from .fourier import TaskCurve, lstsq
 from .problem import MixedConstraints
 
 
@@ -66,7 +67,8 @@ class MSP:
     def bracket(self, curve: TaskCurve, t) -> np.ndarray:
         """z2 + z3 exp(jωt) + P(t): the vector A(t) -> P(t) (Eq. 16)."""
         t = np.asarray(t, dtype=float)
-        return self.z2 + self.z3 * np.exp(1j * curve.omega * t) + curve(t)
+        e = curve.crank() if t is curve.t else np.exp(1j * curve.omega * t)
+        return self.z2 + self.z3 * e + curve(t)
 
     def orientation(self, curve: TaskCurve, t) -> tuple[np.ndarray, np.ndarray]:
         """Orientation ζ(t) = arg of Eq. 16, and the modulus of its right-hand side.
@@ -111,15 +113,14 @@ def solve_msp(curve: TaskCurve, pose_index, pose_angles, mic: MixedConstraints =
     """
     pose_index = np.asarray(pose_index, dtype=int)
     E = np.exp(1j * np.asarray(pose_angles, dtype=float))
-    t = curve.t[pose_index]
-    e = np.exp(1j * curve.omega * t)
-    P = curve(t)
+    e = curve.crank(pose_index)
+    P = curve.basis[pose_index] @ curve.T if curve.basis is not None else curve(curve.t[pose_index])
     z1, z2, z3 = mic.z1, mic.z2, mic.z3
     columns, names = [], []
     if z1 is not None:
         rhs = E - z1 * P
         if z2 is None:
-            columns.append(np.ones_like(e)); names.append("w1")
+            columns.append(1); names.append("w1")
         else:
             rhs = rhs - z1 * z2
         if z3 is None:
@@ -128,9 +129,9 @@ def solve_msp(curve: TaskCurve, pose_index, pose_angles, mic: MixedConstraints =
             rhs = rhs - z1 * z3 * e
     else:
         rhs = E
-        c3 = P.copy()
+        c3 = P
         if z2 is None:
-            columns.append(np.ones_like(e)); names.append("w1")
+            columns.append(1); names.append("w1")
         else:
             c3 = c3 + z2
         if z3 is None:
@@ -146,10 +147,13 @@ def solve_msp(curve: TaskCurve, pose_index, pose_angles, mic: MixedConstraints =
             m=m, n=len(curve.t) - m, needs={"mixed": unknowns - m})
     w = {}
     if unknowns:
-        M = np.stack(columns, axis=1)
-        sol, *_ = np.linalg.lstsq(M, rhs, rcond=None)
-        w = dict(zip(names, sol))
-        residual = float(np.sqrt(np.mean(np.abs(M @ sol - rhs) ** 2)))
+        M = np.empty((m, unknowns), dtype=complex)
+        for j, column in enumerate(columns):
+            M[:, j] = column
+        sol = lstsq(M, rhs)
+        w = dict(zip(names, sol.tolist()))
+        r = M @ sol - rhs
+        residual = math.sqrt(np.vdot(r, r).real / m)
     else:
         residual = float(np.sqrt(np.mean(np.abs(E - z1 * (z2 + z3 * e + P)) ** 2)))
     if z1 is None:

@@ -209,14 +209,19 @@ class Problem:
         z.setflags(write=False)
         return z
 
-    @property
+    @functools.cached_property
     def pose_mask(self) -> np.ndarray:
-        return np.array([p.is_pose for p in self.positions], dtype=bool)
+        """Which positions are poses (computed once; read-only)."""
+        mask = np.array([p.is_pose for p in self.positions], dtype=bool)
+        mask.setflags(write=False)
+        return mask
 
-    @property
+    @functools.cached_property
     def angles(self) -> np.ndarray:
-        """Pose angles, NaN for path points."""
-        return np.array([np.nan if p.angle is None else p.angle for p in self.positions])
+        """Pose angles, NaN for path points (computed once; read-only)."""
+        angles = np.array([np.nan if p.angle is None else p.angle for p in self.positions], dtype=float)
+        angles.setflags(write=False)
+        return angles
 
     @property
     def motion_rows(self) -> int:

@@ -25,8 +25,12 @@ def to_quaternion(x, y, zeta) -> np.ndarray:
     x, y, zeta = (np.asarray(v, dtype=float) for v in (x, y, zeta))
     if not x.shape == y.shape == zeta.shape:
         x, y, zeta = np.broadcast_arrays(x, y, zeta)
-    c, s = np.cos(zeta / 2), np.sin(zeta / 2)
-    return np.stack([(x * c + y * s) / 2, (-x * s + y * c) / 2, s, c], axis=-1)
+    half = zeta / 2
+    Z = np.empty(x.shape + (4,))
+    c, s = np.cos(half, out=Z[..., 3]), np.sin(half, out=Z[..., 2])
+    Z[..., 0] = (x * c + y * s) / 2
+    Z[..., 1] = (y * c - x * s) / 2
+    return Z
 
 
 def from_quaternion(Z) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

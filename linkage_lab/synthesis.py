@@ -22,6 +22,7 @@ to unit RMS radius, so the answer does not depend on where the problem sits.
 
 from __future__ import annotations
 
+import cmath
 import itertools
 import math
 from dataclasses import dataclass, field, replace
@@ -29,11 +30,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .defects import Defects, linkage_defects_many
-from .dyads import Dyad, dyad_from_q, meets_constraint, motion_constraint_rows, q_from_dyad
+from .dyads import (Dyad, dyad_from_q, meets_constraint, motion_constraint_rows, q_from_dyad, q_pr_values,
+                    q_rp_values, q_rr_values)
 from .errors import ProblemError, UnderconstrainedError
 from .fourbar import FourBar, trace_circuits
 from .fourier import TaskCurve, fit_task_curve
-from .gmanifold import ManifoldFit, fit_manifold, intersect_pencil, manifold_rows
+from .gmanifold import ManifoldFit, _pencil_points, fit_manifold, manifold_rows
 from .metrics import CircuitErrors, circuit_errors_many
 from .orientation import MSP, path_msp, solve_msp
 from .problem import MixedConstraints, Position, Problem, validate_problem
@@ -174,8 +176,10 @@ class Frame:
 
     @classmethod
     def of(cls, z: np.ndarray) -> "Frame":
-        center = complex(np.mean(z))
-        scale = float(np.sqrt(np.mean(np.abs(z - center) ** 2)))
+        z = np.asarray(z, dtype=complex)
+        center = complex(z.sum()) / len(z)  # the mean
+        d = z - center
+        scale = math.sqrt(np.vdot(d, d).real / len(z))  # the RMS radius
         return cls(center, scale if scale > 0 else 1.0)
 
     def point_in(self, p):
@@ -201,17 +205,20 @@ class Frame:
 
     def dyad_out(self, d: Dyad) -> Dyad:
         s = self.scale
+        fixed = moving = length = line = None
         if d.type == "RR":
-            out = Dyad("RR", None, self.point_out(d.fixed_pivot), d.moving_pivot * s, d.length * s)
+            fixed, moving, length = self.point_out(d.fixed_pivot), d.moving_pivot * s, d.length * s
+            q = q_rr_values(fixed, moving, length)
         elif d.type == "PR":
             L1, L2, L3 = d.line
-            out = Dyad("PR", None, moving_pivot=d.moving_pivot * s,
-                       line=(L1, L2, L3 * s - (L1 * self.center.real + L2 * self.center.imag)))
+            moving, line = d.moving_pivot * s, (L1, L2, L3 * s - (L1 * self.center.real + L2 * self.center.imag))
+            q = q_pr_values(line, moving)
         else:
             M1, M2, M3 = d.line
-            out = Dyad("RP", None, fixed_pivot=self.point_out(d.fixed_pivot), line=(M1, M2, M3 * s))
-        q = q_from_dyad(out)
-        return Dyad(out.type, q / np.linalg.norm(q), out.fixed_pivot, out.moving_pivot, out.length, out.line)
+            fixed, line = self.point_out(d.fixed_pivot), (M1, M2, M3 * s)
+            q = q_rp_values(fixed, line)
+        norm = math.sqrt(sum(v * v for v in q))
+        return Dyad(d.type, np.array([v / norm for v in q]), fixed, moving, length, line)
 
 
 # -- results -------------------------------------------------------------------------
@@ -358,7 +365,7 @@ def _dyads_of_set(fit: ManifoldFit, problem: Problem, notes: list[str], label: s
                      f"({why}); no dyads were chosen from it")
         return []
     dyads, spurious, unreal = [], 0, 0
-    roots = intersect_pencil(fit.pencil)
+    roots = _pencil_points(fit.pencil)
     if not roots:
         notes.append(f"{label}: the fitted pencil meets the two quadrics of Eq. 42 in no real point "
                      "(every solution is complex): these poses admit no real dyad")
@@ -381,23 +388,33 @@ def _dyads_of_set(fit: ManifoldFit, problem: Problem, notes: list[str], label: s
     if unreal:
         notes.append(f"{label}: dropped {_plural(unreal, 'solution')} of Eq. 42 that are no real dyad "
                      "(negative squared length or zero-length link)")
-    return sorted(dyads, key=lambda d: _dyad_key(d, problem.z))
+    if len(dyads) < 2:
+        return dyads
+    view = _key_view(problem.z)
+    return sorted(dyads, key=lambda d: _dyad_key(d, problem.z, view))
 
 
-def _dyad_key(d: Dyad, z: np.ndarray) -> tuple:
+def _key_view(z: np.ndarray) -> tuple[complex, complex]:
+    """Position 1 and the turn exp(-j arg(z2 - z1)) that puts the first chord on the x axis."""
+    z0 = complex(z[0])
+    return z0, (cmath.exp(-1j * cmath.phase(complex(z[1]) - z0)) if len(z) > 1 else 1.0)
+
+
+def _dyad_key(d: Dyad, z: np.ndarray, view: tuple[complex, complex] | None = None) -> tuple:
     """A sort key of a dyad (in the computation's unit-size coordinates) that no rotation,
     translation or scaling of the problem changes: fixed-frame points are seen from
     position 1 with the first chord as x axis; moving-frame points are invariant already.
-    The roots of Eq. 42 come in an order that depends on the coordinates; this fixes it."""
-    turn = np.exp(-1j * np.angle(z[1] - z[0])) if len(z) > 1 else 1.0
+    The roots of Eq. 42 come in an order that depends on the coordinates; this fixes it.
+    ``view``: :func:`_key_view` of z, if already at hand."""
+    z0, turn = _key_view(z) if view is None else view
     if d.type == "RR":
-        a, b = (d.fixed_pivot - z[0]) * turn, d.moving_pivot
+        a, b = (d.fixed_pivot - z0) * turn, d.moving_pivot
     elif d.type == "PR":  # the line's normal up to sign (squared) and distance from position 1
         L1, L2, L3 = d.line
-        a, b = (complex(L1, L2) * turn) ** 2, complex(abs(L1 * z[0].real + L2 * z[0].imag + L3), 0) + d.moving_pivot
+        a, b = (complex(L1, L2) * turn) ** 2, complex(abs(L1 * z0.real + L2 * z0.imag + L3), 0) + d.moving_pivot
     else:
         M1, M2, _ = d.line
-        a, b = (d.fixed_pivot - z[0]) * turn, complex(M1, M2) ** 2
+        a, b = (d.fixed_pivot - z0) * turn, complex(M1, M2) ** 2
     return ("RR", "PR", "RP").index(d.type), *(round(float(v), 6) for v in (a.real, a.imag, b.real, b.imag))
 
 
