@@ -55,17 +55,23 @@ def harmonic_set(count: int, p_max: int = P_MAX) -> np.ndarray:
     """
     if count < 4:
         raise ValueError(f"a Fourier task curve needs at least 4 positions, got {count}")
-    if count == 4:
-        return np.array([-1, 0, 1, 2])
-    p = min(p_max, (count - 1) // 2)
-    return np.arange(-p, p + 1)
+    key = (count, p_max) if count == 4 else (min(p_max, (count - 1) // 2),)
+    k = _HARMONICS.get(key)
+    if k is None:
+        k = np.array([-1, 0, 1, 2]) if count == 4 else np.arange(-key[0], key[0] + 1)
+        k.setflags(write=False)  # shared by every call
+        _HARMONICS[key] = k
+    return k
+
+
+_HARMONICS: dict = {}
 
 
 def _gelsy(M: np.ndarray, B: np.ndarray):
     """LAPACK's gelsy on M X ≈ B (B 2-D, as many rows as M): X (n, columns of B), or None where
     gelsy finds M rank deficient at a relative tolerance of 1e-10."""
     m, n = M.shape
-    routine = scipy.linalg.lapack.zgelsy if np.iscomplexobj(M) or np.iscomplexobj(B) else scipy.linalg.lapack.dgelsy
+    routine = scipy.linalg.lapack.zgelsy if M.dtype.kind == "c" or B.dtype.kind == "c" else scipy.linalg.lapack.dgelsy
     lwork = max(3 * n + 64 * (n + 1), 2 * n + B.shape[1])  # LAPACK's minimum, with room for a block size of 64
     _, x, _, rank, info = routine(M, B, np.zeros(n, dtype=np.int32), 1e-10, lwork)
     return x[:n] if info == 0 and rank == n else None

@@ -190,7 +190,9 @@ class Frame:
 
     def problem_in(self, problem: Problem) -> Problem:
         f = self.point_in
-        pos = tuple(Position(w.real, w.imag, p.angle) for p, w in ((p, f(p.z)) for p in problem.positions))
+        z = (problem.z - self.center) / self.scale
+        z.setflags(write=False)
+        pos = tuple(Position(w.real, w.imag, p.angle) for p, w in zip(problem.positions, z.tolist()))
         mic = problem.mixed_constraints
         fixed = None if mic.fixed_pivot is None else (f(complex(*mic.fixed_pivot)).real, f(complex(*mic.fixed_pivot)).imag)
         crank = None if mic.crank is None else replace(mic.crank, length=mic.crank.length / self.scale)
@@ -201,7 +203,10 @@ class Frame:
             conv = lambda pt: (g(complex(*pt)).real, g(complex(*pt)).imag)
             mocs.append(replace(c, through=None if c.through is None else tuple(conv(p) for p in c.through),
                                 point=None if c.point is None else conv(c.point)))
-        return Problem(pos, problem.name, MixedConstraints(fixed, crank, coupler), tuple(mocs))
+        local = Problem(pos, problem.name, MixedConstraints(fixed, crank, coupler), tuple(mocs))
+        # what Problem's cached properties would compute from these positions, already at hand
+        local.__dict__.update(z=z, pose_mask=problem.pose_mask, angles=problem.angles)
+        return local
 
     def dyad_out(self, d: Dyad) -> Dyad:
         s = self.scale
@@ -334,15 +339,12 @@ def _poses(problem: Problem, sense: str | None, mic: MixedConstraints, notes: li
     if problem.n == 0:
         return [(None, None, None, problem.angles, np.ones(len(z)), z, problem.angles)]
     curve = fit_task_curve(z, SENSES[sense], t=t)
-    if problem.m == 0:
-        msps = path_msp(curve, mic)
-    else:
-        pose = np.flatnonzero(problem.pose_mask)
-        msps = [solve_msp(curve, pose, problem.angles[pose], mic)]
+    pose = np.flatnonzero(problem.pose_mask)
+    msps = path_msp(curve, mic) if problem.m == 0 else [solve_msp(curve, pose, problem.angles[pose], mic)]
     out = []
     for msp in msps:
         zeta, modulus = msp.orientation(curve, curve.t)
-        zeta = np.where(problem.pose_mask, problem.angles, zeta)
+        zeta[pose] = problem.angles[pose]  # the given angles at the poses
         fit_z, fit_zeta = z, zeta
         if problem.m == 0 and len(z) < 5:
             # pure path synthesis at n = 4: add task-curve samples between the points
