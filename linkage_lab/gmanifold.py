@@ -278,12 +278,13 @@ def _pencil_cubic(A: tuple, B: tuple) -> tuple[float, float, float, float]:
     each trace a sum of products of cofactors with the other matrix's entries.
     """
     ca, cb = _cofactors(A), _cofactors(B)
-
-    def tr(C, S):  # tr(C S) for symmetric C, S: off-diagonal products count twice
-        return C[0] * S[0] + C[3] * S[3] + C[5] * S[5] + 2 * (C[1] * S[1] + C[2] * S[2] + C[4] * S[4])
-
-    return (A[0] * ca[0] + A[1] * ca[1] + A[2] * ca[2], tr(ca, B), tr(cb, A),
+    return (A[0] * ca[0] + A[1] * ca[1] + A[2] * ca[2], _trace_product(ca, B), _trace_product(cb, A),
             B[0] * cb[0] + B[1] * cb[1] + B[2] * cb[2])
+
+
+def _trace_product(C: tuple, S: tuple) -> float:
+    """tr(C S) for symmetric 3x3 C, S (upper triangles): the off-diagonal products count twice."""
+    return C[0] * S[0] + C[3] * S[3] + C[5] * S[5] + 2 * (C[1] * S[1] + C[2] * S[2] + C[4] * S[4])
 
 
 def _cubic_real_roots(c0: float, c1: float, c2: float, c3: float, sep: float = 1e-5):
@@ -403,30 +404,15 @@ def _on_basis(basis: tuple, g: tuple) -> tuple:
     return (s * b0[0] + t * b1[0], s * b0[1] + t * b1[1], s * b0[2] + t * b1[2])
 
 
-def _line_conic_points(line: tuple, Q: tuple, tol: float) -> list[tuple]:
-    """Real points of the conic Q on a line (as in :func:`_conic_points`): on the line's plane
-    Q is a 2x2 form, whose signature gives two points, a double point (tangency) or none."""
-    basis = _complement(line)
-    (f0, f1), (g0, g1) = _eig2(*_restrict(Q, basis))
-    fs = max(abs(f0), abs(f1))
-    if fs == 0:
-        return []
-    if abs(f0) <= tol * fs or abs(f1) <= tol * fs:  # tangent: one double point
-        return [_on_basis(basis, g0 if abs(f0) <= abs(f1) else g1)]
-    if f0 * f1 < 0:
-        a, b = math.sqrt(abs(f1)), math.sqrt(abs(f0))
-        return [_on_basis(basis, (a * g0[0] + b * g1[0], a * g0[1] + b * g1[1])),
-                _on_basis(basis, (a * g0[0] - b * g1[0], a * g0[1] - b * g1[1]))]
-    return []
-
-
 def _line_pair_points(D: tuple, Q: tuple, tol: float, gap: float = 1e-4):
     """:func:`_conic_points` in closed form: real points of the degenerate conic D on Q.
 
     The lines of D = λ0 v0 v0ᵀ + λ1 v1 v1ᵀ (rank 2) meet in its null vector p, the
     largest column of adj(D) = λ0 λ1 p pᵀ; on the plane orthogonal to p, D is the
     2x2 form of eigenvalues λ0, λ1: of opposite signs two real lines
-    √|λ0| v0 ± √|λ1| v1, of one sign two complex lines through the real point p.
+    l = √|λ0| v0 ± √|λ1| v1, of one sign two complex lines through the real point p.
+    The points of a line l are span(p, m) with m ⊥ l in that plane; there Q is a
+    2x2 form whose signature gives two points, a double point (tangency) or none.
 
     Returns ``_RETRY`` where LAPACK should decide: D near rank 1 (|λ1| < ``gap`` |λ0|,
     the double-line case and its neighbourhood) or D not degenerate (μ inaccurate).
@@ -443,18 +429,35 @@ def _line_pair_points(D: tuple, Q: tuple, tol: float, gap: float = 1e-4):
         return _RETRY
     n = math.sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2])
     p = (p[0] / n, p[1] / n, p[2] / n)
-    basis = _complement(p)
-    (f0, f1), (g0, g1) = _eig2(*_restrict(D, basis))
+    b0, b1 = _complement(p)
+    (f0, f1), (g0, g1) = _eig2(*_restrict(D, (b0, b1)))
     (w0, v0), (w1, v1) = ((f0, g0), (f1, g1)) if abs(f0) >= abs(f1) else ((f1, g1), (f0, g0))
     if not abs(w1) > gap * abs(w0) or abs(_form(D, p, p)) > 1e-8 * abs(w0):
         return _RETRY
+    qa, qb, qc, qd, qe, qf = Q
+    Qp = (qa * p[0] + qb * p[1] + qc * p[2], qb * p[0] + qd * p[1] + qe * p[2], qc * p[0] + qe * p[1] + qf * p[2])
+    pQp = p[0] * Qp[0] + p[1] * Qp[1] + p[2] * Qp[2]
     if w0 * w1 > 0:  # two complex lines meeting in one real point
-        return [p] if abs(_form(Q, p, p)) <= 1e-8 * max(map(abs, Q)) else []
+        return [p] if abs(pQp) <= 1e-8 * max(map(abs, Q)) else []
     a, b = math.sqrt(abs(w0)), math.sqrt(abs(w1))
-    V0, V1 = _on_basis(basis, v0), _on_basis(basis, v1)
     points = []
-    for s in (1, -1):
-        points += _line_conic_points(tuple(a * V0[i] + s * b * V1[i] for i in range(3)), Q, tol)
+    for s in (b, -b):
+        l0, l1 = a * v0[0] + s * v1[0], a * v0[1] + s * v1[1]  # the line, in the plane's basis (b0, b1)
+        k = math.hypot(l0, l1)
+        m0, m1 = l1 / k, -l0 / k  # m ⊥ l in the plane: the line's points are span(p, m)
+        m = (m0 * b0[0] + m1 * b1[0], m0 * b0[1] + m1 * b1[1], m0 * b0[2] + m1 * b1[2])
+        Qm = (qa * m[0] + qb * m[1] + qc * m[2], qb * m[0] + qd * m[1] + qe * m[2], qc * m[0] + qe * m[1] + qf * m[2])
+        (h0, h1), (e0, e1) = _eig2(pQp, m[0] * Qp[0] + m[1] * Qp[1] + m[2] * Qp[2],
+                                   m[0] * Qm[0] + m[1] * Qm[1] + m[2] * Qm[2])
+        hs = max(abs(h0), abs(h1))
+        if hs == 0:
+            continue
+        if abs(h0) <= tol * hs or abs(h1) <= tol * hs:  # tangent: one double point
+            points.append(_on_basis((p, m), e0 if abs(h0) <= abs(h1) else e1))
+        elif h0 * h1 < 0:
+            x, y = math.sqrt(abs(h1)), math.sqrt(abs(h0))
+            points += [_on_basis((p, m), (x * e0[0] + y * e1[0], x * e0[1] + y * e1[1])),
+                       _on_basis((p, m), (x * e0[0] - y * e1[0], x * e0[1] - y * e1[1]))]
     return points
 
 
@@ -530,9 +533,11 @@ def _pencil_points(P: np.ndarray, tol: float = 1e-9) -> list[list[float]]:
         if not math.isfinite(mu):  # ggev's infinite eigenvalue: Q2 itself is degenerate
             D, other = B, A
         elif abs(mu) <= 1:
-            D, other = tuple(a + mu * b for a, b in zip(A, B)), B
+            D, other = (A[0] + mu * B[0], A[1] + mu * B[1], A[2] + mu * B[2], A[3] + mu * B[3], A[4] + mu * B[4],
+                        A[5] + mu * B[5]), B
         else:
-            D, other = tuple(a / mu + b for a, b in zip(A, B)), A
+            D, other = (A[0] / mu + B[0], A[1] / mu + B[1], A[2] / mu + B[2], A[3] / mu + B[3], A[4] / mu + B[4],
+                        A[5] / mu + B[5]), A
         pts = _line_pair_points(D, other, tol)
         if pts is _RETRY:  # near a double line: LAPACK's eigh decides
             pts = [tuple(p.tolist()) for p in _conic_points(np.array(_full(D)), np.array(_full(other)), tol)]
@@ -548,7 +553,9 @@ def _pencil_points(P: np.ndarray, tol: float = 1e-9) -> list[list[float]]:
         lam, f1, f2 = _polish(p, S1, S2)
         if abs(f1) > 1e-6 or abs(f2) > 1e-6:
             continue
-        if any(abs(abs(lam[0] * r[0] + lam[1] * r[1] + lam[2] * r[2]) - 1) < 1e-9 for r in lams):
-            continue  # a repeated root
-        lams.append(lam)
+        for r in lams:
+            if abs(abs(lam[0] * r[0] + lam[1] * r[1] + lam[2] * r[2]) - 1) < 1e-9:
+                break  # a repeated root
+        else:
+            lams.append(lam)
     return (np.array(lams) @ P.T).tolist() if lams else []  # q = pencil @ λ, one a row
