@@ -70,8 +70,8 @@ def dyad_from_q(q: np.ndarray, tol: float = PRISMATIC_TOL) -> Dyad | None:
         q = np.asarray(q, dtype=float).tolist()
     if not all(map(math.isfinite, q)):
         return None
-    norm = math.sqrt(sum(v * v for v in q))
-    if norm == 0:
+    norm = math.hypot(*q)
+    if norm == 0 or norm == math.inf:
         return None
     q = [v / norm for v in q]
     q1, q2, q3, q4, q5, q6, q7, q8 = q

@@ -65,7 +65,7 @@ def manifold_rows(Z: np.ndarray) -> np.ndarray:
     >>> manifold_rows(to_quaternion([2.0], [0.0], [0.0])).tolist()
     [[1.0, 0.0, 1.0, 0.0, -1.0, 0.0, -1.0, 1.0]]
     """
-    Z = np.atleast_2d(Z)
+    Z = Z if isinstance(Z, np.ndarray) and Z.ndim >= 2 else np.atleast_2d(Z)
     # every entry is a sum of at most two products Zi Zj: all products at once, then the signs of Eq. 30
     products = (Z[..., :, None] * Z[..., None, :]).reshape(Z.shape[:-1] + (16,))
     return products @ _ROW_MAP
@@ -115,7 +115,7 @@ def fit_manifold(A: np.ndarray, C: np.ndarray | None = None) -> ManifoldFit:
     ((8, 3), 8)
     """
     A = np.asarray(A, dtype=float) * _COLUMN_SCALE
-    A = A / np.sqrt(np.einsum("ij,ij->i", A, A))[:, None]  # unit rows
+    A /= np.sqrt(np.einsum("ij,ij->i", A, A))[:, None]  # unit rows
     if C is None or len(C) == 0:
         N = None
         AN, dim = A, 8
@@ -196,7 +196,7 @@ def _polish(x, Q1, Q2, steps: int = 4) -> tuple[tuple, float, float]:
         return a0, a1, a2, b0, b1, b2, a0 * v0 + a1 * v1 + a2 * v2, b0 * v0 + b1 * v1 + b2 * v2
 
     v0, v1, v2 = x.tolist() if isinstance(x, np.ndarray) else x
-    n = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+    n = math.hypot(v0, v1, v2)
     v0, v1, v2 = v0 / n, v1 / n, v2 / n
     a0, a1, a2, b0, b1, b2, f1, f2 = residual(v0, v1, v2)
     best = math.hypot(f1, f2)
@@ -367,7 +367,7 @@ def _eig2(p: float, r: float, s: float):
 def _complement(v: tuple) -> tuple[tuple, tuple]:
     """An orthonormal basis (b0, b1) of the plane orthogonal to the non-zero 3-vector v (cross products)."""
     x, y, z = v
-    n = math.sqrt(x * x + y * y + z * z)
+    n = math.hypot(x, y, z)
     x, y, z = x / n, y / n, z / n
     ax, ay, az = abs(x), abs(y), abs(z)
     # b0 = v × e_k for the axis e_k least aligned with v, then b1 = v × b0
@@ -377,7 +377,7 @@ def _complement(v: tuple) -> tuple[tuple, tuple]:
         b0 = (-z, 0.0, x)
     else:
         b0 = (y, -x, 0.0)
-    m = math.sqrt(b0[0] * b0[0] + b0[1] * b0[1] + b0[2] * b0[2])
+    m = math.hypot(*b0)
     b0 = (b0[0] / m, b0[1] / m, b0[2] / m)
     return b0, (y * b0[2] - z * b0[1], z * b0[0] - x * b0[2], x * b0[1] - y * b0[0])
 
@@ -427,7 +427,7 @@ def _line_pair_points(D: tuple, Q: tuple, tol: float, gap: float = 1e-4):
         p = C[2], C[4], C[5]
     if max(c0, c1, c2) == 0:
         return _RETRY
-    n = math.sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2])
+    n = math.hypot(*p)
     p = (p[0] / n, p[1] / n, p[2] / n)
     b0, b1 = _complement(p)
     (f0, f1), (g0, g1) = _eig2(*_restrict(D, (b0, b1)))

@@ -222,7 +222,7 @@ class Frame:
             M1, M2, M3 = d.line
             fixed, line = self.point_out(d.fixed_pivot), (M1, M2, M3 * s)
             q = q_rp_values(fixed, line)
-        norm = math.sqrt(sum(v * v for v in q))
+        norm = math.hypot(*q)
         return Dyad(d.type, np.array([v / norm for v in q]), fixed, moving, length, line)
 
 
@@ -417,7 +417,10 @@ def _dyad_key(d: Dyad, z: np.ndarray, view: tuple[complex, complex] | None = Non
     else:
         M1, M2, _ = d.line
         a, b = (d.fixed_pivot - z0) * turn, complex(M1, M2) ** 2
-    return ("RR", "PR", "RP").index(d.type), *(round(float(v), 6) for v in (a.real, a.imag, b.real, b.imag))
+    return _TYPE_ORDER[d.type], round(a.real, 6), round(a.imag, 6), round(b.real, 6), round(b.imag, 6)
+
+
+_TYPE_ORDER = {"RR": 0, "PR": 1, "RP": 2}
 
 
 def _pair(i: Dyad, j: Dyad) -> FourBar | None:
