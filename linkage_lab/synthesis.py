@@ -205,7 +205,7 @@ class Frame:
                                 point=None if c.point is None else conv(c.point)))
         local = Problem(pos, problem.name, MixedConstraints(fixed, crank, coupler), tuple(mocs))
         # what Problem's cached properties would compute from these positions, already at hand
-        local.__dict__.update(z=z, pose_mask=problem.pose_mask, angles=problem.angles)
+        local.__dict__.update(z=z, m=problem.m, pose_mask=problem.pose_mask, angles=problem.angles)
         return local
 
     def dyad_out(self, d: Dyad) -> Dyad:
