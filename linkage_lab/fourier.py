@@ -116,8 +116,8 @@ def _design(omega: float, t: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, np.
         else:
             design = np.exp(1j * omega * np.multiply.outer(t, k))
             m, n = design.shape
-            pinv = _gelsy(design, np.eye(m, dtype=complex)) if n <= m <= _PINV_ROWS else None
-            hit = design, pinv
+            usable = n <= m <= _PINV_ROWS and np.isfinite(design).all()  # else numpy's lstsq decides, and refuses
+            hit = design, (_gelsy(design, np.eye(m, dtype=complex)) if usable else None)
         for a in hit:
             if a is not None:
                 a.setflags(write=False)
@@ -212,5 +212,10 @@ def fit_task_curve(z: np.ndarray, omega: float = 2 * np.pi, t: np.ndarray | None
     k = harmonic_set(len(z)) if harmonics is None else np.asarray(harmonics)
     t, omega = np.asarray(t, float), float(omega)
     design, pinv = _design(omega, t, k)
-    T = pinv @ z if pinv is not None else lstsq(design, z)
+    if pinv is not None:
+        T = pinv @ z
+    elif np.isfinite(design).all():
+        T = lstsq(design, z)
+    else:
+        T = np.linalg.lstsq(design, z, rcond=None)[0]
     return TaskCurve(harmonics=k, T=T, omega=omega, t=t, t_max=float(t_max), basis=design)
