@@ -259,6 +259,11 @@ def _full(S: tuple) -> tuple:
     return (a, b, c), (b, d, e), (c, e, f)
 
 
+def _scaled(S: tuple, f: float) -> tuple:
+    """The upper triangle S times f."""
+    return S[0] * f, S[1] * f, S[2] * f, S[3] * f, S[4] * f, S[5] * f
+
+
 def _sym(M) -> tuple:
     """Upper triangle of a 3x3 matrix (nested sequences) as the tuple (m00, m01, m02, m11, m12, m22)."""
     (a, b, c), (_, d, e), (_, _, f) = M
@@ -511,12 +516,12 @@ def _pencil_points(P: np.ndarray, tol: float = 1e-9) -> list[list[float]]:
     With orthonormal columns |P λ| = |λ|, and q · r = λ · ρ: the points are unit and
     told apart in pencil coordinates.
     """
-    Q = np.matmul(P.T, (_G12 @ P).reshape(2, 8, 3))  # Pᵀ G1 P and Pᵀ G2 P
-    n1, n2 = np.abs(Q).max(axis=(1, 2)).tolist()
+    Q1, Q2 = np.matmul(P.T, (_G12 @ P).reshape(2, 8, 3)).tolist()  # Pᵀ G1 P and Pᵀ G2 P
+    A, B = _sym(Q1), _sym(Q2)
+    n1, n2 = max(map(abs, A)), max(map(abs, B))
     if n1 == 0 or n2 == 0:
         return []
-    Q1, Q2 = (Q / np.array([n1, n2])[:, None, None]).tolist()
-    A, B = _sym(Q1), _sym(Q2)
+    A, B = _scaled(A, 1 / n1), _scaled(B, 1 / n2)  # each conic to unit size
     S1, S2 = _full(A), _full(B)
     mus = _cubic_real_roots(*_pencil_cubic(A, B))  # det(Q1 + μ Q2) = 0 in closed form
     if mus is None:  # a root near infinity or a (nearly) double root: LAPACK's ggev

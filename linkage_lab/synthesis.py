@@ -124,18 +124,20 @@ def classify(problem: Problem) -> Case:
     m, n = problem.m, problem.n
     N = m + n
     entry = table1_entry(m, n)
-    cell = _cell_name(m, n)
     if m == 0 and n < 4:
         raise UnderconstrainedError(
-            f"{cell}: pure path synthesis needs at least 4 path points (Table 1: X); add {4 - n} path point(s)",
+            f"{_cell_name(m, n)}: pure path synthesis needs at least 4 path points (Table 1: X); "
+            f"add {4 - n} path point(s)",
             m, n, {"positions": 4 - n})
     if n > 0 and N < 4:
         raise UnderconstrainedError(
-            f"{cell}: a Fourier task curve needs at least 4 positions (Table 1: X); add {4 - N} pose(s) or path point(s)",
+            f"{_cell_name(m, n)}: a Fourier task curve needs at least 4 positions (Table 1: X); "
+            f"add {4 - N} pose(s) or path point(s)",
             m, n, {"positions": 4 - N})
     if n == 0 and m < 3:
         raise UnderconstrainedError(
-            f"{cell}: poses alone need at least 3 poses, and 5 conditions with motion constraints (Table 1: X); "
+            f"{_cell_name(m, n)}: poses alone need at least 3 poses, and 5 conditions with motion constraints "
+            "(Table 1: X); "
             "add poses, or path points to make at least 4 positions", m, n, {"positions": 3 - m})
     mic = problem.mixed_constraints
     c = problem.motion_rows
@@ -159,7 +161,7 @@ def classify(problem: Problem) -> Case:
         parts.append(f"add {_plural(5 - conditions, 'motion constraint')} ({MOC_HINT}): "
                      f"the G-manifold fit needs 5 conditions and has {conditions}")
     if parts:
-        raise UnderconstrainedError(f"{cell}: " + " and ".join(parts) + f" (Table 1: {entry})", m, n, needs)
+        raise UnderconstrainedError(f"{_cell_name(m, n)}: " + " and ".join(parts) + f" (Table 1: {entry})", m, n, needs)
     if c > 5:
         raise ProblemError("motion_constraints", f"impose {c} conditions", "use at most 5: more leave no dyad to fit")
     motion = "over-constrained" if conditions > 5 else "fully constrained"
