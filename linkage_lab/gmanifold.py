@@ -175,8 +175,9 @@ def _polish(x, Q1, Q2, steps: int = 4) -> tuple[tuple, float, float]:
     residuals f1 = x^T Q1 x, f2 = x^T Q2 x. The step solves J dx = (-f1, -f2, 0) with
     J = [2 Q1 x; 2 Q2 x; x^T] by Cramer's rule, written with cross products (a = Q1 x,
     b = Q2 x): dx = -(f1 b × x + f2 x × a) / (2 a · (b × x)). A step is taken only
-    while it lowers the residual: at a double root J is singular, so the better point
-    is kept and the polish never steps away.
+    while it lowers the residual (at a double root J is singular: the better point is
+    kept and the polish never steps away), and the polish stops once a step is below
+    1e-14 (converged: the next one would be at round-off).
 
     Examples
     --------
@@ -475,6 +476,13 @@ def intersect_pencil(pencil: np.ndarray, tol: float = 1e-9) -> list[np.ndarray]:
     points; intersecting each line with a conic gives every real point, with no
     affine chart whose line at infinity could hide a root. Each point is
     polished by Gauss-Newton and duplicates are merged.
+
+    The pencil's members are found as the real roots of the cubic det(Q1 + μ Q2)
+    in closed form, and each line pair is split by its adjugate and 2x2
+    eigen-decompositions in closed form (plain floats: on 3x3 matrices numpy's
+    cost per call is many times the arithmetic). Where a closed form is
+    unreliable -- a root of the cubic near infinity or nearly double (tangent
+    conics), a member near a double line -- LAPACK decides (ggev, eigh) as before.
 
     Returns
     -------

@@ -30,8 +30,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .defects import Defects, linkage_defects_many
-from .dyads import (Dyad, dyad_from_q, meets_constraint, motion_constraint_rows, q_from_dyad, q_pr_values,
-                    q_rp_values, q_rr_values)
+from .dyads import (Dyad, dyad_from_q, meets_constraint, motion_constraint_rows, q_pr_values, q_rp_values,
+                    q_rr_values)
 from .errors import ProblemError, UnderconstrainedError
 from .fourbar import FourBar, trace_circuits
 from .fourier import TaskCurve, fit_task_curve
