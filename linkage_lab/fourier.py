@@ -12,6 +12,7 @@ least-squares problem on the design matrix, which is better conditioned.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,6 +35,11 @@ def chord_parameters(z: np.ndarray) -> tuple[np.ndarray, float]:
     ([0.0, 0.25, 0.5, 0.75], 0.75)
     """
     z = np.asarray(z, dtype=complex)
+    if len(z) <= 64:  # a few positions: plain floats (numpy's cost per call is many times the arithmetic)
+        w = z.tolist()
+        travelled = list(itertools.accumulate((abs(b - a) for a, b in zip(w, w[1:])), initial=0.0))
+        t = np.array(travelled) / (travelled[-1] + abs(w[-1] - w[0]))  # over the closed polygon's length
+        return t, float(t[-1])
     t = np.empty(len(z))
     t[0] = 0.0
     np.cumsum(np.abs(z[1:] - z[:-1]), out=t[1:])  # chord length travelled
