@@ -32,8 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fourbar import Circuit, CircuitBatch, FourBar, frac
-from .metrics import CircuitErrors
+from .fourbar import TWO_PI, Circuit, CircuitBatch, FourBar, frac
+from .metrics import CircuitErrors, _frozen
 
 ORDER_TOL = 1e-9  # loop-parameter slack when deciding order and dead-centre crossings
 
@@ -140,6 +140,12 @@ def _motion(s: np.ndarray, in_order: np.ndarray, direction: np.ndarray, per_step
     24 samples a step, fewer (at least 2) when there are so many positions that the
     motion would need more than about 4000 samples: the steps are short then.
     """
+    a, delta, t = _motion_steps(s, in_order, direction, per_step)
+    return a[..., None] + delta[..., None] * t
+
+
+def _motion_steps(s: np.ndarray, in_order: np.ndarray, direction: np.ndarray, per_step: int | None = None):
+    """The motion of :func:`_motion` as a + delta t: a and delta (linkages, steps), t (samples,)."""
     s = frac(s)
     if per_step is None:
         per_step = int(np.clip(4000 // max(s.shape[1] - 1, 1), 2, 24))
@@ -147,7 +153,38 @@ def _motion(s: np.ndarray, in_order: np.ndarray, direction: np.ndarray, per_step
     d = np.where(in_order[:, None], direction[:, None].astype(float),
                  np.where(frac(b - a) <= frac(a - b), 1.0, -1.0))
     length = frac(d * (b - a))
-    return a[..., None] + (d * length)[..., None] * np.linspace(0.0, 1.0, per_step)
+    return a, d * length, np.linspace(0.0, 1.0, per_step)
+
+
+def _turn_phasors(a: np.ndarray, delta: np.ndarray, n: int) -> np.ndarray:
+    """exp(jφ) at φ = 2π (a + delta k / (n - 1)), k = 0 .. n - 1: (linkages, steps, n).
+
+    A full-turn input's angles along one step are evenly spaced, so exp(jφ) is the
+    step's first phasor times powers of one rotation r: r^k = (r^q)^i r^m with
+    k = q i + m, a few products instead of n sines and cosines (within ~1e-15 of them).
+
+    Examples
+    --------
+    >>> a, delta = np.array([[0.1, 0.7]]), np.array([[0.3, -0.2]])
+    >>> s = a[..., None] + delta[..., None] * np.linspace(0, 1, 24)
+    >>> bool(np.abs(_turn_phasors(a, delta, 24) - np.exp(2j * np.pi * s)).max() < 1e-14)
+    True
+    """
+    base = np.exp(1j * TWO_PI * a)
+    if n == 1:
+        return base[..., None]
+    r = np.exp((1j * TWO_PI / (n - 1)) * delta)
+    q = int(np.ceil(np.sqrt(n)))
+    low = np.empty(a.shape + (q,), dtype=complex)  # r^m
+    low[..., 0] = 1.0
+    for m in range(1, q):
+        low[..., m] = low[..., m - 1] * r
+    high = np.empty(a.shape + (-(-n // q),), dtype=complex)  # base (r^q)^i
+    high[..., 0] = base
+    rq = low[..., q - 1] * r
+    for i in range(1, high.shape[-1]):
+        high[..., i] = high[..., i - 1] * rq
+    return (high[..., :, None] * low[..., None, :]).reshape(a.shape + (-1,))[..., :n]
 
 
 def _crosses_dead_centre(rocking: np.ndarray, steps: np.ndarray) -> np.ndarray:
@@ -158,9 +195,25 @@ def _crosses_dead_centre(rocking: np.ndarray, steps: np.ndarray) -> np.ndarray:
     return rocking & np.any((lo + ORDER_TOL < ends) & (ends < hi - ORDER_TOL), axis=(1, 2))
 
 
+def _unwrap(p: np.ndarray) -> np.ndarray:
+    """``np.unwrap(p, axis=1)`` to the last bit, with the modulo taken only at jumps of π or more."""
+    dd = np.diff(p, axis=1)
+    jump = ~(np.abs(dd) < np.pi)  # (NaN counts as a jump, as in np.unwrap)
+    if not jump.any():
+        return p
+    d = dd[jump]
+    mod = np.mod(d + np.pi, 2 * np.pi) - np.pi
+    mod[(mod == -np.pi) & (d > 0)] = np.pi
+    correct = np.zeros_like(dd)
+    correct[jump] = mod - d
+    up = p.copy()
+    up[:, 1:] = p[:, 1:] + correct.cumsum(axis=1)
+    return up
+
+
 def _output_drives(B: np.ndarray, B0: np.ndarray) -> np.ndarray:
     """Whether each RR output's angle (moving pivots B, one row a linkage) runs one way over the motion."""
-    turn = np.diff(np.unwrap(np.angle(B - B0[:, None]), axis=1), axis=1)
+    turn = np.diff(_unwrap(np.angle(B - B0[:, None])), axis=1)
     tol = 1e-12
     return ((np.all(turn >= -tol, axis=1) | np.all(turn <= tol, axis=1))
             & (np.abs(np.sum(turn, axis=1)) < 2 * np.pi))
@@ -207,6 +260,66 @@ def _transmission_cos(fourbars, A: np.ndarray, B: np.ndarray, by_output: np.ndar
     return np.clip(cos, -1.0, 1.0)
 
 
+def _transmission_constants(fb: FourBar) -> tuple:
+    """(x0, y0, l, type, K, scale, floor) of :func:`_transmission_extremes` for one linkage (cached).
+
+    RR: with A - B0 = (x0 + l cos φ) + j (y0 + l sin φ), the triangle A B B0 has sides
+    c = |b_m - a_m| (coupler), l_B (output) and |A - B0|, so (law of cosines)
+    cos μ = (c² + l_B² - |A - B0|²) / (2 c l_B) = scale (t - K) with t = |A - B0|²,
+    K = c² + l_B², scale = -1 / (2 c l_B). PR: B - A = exp(jζ)(b_m - a_m) and B lies
+    on L1 x + L2 y + L3 = 0, so (B - A)·(L1, L2) = -(L1 Re A + L2 Im A + L3) and
+    cos μ = scale (t - K) with t = L1 Re A + L2 Im A, K = -L3, scale = -1 / (c |(L1, L2)|).
+    ``floor`` bounds the rounding of cos μ computed from the pivots (:func:`_transmission_cos`).
+    """
+    if "transmission" not in fb._cache:
+        out, A0, l = fb.output, fb.input.fixed_pivot, fb.input.length
+        c = abs(out.moving_pivot - fb.input.moving_pivot) if out.moving_pivot is not None else 0.0
+        # the rounding of cos μ computed from the pivots: their coordinates' size over the shorter link
+        size = abs(A0) + l + abs(fb.input.moving_pivot) + abs(out.moving_pivot or 0) + abs(out.fixed_pivot or 0)
+        if out.type == "RR":
+            d = A0 - out.fixed_pivot
+            K, den, short = c * c + out.length**2, 2 * c * out.length, min(c, out.length)
+        elif out.type == "PR":
+            d, K, den, short = A0, -out.line[2], c * abs(complex(*out.line[:2])), c
+        else:
+            d, K, den, short = A0, 0.0, 0.0, 0.0
+        floor = 1e-14 * size / short if short > 0 else np.inf
+        fb._cache["transmission"] = (d.real, d.imag, l, out.type, K, -1.0 / den if den > 0 else 0.0, floor)
+    return fb._cache["transmission"]
+
+
+def _transmission_extremes(fourbars, cos_phi: np.ndarray, sin_phi: np.ndarray):
+    """Largest and smallest cos μ (clipped to [-1, 1]) of each linkage (rows) over its motion,
+    and a bound on their rounding error (here and in :func:`_transmission_cos`).
+
+    cos μ depends on the input angle φ alone (:func:`_transmission_constants`), so
+    the motion needs cos φ and sin φ only: no coupler angle, no pivots. cos μ is
+    scale (t - K), t = |A - B0|² (RR) or L1 Re A + L2 Im A (PR), so its extremes
+    are those of t. Rows of RP outputs are meaningless: μ is not defined there.
+    """
+    constants = [_transmission_constants(fb) for fb in fourbars]
+    x0, y0, l, K, scale, floor = np.array([c[:3] + c[4:] for c in constants]).T
+    kind = np.array([c[3] for c in constants])
+    x = cos_phi * l[:, None]
+    x += x0[:, None]
+    y = sin_phi * l[:, None]
+    y += y0[:, None]
+    rr = kind == "RR"
+    if rr.all():
+        x *= x
+        y *= y
+        t = np.add(x, y, out=x)
+    else:
+        L = np.array([fb.output.line[:2] if fb.output.type == "PR" else (0.0, 0.0) for fb in fourbars])
+        t = np.where(rr[:, None], x * x + y * y, L[:, :1] * x + L[:, 1:] * y)
+    # scale < 0 (or 0 for a degenerate linkage: μ = π/2): the largest cos μ is at the smallest t
+    t_min, t_max = t.min(axis=1), t.max(axis=1)
+    hi, lo = np.clip(scale * (t_min - K), -1.0, 1.0), np.clip(scale * (t_max - K), -1.0, 1.0)
+    # cos φ, sin φ within a few 1e-16 (:func:`_turn_phasors`), t and K in units of their size
+    size = np.abs(K) + np.maximum(np.abs(t_min), np.abs(t_max)) + l * (np.abs(x0) + np.abs(y0) + l)
+    return hi, lo, 3e-14 * size * np.abs(scale) + floor
+
+
 def linkage_defects(fourbar: FourBar, circuit_index: int, circuit_errors: list[CircuitErrors],
                     size: float) -> Defects:
     """Defects of ``fourbar`` scored on circuit ``circuit_index``.
@@ -240,7 +353,7 @@ def linkage_defects(fourbar: FourBar, circuit_index: int, circuit_errors: list[C
     return linkage_defects_many([(fourbar, circuit_index, circuit_errors)], size)[0]
 
 
-def linkage_defects_many(linkages, size: float) -> list[Defects]:
+def linkage_defects_many(linkages, size) -> list[Defects]:
     """:func:`linkage_defects` of many linkages at once, in stacked arrays.
 
     Parameters
@@ -248,8 +361,9 @@ def linkage_defects_many(linkages, size: float) -> list[Defects]:
     linkages : sequence of (FourBar, int, list of CircuitErrors)
         Each linkage's four-bar, the index of the circuit it is scored on, and the
         errors on every one of its circuits (the arguments of :func:`linkage_defects`).
-    size : float
-        The positions' size (RMS radius).
+    size : float or sequence of float
+        The positions' size (RMS radius); one per linkage where they belong to
+        different problems (as in :meth:`linkage_lab.batch.BatchResult.evaluate`).
 
     Examples
     --------
@@ -262,30 +376,34 @@ def linkage_defects_many(linkages, size: float) -> list[Defects]:
     [(0, 0, 0, 0), (0, 0, 0, 0)]
     """
     linkages = list(linkages)
+    sizes = np.broadcast_to(np.asarray(size, dtype=float), (len(linkages),))
     rows: dict[int, list[int]] = {}  # linkages by number of positions: each group is one stack
     for i, (_, ci, errs) in enumerate(linkages):
         rows.setdefault(len(errs[ci].parameters), []).append(i)
     out: list[Defects] = [None] * len(linkages)  # type: ignore[list-item]
     for group in rows.values():
-        for i, d in zip(group, _stacked_defects([linkages[i] for i in group], size)):
+        for i, d in zip(group, _stacked_defects([linkages[i] for i in group], sizes[group])):
             out[i] = d
     return out
 
 
-def _stacked_defects(linkages: list, size: float) -> list[Defects]:
-    """:func:`linkage_defects_many` of linkages with the same number of positions."""
+def _stacked_defects(linkages: list, sizes: np.ndarray) -> list[Defects]:
+    """:func:`linkage_defects_many` of linkages with the same number of positions (``sizes``: one each)."""
     fourbars = [fb for fb, _, _ in linkages]
     index = np.array([ci for _, ci, _ in linkages])
     # the cost of each position on each circuit, one row per distinct CircuitErrors (+ a row of inf)
     rows: dict[int, int] = {}
     errors: list[CircuitErrors] = []
+    error_sizes: list[float] = []
     table = []
-    for _, _, errs in linkages:
+    for (_, _, errs), size in zip(linkages, sizes):
         table.append([rows.setdefault(id(e), len(rows)) for e in errs])
         if len(rows) > len(errors):
-            errors += [e for e in errs if rows[id(e)] >= len(errors)]
+            new = [e for e in errs if rows[id(e)] >= len(errors)]
+            errors += new
+            error_sizes += [size] * len(new)
     N = len(errors[0].parameters)
-    cost = np.vstack([np.array([e.path_errors for e in errors]).reshape(-1, N) / size
+    cost = np.vstack([np.array([e.path_errors for e in errors]).reshape(-1, N) / np.array(error_sizes)[:, None]
                       + np.nan_to_num(np.abs(np.array([e.angle_errors for e in errors]).reshape(-1, N))),
                       np.full((1, N), np.inf)])
     width = max(len(t) for t in table)
@@ -297,7 +415,8 @@ def _stacked_defects(linkages: list, size: float) -> list[Defects]:
     position_circuits = np.where(on, index[:, None], np.argmin(costs, axis=1))
     s = np.array([errs[ci].parameters for _, ci, errs in linkages]).reshape(-1, N)
     in_order, direction, travel = _loop_orders(s)
-    steps = _motion(s, in_order, direction)
+    a, delta, along = _motion_steps(s, in_order, direction)
+    steps = a[..., None] + delta[..., None] * along
     circuits = [fb.circuits()[ci] for fb, ci, _ in linkages]
     rocking = np.array([c.arc is not None for c in circuits])
     dead = _crosses_dead_centre(rocking, steps) if steps.size else np.zeros(len(linkages), dtype=bool)
@@ -305,12 +424,43 @@ def _stacked_defects(linkages: list, size: float) -> list[Defects]:
     kind = np.array([fb.output.type for fb in fourbars])
     mu, by_output = None, np.zeros(len(linkages), dtype=bool)
     if flat.shape[1]:
-        A, B = CircuitBatch(circuits).moving_pivots(flat)
-        rr = np.flatnonzero(dead & (kind == "RR"))
-        by_output[rr] = _output_drives(B[rr], np.array([fourbars[i].output.fixed_pivot for i in rr], dtype=complex))
-        cos = _transmission_cos(fourbars, A, B, by_output)
+        # cos φ, sin φ of the motion: a full-turn input's from products of phasors, a rocking one's
+        # (its angles run over its arc, not evenly) from its loop parameters
+        X, Y = np.empty(flat.shape), np.empty(flat.shape)
+        arc, full = np.flatnonzero(rocking), np.flatnonzero(~rocking)
+        if len(full):
+            u = _turn_phasors(a[full], delta[full], len(along)).reshape(len(full), -1)
+            X[full], Y[full] = u.real, u.imag
+        if len(arc):
+            phi, arc_sign = CircuitBatch([circuits[i] for i in arc]).parameters(flat[arc])
+            X[arc], Y[arc] = np.cos(phi), np.sin(phi)
+        hi, lo, error = _transmission_extremes(fourbars, X, Y)
+        # From the pivots, as before: where the output's angle matters (the input passes a dead
+        # centre), and where arccos would magnify the rounding of cos μ past 1e-11 (μ near 0 or π).
+        edge = np.maximum(hi, -lo)
+        near = (edge > 1 - 1e-6) | (error > 1e-11 * np.sqrt(np.maximum(1 - edge * edge, 0.0)))
+        exact = np.flatnonzero((kind != "RP") & ((dead & (kind == "RR")) | near))
+        if len(exact):
+            # exp(jφ) and signs of these rows as parameters() gives them: cos φ + j sin φ is
+            # exp(jφ) to the last bit, so a rocking row's cos and sin above serve
+            u, sign = np.empty(flat[exact].shape, dtype=complex), np.empty(flat[exact].shape)
+            on_arc = rocking[exact]
+            if on_arc.any():
+                rows = exact[on_arc]
+                u[on_arc] = X[rows] + 1j * Y[rows]
+                sign[on_arc] = arc_sign[np.searchsorted(arc, rows)]
+            if not on_arc.all():
+                rows = exact[~on_arc]
+                phi_f, sign[~on_arc] = CircuitBatch([circuits[i] for i in rows]).parameters(flat[rows])
+                u[~on_arc] = np.exp(1j * phi_f)
+            A, B = CircuitBatch([circuits[i] for i in exact])._pivots(u, sign)
+            rr = np.flatnonzero(dead[exact] & (kind[exact] == "RR"))
+            B0 = np.array([fourbars[exact[j]].output.fixed_pivot for j in rr], dtype=complex)
+            by_output[exact[rr]] = _output_drives(B[rr], B0)
+            cos = _transmission_cos([fourbars[i] for i in exact], A, B, by_output[exact])
+            hi[exact], lo[exact] = cos.max(axis=1), cos.min(axis=1)
         # μ = arccos(cos) decreases: its range over the motion from the extremes of cos
-        mu = np.arccos(np.stack([cos.max(axis=1), cos.min(axis=1)], axis=1)).tolist()
+        mu = np.arccos(np.stack([hi, lo], axis=1)).tolist()
     driver = np.where(dead, np.where(by_output, "output", ""), "input").tolist()
     travel = [float(t) for t in travel]
     out = []
@@ -318,5 +468,7 @@ def _stacked_defects(linkages: list, size: float) -> list[Defects]:
             index.tolist(), position_circuits.tolist(), on.all(axis=1).tolist(), in_order.tolist(), direction.tolist())):
         drv = driver[i] or None
         mu_range = None if mu is None or kind[i] == "RP" else tuple(mu[i])
-        out.append(Defects(ci, tuple(pc), one, drv is None, ordered, sense, travel[i], mu_range, drv))
+        out.append(_frozen(Defects, circuit=ci, position_circuits=tuple(pc), one_circuit=one, branch_defect=drv is None,
+                           in_order=ordered, direction=sense, travel=travel[i], transmission_angle=mu_range,
+                           driver=drv))
     return out
