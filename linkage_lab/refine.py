@@ -35,13 +35,23 @@ steps close the gap:
    to convergence (:func:`refine_result`); in pure path synthesis the least
    squares crawl along flat valleys and every start is carried on. The least
    squares are this module's own :func:`levenberg_marquardt`, reproducible
-   bit for bit (scipy's MINPACK was not, see there).
+   bit for bit (scipy's MINPACK was not, see there). With poses the starts
+   are screened together, one stacked residual and Jacobian evaluation for
+   all of them per iteration (:class:`_Stack`, :func:`_lm_stack`), within a
+   budget of their own (``POSE_*``: a few starts, one finalist, a looser
+   ``ftol``) that keeps Example 1 and noisy (5, 7) problems at about 100 times
+   the speed of generic least squares from random starts; pure path synthesis
+   keeps its own budget and iteration, bit for bit.
 3. **Alternation and polish** (:func:`refine_problem`, :func:`polish`): the
    refined best linkage's crank angles give new t_i, the problem is solved and
    refined again while it improves (not from a converged least-squares
    minimum, which it would only find again); last, the best linkage is
    refitted by iteratively reweighted least squares towards the paper's
-   *mean* distance.
+   *mean* distance. With poses, a solve of the re-parametrization that did
+   not improve is refined there instead of solved again, an algebraic best
+   linkage from the re-parametrized solve ends the alternation, and the
+   polish continues the refined linkage's own fit (a defect-free algebraic
+   best linkage beat every refinement already and is not polished).
 4. **Pure path synthesis** (0 poses) has nothing to hold the coupler: least
    squares may fit the points by a near-straight stretch of the coupler curve
    of an outsized linkage. Its ranking (:func:`ranking`) puts *sane* linkages
@@ -64,11 +74,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
 import numpy as np
 from scipy.linalg.lapack import dposv
 
-from .defects import linkage_defects
+from .defects import linkage_defects, linkage_defects_many
 from .dyads import Dyad, q_from_dyad
 from .fourbar import FourBar, trace_circuits
 from .metrics import circuit_errors_many, wrap_angle
@@ -83,11 +94,25 @@ EXACT = 1e-12  # a score below this (relative path error + angle error) meets th
 SIZE_LIMIT = 3.0  # a refined linkage may grow to this many times max(its start, the positions' extent)
 MAX_NFEV = 60  # evaluations of one least-squares refinement
 SCREEN_NFEV = 8  # evaluations every start gets before the most promising are carried on
-FINALISTS = 2  # starts carried on to convergence, by cost after screening
+FINALISTS = 1  # starts carried on to convergence, by cost after screening (with poses; 2 gained nothing on the
+# problems of POSE_CANDIDATES)
 PATH_FINALISTS = 64  # the same for pure path synthesis (every start)
 FALLBACK_FINALISTS = 4  # the same for the defect-free fallback over every candidate and set
 RACE_FACTOR = 10.0  # a start whose cost after screening exceeds the best's this many times is dropped
 POLISH_COUNT = 1  # best linkages refitted to the mean distance
+# With poses (m > 0) the refinement has a budget of its own, for Example 1 and noisy (5, 7) problems at about 100
+# times the speed of generic least squares (benchmarks/run.py, section e); pure path synthesis keeps MAX_NFEV etc.
+POSE_NFEV = 30  # evaluations of one refinement, screening included: seeded (3, 5), (5, 7) and noisy (5, 7) problems
+# converge in fewer where they converge at all, and the rest crawl (noisy (5, 7): 60 -> 30, median score 0.038 -> 0.037)
+POSE_FTOL = 1e-10  # ftol of levenberg_marquardt (1e-13 spent most evaluations at the minimum, its cost unchanged
+# to 9 digits: Example 1 and noisy (5, 7) problems)
+IRLS_FTOL = 1e-5  # the same in each reweighted round of the polish (approximate anyway: 1e-10 gave the same figures
+# on Example 1, 2 and noisy (5, 7) problems, with a quarter more evaluations)
+# Example 1, noisy (5, 7), seeded (3, 5) and (5, 7) x 20: the same figures with 2 and 1 as with 4 and all
+POSE_CANDIDATES = 2  # best algebraic candidates refined, besides the MSP starts
+POSE_MSP_STARTS = 1  # MSP starts refined (no MIC, not the fallback): those with the least residuals at their start
+POLISH_NFEV = 30  # evaluations of each reweighted round of the polish
+POLISH_ALGEBRAIC = False  # with poses, whether a defect-free algebraic best linkage is refined and polished too
 REPARAMETRIZE_ROUNDS = 1  # re-solves at the crank angles before the first refinement
 PATH_REPARAMETRIZE_ROUNDS = 4  # the same for pure path synthesis
 ALT_CANDIDATES = 2  # candidates refined in each round of the alternation of pure path synthesis
@@ -226,6 +251,7 @@ def reparametrize(problem: Problem, result, solve, rounds: int = 4):
     key = ranking(problem)
     best = result = _resorted(result)
     current = result
+    declined = None
     for _ in range(rounds):
         start = next((p for p in (crank_parameters(l) for l in current.linkages) if p is not None), None)
         if start is None:
@@ -236,6 +262,7 @@ def reparametrize(problem: Problem, result, solve, rounds: int = 4):
         except Exception:  # a solve that cannot be done at these parameters: keep what we have
             break
         if not new.linkages or key(new.best) >= key(best.best):
+            declined = (sense, t, new)  # not refined here: refine_problem may take it up
             break
         best = current = new
         if best.best.score < EXACT:
@@ -243,6 +270,7 @@ def reparametrize(problem: Problem, result, solve, rounds: int = 4):
     if best is not result:
         best.notes.append("re-parametrized: the positions' parameters t_i were taken from the crank angles "
                           "of the best linkage and the problem solved again")
+    best._declined = declined  # (sense, t, the solve) of a re-solve that did not improve, or None
     return best
 
 
@@ -290,6 +318,35 @@ def _constrained(point: complex, constraints, kind: str) -> _Affine:
     return a
 
 
+@lru_cache(maxsize=64)
+def _columns(bases: tuple, crank_free: bool, N: int, sense: int):
+    """M, the lower bounds of x and pinv(M) of :class:`_Model` (read-only): one column per unknown."""
+    columns: list[np.ndarray] = []
+    lower: list[float] = []
+
+    def column(entries: dict, low=-np.inf):
+        col = np.zeros(10 + N)
+        for k, v in entries.items():
+            col[k] = v
+        columns.append(col)
+        lower.append(low)
+
+    for row, basis in zip((0, 3, 5, 7), bases):
+        for b in basis:
+            column({row: b.real, row + 1: b.imag})
+    if crank_free:
+        column({2: 1.0}, 0.0)
+        column({10 + k: 1.0 for k in range(N)})  # φ_1 moves every angle
+    column({9: 1.0}, 0.0)
+    for k in range(1, N):  # the step δ_k from φ_(k-1) to φ_k, along the sense
+        column({10 + j: float(sense) for j in range(k, N)}, 0.0)
+    M = np.array(columns).T.reshape(10 + N, -1)
+    out = (M, np.array(lower), np.linalg.pinv(M))
+    for a in out:
+        a.setflags(write=False)
+    return out
+
+
 class _Model:
     """The unknowns x of a RR-RR four-bar meeting N positions.
 
@@ -310,37 +367,23 @@ class _Model:
                   (3, _Affine(-1 / mic.z1, ()) if mic.z1 is not None else _constrained(i.moving_pivot, mocs, "moving")),
                   (5, _constrained(o.fixed_pivot, mocs, "fixed")),
                   (7, _constrained(o.moving_pivot, mocs, "moving"))]
-        columns: list[np.ndarray] = []
         c0 = np.zeros(10 + N)
-        lower: list[float] = []
-
-        def column(entries: dict, low=-np.inf):
-            col = np.zeros(10 + N)
-            for k, v in entries.items():
-                col[k] = v
-            columns.append(col)
-            lower.append(low)
-
         for row, a in pivots:
             c0[row], c0[row + 1] = a.base.real, a.base.imag
-            for b in a.basis:
-                column({row: b.real, row + 1: b.imag})
-        if mic.z3 is None:
-            column({2: 1.0}, 0.0)
-            column({10 + k: 1.0 for k in range(N)})  # φ_1 moves every angle
-        else:
+        if mic.z3 is not None:
             c0[2] = abs(mic.z3)
             c0[10:] = float(np.angle(-mic.z3))
-        column({9: 1.0}, 0.0)
-        for k in range(1, N):  # the step δ_k from φ_(k-1) to φ_k, along the sense
-            column({10 + j: float(sense) for j in range(k, N)}, 0.0)
-        self.c0, self.M = c0, np.array(columns).T.reshape(10 + N, -1)
-        self.lower = np.array(lower)
+        # M and the bounds depend on the constraints only (the bases, not where the pivots are)
+        self.M, self.lower, pinv = _columns(tuple(a.basis for _, a in pivots), mic.z3 is None, N, sense)
+        self.c0 = c0
         start = np.concatenate([[i.fixed_pivot.real, i.fixed_pivot.imag, i.length, i.moving_pivot.real,
                                  i.moving_pivot.imag, o.fixed_pivot.real, o.fixed_pivot.imag, o.moving_pivot.real,
                                  o.moving_pivot.imag, o.length],
                                 phi[0] + sense * np.concatenate([[0.0], np.cumsum(np.maximum(sense * np.diff(phi), 0))])])
-        x0, *_ = np.linalg.lstsq(self.M, start - c0, rcond=None)
+        if problem.m:  # the least-squares solution by the cached pseudo-inverse
+            x0 = pinv @ (start - c0)
+        else:  # pure path synthesis: lstsq, as its (chaotic) refinement was tuned with
+            x0, *_ = np.linalg.lstsq(self.M, start - c0, rcond=None)
         self.x0 = np.maximum(x0, self.lower)
 
     def full(self, x) -> np.ndarray:
@@ -358,6 +401,31 @@ def _unit(q):
     return q / np.linalg.norm(q)
 
 
+@lru_cache(maxsize=64)
+def _evaluation_rows(N: int, pose: tuple, sense: int):
+    """Θ, the evaluation each residual row reads, its rows of Θ and the step matrix of :class:`_Residuals`
+    (read-only, shared by every fit of a shape)."""
+    # the evaluation angles θ = Θ φ: the φ_i, then three between each φ_k and φ_(k+1)
+    u = _Residuals.BETWEEN
+    theta = np.zeros((N + 3 * (N - 1), N))
+    theta[np.arange(N), np.arange(N)] = 1.0
+    rows = N + np.arange(3 * (N - 1))
+    k = np.repeat(np.arange(N - 1), 3)
+    theta[rows, k] = np.tile(1 - u, N - 1)
+    theta[rows, k + 1] = np.tile(u, N - 1)
+    # the evaluation each residual row of the first five blocks reads, and its φ weights
+    at = np.arange(N)
+    rows_of = np.concatenate([at, at, np.array(pose, dtype=int), np.arange(len(theta))])
+    theta_rows = theta[rows_of]
+    step = np.zeros((N - 1, N))
+    step[np.arange(N - 1), np.arange(N - 1)] = -sense
+    step[np.arange(N - 1), np.arange(1, N)] = sense  # sense (φ_(k+1) - φ_k) = step @ φ
+    out = (theta, rows_of, theta_rows, step)
+    for a in out:
+        a.setflags(write=False)
+    return out
+
+
 class _Residuals:
     """The residuals of :func:`refine_linkage` and their analytic Jacobian, functions of the full vector f.
 
@@ -370,6 +438,9 @@ class _Residuals:
     """
 
     BETWEEN = np.array([0.25, 0.5, 0.75])
+    # derivatives of c = b_m - a_m and of a_m by the ten link entries (and θ, column 10)
+    DC = np.array([0, 0, 0, -1, -1j, 0, 0, 1, 1j, 0, 0], dtype=complex)
+    DAM = np.array([0, 0, 0, 1, 1j, 0, 0, 0, 0, 0, 0], dtype=complex)
 
     def __init__(self, problem: Problem, size: float, sign: int, sense: int):
         z = problem.z
@@ -379,26 +450,8 @@ class _Residuals:
         self.angles = problem.angles[self.pose]
         self.weights = np.ones(N)
         self._last = None  # (f, closure at f) of the last evaluation
-        # derivatives of c = b_m - a_m and of a_m by the ten link entries (and θ, column 10)
-        self._dc = np.array([0, 0, 0, -1, -1j, 0, 0, 1, 1j, 0, 0], dtype=complex)
-        self._dam = np.array([0, 0, 0, 1, 1j, 0, 0, 0, 0, 0, 0], dtype=complex)
-        # the evaluation angles θ = Θ φ: the φ_i, then three between each φ_k and φ_(k+1)
-        u = self.BETWEEN
-        theta = np.zeros((N + 3 * (N - 1), N))
-        theta[np.arange(N), np.arange(N)] = 1.0
-        rows = N + np.arange(3 * (N - 1))
-        k = np.repeat(np.arange(N - 1), 3)
-        theta[rows, k] = np.tile(1 - u, N - 1)
-        theta[rows, k + 1] = np.tile(u, N - 1)
-        self.theta = theta
-        # the evaluation each residual row of the first five blocks reads, and its φ weights
-        at = np.arange(N)
-        self.rows_of = np.concatenate([at, at, self.pose, np.arange(len(theta))])
-        self.theta_rows = theta[self.rows_of]
-        step = np.zeros((N - 1, N))
-        step[np.arange(N - 1), np.arange(N - 1)] = -sense
-        step[np.arange(N - 1), np.arange(1, N)] = sense
-        self.step = step  # sense (φ_(k+1) - φ_k) = step @ φ
+        self._dc, self._dam = self.DC, self.DAM
+        self.theta, self.rows_of, self.theta_rows, self.step = _evaluation_rows(N, tuple(self.pose.tolist()), sense)
 
     def _closure(self, f, theta):
         """e^{jθ}, A, w, c, E, F, G, R = √(E² + F²), G / R and ζ at the angles θ (see :meth:`jacobian`)."""
@@ -575,6 +628,273 @@ def levenberg_marquardt(fun, jac, x, max_nfev: int, xtol: float = 1e-13, ftol: f
     return x, r, False
 
 
+class _Stack:
+    """The residuals and Jacobians of :class:`_Residuals` for K fits of one problem at once (rows of x).
+
+    The fits share the positions, poses and evaluation angles Θ; each has its own
+    model (c0, M: the sense enters M), assembly sign, order-step matrix and IRLS
+    weights. The arithmetic is :class:`_Residuals`' with a leading axis of fits,
+    every evaluation angle differentiated (the assembly rows are masked), so that
+    one numpy call serves every fit: the per-call overhead, not the flops, is the
+    cost at these sizes (12 positions, 22 unknowns).
+    """
+
+    def __init__(self, fits):
+        res = fits[0].res
+        self.fits = fits
+        self.N, self.size, self.z, self.pose, self.angles = res.N, res.size, res.z, res.pose, res.angles
+        self.theta, self.theta_rows = res.theta, res.theta_rows
+        self.c0 = np.array([f.model.c0 for f in fits])
+        self.M = np.array([f.model.M for f in fits])
+        self.sign = np.array([float(f.res.sign) for f in fits])
+        self.step = np.array([f.res.step for f in fits])
+        self.weights = np.array([f.res.weights for f in fits])
+        self._last = None  # (rows, x, closure) of the last residual evaluation
+
+    def _closure(self, rows, x):
+        f = self.c0[rows] + (self.M[rows] @ x[:, :, None])[:, :, 0]
+        A0, am = (f[:, 0] + 1j * f[:, 1])[:, None], (f[:, 3] + 1j * f[:, 4])[:, None]
+        B0, bm = (f[:, 5] + 1j * f[:, 6])[:, None], (f[:, 7] + 1j * f[:, 8])[:, None]
+        la, lb = f[:, 2:3], f[:, 9:10]
+        e = np.exp(1j * (f[:, 10:] @ self.theta.T))  # (K, T)
+        A = A0 + la * e
+        c = bm - am
+        w = A - B0
+        K = np.conj(w) * c
+        E, F = 2 * K.real, -2 * K.imag
+        G = lb * lb - (w.real ** 2 + w.imag ** 2) - (c.real ** 2 + c.imag ** 2)
+        R = np.hypot(E, F)
+        ratio = G / np.where(R > 0, R, 1e-300)
+        zeta = np.arctan2(F, E) + self.sign[rows, None] * np.arccos(np.clip(ratio, -1.0, 1.0))
+        return f, e, A, w, c, E, F, G, R, ratio, zeta
+
+    def residuals(self, rows, x) -> np.ndarray:
+        N = self.N
+        out = self._closure(rows, x)
+        self._last = (rows, x, out)
+        f, e, A, w, c, E, F, G, R, ratio, zeta = out
+        am = (f[:, 3] + 1j * f[:, 4])[:, None]
+        d = self.weights[rows] * (A[:, :N] - am * np.exp(1j * zeta[:, :N]) - self.z) / self.size
+        phi = f[:, 10:]
+        steps = (self.step[rows] @ phi[:, :, None])[:, :, 0]
+        travel = np.maximum(np.abs(phi[:, -1] - phi[:, 0]) - TWO_PI, 0.0)[:, None]
+        return np.concatenate([d.real, d.imag, ANGLE_WEIGHT * wrap_angle(zeta[:, self.pose] - self.angles),
+                               ASSEMBLY_WEIGHT * np.maximum(np.abs(ratio) - 1, 0), ORDER_WEIGHT * np.minimum(steps, 0),
+                               ASSEMBLY_WEIGHT * travel], axis=1)
+
+    def jacobian(self, rows, x) -> np.ndarray:
+        """dr/dx of the fits ``rows`` at ``x`` (see :meth:`_Residuals.jacobian`), (K, residuals, unknowns).
+
+        The same derivatives, written out per unknown in real arithmetic: with
+        w = A - B0 and c = b_m - a_m, E = 2(w_r c_r + w_i c_i), F = 2(w_i c_r - w_r c_i)
+        and G = l_b² - |w|² - |c|², so dζ = (Q_w · dw + Q_c · dc + 2 l_b dl_b) / (F cos ζ - E sin ζ)
+        with Q = ∇G - cos ζ ∇E - sin ζ ∇F (by w and by c); where the linkage does
+        not assemble, dζ = d atan2(F, E). The assembly penalty rows (where some fit's
+        ratio exceeds 1) are differentiated as in :class:`_Residuals`.
+        """
+        N = self.N
+        out = None
+        last = self._last
+        if last is not None:  # the fits' rows of the last evaluation, where their unknowns are the same
+            lr = last[0]
+            if len(lr) == len(rows) and np.array_equal(lr, rows):
+                if np.array_equal(last[1], x):
+                    out = last[2]
+            else:
+                at = np.searchsorted(lr, rows)
+                if np.all(at < len(lr)) and np.array_equal(lr[np.minimum(at, len(lr) - 1)], rows) \
+                        and np.array_equal(last[1][at], x):
+                    out = [a[at] for a in last[2]]
+        if out is None:
+            out = self._closure(rows, x)
+        f, e, A, w, c, E, F, G, R, ratio, zeta = out
+        k, T = e.shape
+        la, lb = f[:, 2:3], f[:, 9:10]
+        am = f[:, 3:4] + 1j * f[:, 4:5]
+        # the positions' rows (the first N evaluations)
+        en, wn, cn, En, Fn, Rn, rn, zn = e[:, :N], w[:, :N], c, E[:, :N], F[:, :N], R[:, :N], ratio[:, :N], zeta[:, :N]
+        er, ei, wr, wi, cr, ci = en.real, en.imag, wn.real, wn.imag, cn.real, cn.imag
+        cz, sz = np.cos(zn), np.sin(zn)
+        inside = np.abs(rn) < 1
+        # ∇E = 2 (c_r, c_i | w_r, w_i), ∇F = 2 (-c_i, c_r | w_i, -w_r), ∇G = -2 (w_r, w_i | c_r, c_i) by (w | c)
+        h = -2 / np.where(inside, Fn * cz - En * sz, 1.0)
+        qwr, qwi = (wr + cz * cr - sz * ci) * h, (wi + cz * ci + sz * cr) * h
+        qcr, qci = (cr + cz * wr + sz * wi) * h, (ci + cz * wi - sz * wr) * h
+        ql = -lb * h
+        if not inside.all():  # clipped: d atan2(F, E) = (E dF - F dE) / R²
+            g = 2 / np.where(Rn > 0, Rn, 1e-300) ** 2
+            qwr = np.where(inside, qwr, -(En * ci + Fn * cr) * g)
+            qwi = np.where(inside, qwi, (En * cr - Fn * ci) * g)
+            qcr = np.where(inside, qcr, (En * wi - Fn * wr) * g)
+            qci = np.where(inside, qci, -(En * wr + Fn * wi) * g)
+            ql = np.where(inside, ql, 0.0)
+        # columns: A0 (2), l_a, a_m (2), B0 (2), b_m (2), l_b, θ; dw = (1, i, e, 0, 0, -1, -i, 0, 0, 0, i l_a e)
+        dzeta = np.stack([qwr, qwi, qwr * er + qwi * ei, -qcr, -qci, -qwr, -qwi, qcr, qci, ql,
+                          la * (qwi * er - qwr * ei)], axis=2)
+        # P = A - a_m e^{jζ}: dP = dA - e^{jζ} da_m - j a_m e^{jζ} dζ
+        u = cz + 1j * sz
+        v = -1j * am * u
+        scale = (self.weights[rows] / self.size)[:, :, None]
+        dPr = v.real[:, :, None] * dzeta
+        dPi = v.imag[:, :, None] * dzeta
+        dPr[:, :, 0] += 1.0
+        dPr[:, :, 2] += er
+        dPr[:, :, 3] -= u.real
+        dPr[:, :, 4] += u.imag
+        dPr[:, :, 10] -= la * ei
+        dPi[:, :, 1] += 1.0
+        dPi[:, :, 2] += ei
+        dPi[:, :, 3] -= u.imag
+        dPi[:, :, 4] -= u.real
+        dPi[:, :, 10] += la * er
+        top = 2 * N + len(self.pose)
+        Jf = np.zeros((k, top + T + N, 10 + N))
+        V = np.concatenate([dPr * scale, dPi * scale, ANGLE_WEIGHT * dzeta[:, self.pose]], axis=1)  # (K, top, 11)
+        Jf[:, :top, :10] = V[:, :, :10]
+        Jf[:, :top, 10:] = V[:, :, 10:] * self.theta_rows[:top]
+        over = np.abs(ratio) > 1
+        if over.any():  # the assembly penalty: d|ratio| = sign(ratio) (dG - ratio dR) / R, dR = (E dE + F dF) / R
+            sel = np.flatnonzero(over.any(axis=0))
+            e, w, E, F, ratio, R, o = e[:, sel], w[:, sel], E[:, sel], F[:, sel], ratio[:, sel], R[:, sel], over[:, sel]
+            n = len(sel)
+            dw = np.zeros((k, n, 11), dtype=complex)
+            dw[:, :, 0], dw[:, :, 1], dw[:, :, 2], dw[:, :, 10] = 1.0, 1j, e, 1j * la * e
+            dw[:, :, 5], dw[:, :, 6] = -1.0, -1j
+            dc = _Residuals.DC
+            wc, cc = np.conj(w)[:, :, None], c[:, :n, None]
+            dK = np.conj(dw) * cc + wc * dc
+            dE, dF = 2 * dK.real, -2 * dK.imag
+            dG = -2 * (wc * dw).real - 2 * (np.conj(cc) * dc).real
+            dG[:, :, 9] += 2 * lb
+            E3, F3, ratio3 = E[:, :, None], F[:, :, None], ratio[:, :, None]
+            R3 = np.where(R > 0, R, 1e-300)[:, :, None]
+            dR = (E3 * dE + F3 * dF) / R3
+            d = np.where(o[:, :, None], (dG - ratio3 * dR) / R3 * (ASSEMBLY_WEIGHT * np.sign(ratio3)), 0.0)
+            Jf[:, top + sel, :10] = d[:, :, :10]
+            Jf[:, top + sel, 10:] = d[:, :, 10:] * self.theta[sel]
+        step = self.step[rows]
+        phi = f[:, 10:]
+        steps = (step @ phi[:, :, None])[:, :, 0]
+        if np.any(steps < 0):
+            Jf[:, top + T:top + T + N - 1, 10:] = ORDER_WEIGHT * (steps < 0)[:, :, None] * step
+        travel = phi[:, -1] - phi[:, 0]
+        s = np.where(np.abs(travel) > TWO_PI, np.sign(travel) * ASSEMBLY_WEIGHT, 0.0)
+        Jf[:, -1, 10], Jf[:, -1, -1] = -s, s
+        return Jf @ self.M[rows]
+
+
+def _lm_stack(stack: _Stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 1e-13, gtol: float = 1e-13,
+              lam0: float = LM_DAMPING):
+    """:func:`levenberg_marquardt` of every fit of a :class:`_Stack` at once, each with its own λ and tests.
+
+    Each round solves the damped normal equations of every fit still running,
+    evaluates their trial points in one call and the Jacobians of those that
+    accepted theirs in another. Per fit it is the iteration of
+    :func:`levenberg_marquardt` (same scaling, gain ratio, tolerances).
+
+    Returns
+    -------
+    x, r, converged, failed
+        (K, unknowns), (K, residuals), (K,), (K,): failed where the residuals were
+        not finite at the start.
+    """
+    x = np.array(x, dtype=float)
+    K, P = x.shape
+    every = np.arange(K)
+    r = stack.residuals(every, x)
+    ss = (r * r).sum(axis=1)
+    failed = ~np.isfinite(ss)
+    done, conv = failed.copy(), np.zeros(K, bool)
+    nfev = np.ones(K, int)
+    D, inv = np.zeros((K, P)), np.ones((K, P))
+    As, gs, xnorm = np.zeros((K, P, P)), np.zeros((K, P)), np.zeros(K)
+    lam, nu = np.full(K, lam0), np.full(K, 2.0)
+    new = np.flatnonzero(~failed)  # fits at a new point: Jacobian, scaled normal equations, gradient test
+    Jn = stack.jacobian(new, x[new]) if len(new) else None  # their Jacobians
+    diag = np.arange(P)
+    while True:
+        if len(new):
+            Jt = Jn.transpose(0, 2, 1)
+            H, g = Jt @ Jn, (Jt @ r[new][:, :, None])[:, :, 0]
+            Dn = np.maximum(D[new], np.sqrt(np.diagonal(H, axis1=1, axis2=2)))
+            iv = 1.0 / np.where(Dn > 0, Dn, 1.0)
+            D[new], inv[new] = Dn, iv
+            As[new] = H * iv[:, :, None] * iv[:, None, :]  # columns scaled to unit norm (at most)
+            gs[new] = g = g * iv
+            stop = (ss[new] == 0) | (np.abs(g).max(axis=1) <= gtol * np.sqrt(ss[new]))
+            done[new[stop]] = conv[new[stop]] = True
+            xs = x[new] / iv
+            xnorm[new] = np.sqrt((xs * xs).sum(axis=1))
+        live = np.flatnonzero(~done & (nfev < max_nfev))
+        if not len(live):
+            break
+        step = np.empty((len(live), P))
+        ok = np.ones(len(live), bool)
+        damped = As[live]
+        damped[:, diag, diag] += lam[live, None]
+        rhs = -gs[live]
+        for j in range(len(live)):  # Cholesky of each: the scaled step D δ
+            _, step[j], bad = dposv(damped[j], rhs[j])
+            ok[j] = not bad
+        step_norm = np.sqrt((step * step).sum(axis=1))
+        ok &= np.isfinite(step_norm)
+        if not ok.all():  # not positive definite to rounding: damp more, no evaluation this round
+            b = live[~ok]
+            done[b[lam[b] > 1e30]] = True
+            lam[b], nu[b] = lam[b] * nu[b], 2 * nu[b]
+            live, step, step_norm = live[ok], step[ok], step_norm[ok]
+            if not len(live):
+                new = live
+                continue
+        x_new = x[live] + step * inv[live]
+        r_new = stack.residuals(live, x_new)
+        nfev[live] += 1
+        ss_new = (r_new * r_new).sum(axis=1)
+        s_old = ss[live]
+        # the decrease of |r|² the linear model predicts, and the actual one
+        predicted = -(step * (2 * gs[live] + (As[live] @ step[:, :, None])[:, :, 0])).sum(axis=1)
+        actual = np.where(np.isfinite(ss_new), s_old - np.where(np.isfinite(ss_new), ss_new, 0.0), -np.inf)
+        small = step_norm <= xtol * (xnorm[live] + xtol)
+        good = actual > 0
+        tiny = predicted <= ftol * s_old
+        rho = actual / np.maximum(predicted, 1e-300)
+        # accepted: λ by the gain ratio (Nielsen), converged on a small step or decrease
+        a = live[good]
+        lam[a] *= np.maximum(1 / 3, 1 - (2 * np.minimum(rho[good], 1e3) - 1) ** 3)  # (ρ capped: no overflow)
+        nu[a] = 2.0
+        x[a], r[a], ss[a] = x_new[good], r_new[good], ss_new[good]
+        fin_a = small[good] | ((actual[good] <= ftol * s_old[good]) & tiny[good] & (rho[good] <= 2))
+        done[a[fin_a]] = conv[a[fin_a]] = True
+        # rejected: converged where no step that helps is left above the tolerances, else damp more
+        b = live[~good]
+        fin_b = small[~good] | ((-actual[~good] <= ftol * s_old[~good]) & tiny[~good])
+        done[b[fin_b]] = conv[b[fin_b]] = True
+        rest = b[~fin_b]
+        lam[rest], nu[rest] = lam[rest] * nu[rest], 2 * nu[rest]
+        new = a[~fin_a]
+        if len(new):  # the Jacobians of every fit just evaluated (one call on its closure), those accepted kept
+            Jn = stack.jacobian(live, x_new)
+            if len(new) < len(live):
+                Jn = Jn[np.flatnonzero(good)[~fin_a]]
+    return x, r, conv, failed
+
+def _run_stacked(fits, nfev: int) -> None:
+    """:meth:`_Fit.run` of many fits of one problem in one :func:`_lm_stack` (those not converged or failed)."""
+    todo = [f for f in fits if not (f.converged or f.failed)]
+    if not todo or nfev <= 0:
+        return
+    if len(todo) == 1:  # one alone: the plain iteration is cheaper
+        todo[0].run(nfev)
+        return
+    x, r, conv, failed = _lm_stack(_Stack(todo), np.array([f.x for f in todo]), nfev,
+                                   ftol=POSE_FTOL if todo[0].problem.m else 1e-13)
+    for k, fit in enumerate(todo):
+        if failed[k] or not np.all(np.isfinite(x[k])):
+            fit.failed = True
+            continue
+        fit.x, fit.cost, fit.converged = x[k], 0.5 * float(r[k] @ r[k]), bool(conv[k])
+
+
 def _mic_input(problem: Problem, fourbar: FourBar) -> bool:
     """Whether the MIC belong to the output dyad rather than the input (nearer to what they fix)."""
     mic = problem.mixed_constraints
@@ -607,14 +927,18 @@ def _start(problem: Problem, linkage):
     circuit = fb.circuits()[linkage.circuit]
     phi, signs = circuit.parameters(linkage.errors.parameters)
     phi = np.unwrap(phi)
-    conf = fb.pivots(phi, signs)
-    psi = np.unwrap(np.angle(conf["moving"][1] - fb.output.fixed_pivot))
+
+    def output_angles():
+        conf = fb.pivots(phi, signs)
+        return conf, np.unwrap(np.angle(conf["moving"][1] - fb.output.fixed_pivot))
+
     if problem.mixed_constraints.count:
         swap = _mic_input(problem, fb)
-    else:
-        swap = not _monotone(phi) and _monotone(psi)
+    else:  # the output's angles only where the input's are not monotone
+        swap = not _monotone(phi) and _monotone(output_angles()[1])
     if not swap:
         return fb, phi, int(np.sign(np.sum(signs)) or 1)
+    conf, psi = output_angles()
     # drive by the other dyad: its angles, and the assembly sign that gives the same configurations
     swapped = FourBar(fb.output, fb.input)
     miss = [np.abs(swapped.coupler_pose(psi, s)[0] - conf["point"]) for s in (1, -1)]
@@ -703,12 +1027,15 @@ class _Fit:
     def _jacobian(self, x):
         return self.res.jacobian(self.model.full(x)) @ self.model.M
 
-    def run(self, nfev: int) -> "_Fit":
-        """At most ``nfev`` more evaluations of Levenberg-Marquardt (nothing once converged or failed)."""
+    def run(self, nfev: int, ftol: float | None = None) -> "_Fit":
+        """At most ``nfev`` more evaluations of Levenberg-Marquardt (nothing once converged or failed);
+        ``ftol`` by default ``POSE_FTOL`` with poses, 1e-13 without."""
         if self.converged or self.failed or nfev <= 0:
             return self
+        if ftol is None:
+            ftol = POSE_FTOL if self.problem.m else 1e-13
         try:
-            x, r, converged = levenberg_marquardt(self._residuals, self._jacobian, self.x, nfev)
+            x, r, converged = levenberg_marquardt(self._residuals, self._jacobian, self.x, nfev, ftol=ftol)
         except (ValueError, np.linalg.LinAlgError):
             self.failed = True
             return self
@@ -724,18 +1051,22 @@ class _Fit:
         e, A, *_, zeta = self.res._closure(f, f[10:])
         return np.abs(A - complex(f[3], f[4]) * np.exp(1j * zeta) - self.problem.z) / self.size
 
+    def reweight(self) -> None:
+        """IRLS weights 1/sqrt(distance) (floored at 1e-3 of the mean distance), RMS 1."""
+        dist = self.distances(self.x)
+        weights = 1 / np.sqrt(np.maximum(dist, 1e-3 * np.mean(dist)))
+        self.res.weights = weights / np.sqrt(np.mean(weights ** 2))
+
     def irls(self, rounds: int, nfev: int) -> "_Fit":
         """Reweighted rounds (weights 1/sqrt(distance)) that turn the fit towards the paper's mean distance."""
         if self.failed:
             return self
         best = float(np.mean(self.distances(self.x)))
         for _ in range(rounds if best > 1e-9 else 0):
-            dist = self.distances(self.x)
-            weights = 1 / np.sqrt(np.maximum(dist, 1e-3 * np.mean(dist)))
-            self.res.weights = weights / np.sqrt(np.mean(weights ** 2))
+            self.reweight()
             x, cost = self.x, self.cost
             self.converged = False
-            self.run(nfev)
+            self.run(nfev, IRLS_FTOL if self.problem.m else None)
             if self.failed:
                 self.failed, self.x, self.cost = False, x, cost
                 break
@@ -776,8 +1107,8 @@ def extent(fourbar: FourBar) -> float:
     return float(max(list(L.values()) + [abs(fourbar.input.moving_pivot), abs(fourbar.output.moving_pivot)]))
 
 
-def _as_linkage(result, start, fb: FourBar, ci: int, errs):
-    """A refined four-bar as a ranked Linkage (None if it grew out of all proportion)."""
+def _as_linkage(result, start, fb: FourBar, ci: int, errs, defects=None):
+    """A refined four-bar as a ranked Linkage (None if it grew out of all proportion); ``defects`` if known."""
     from .synthesis import Linkage
 
     size = result.frame.scale
@@ -789,7 +1120,7 @@ def _as_linkage(result, start, fb: FourBar, ci: int, errs):
     score = err.mean_path_error / size + (err.max_angle_error or 0.0)
     i = len(result.dyads)
     return Linkage((i, i + 1), start.orientation_set, fb, ci, err, fb.grashof(), conf, float(score),
-                   linkage_defects(fb, ci, errs, size), refined=True)
+                   defects if defects is not None else linkage_defects(fb, ci, errs, size), refined=True)
 
 
 def _free(linkage) -> bool:
@@ -824,12 +1155,15 @@ class _Start:
     sign: int = 1
 
 
-def msp_starts(problem: Problem, result, sets) -> list[_Start]:
+def msp_starts(problem: Problem, result, sets, scored: bool = True) -> list[_Start]:
     """Starts that meet the MIC exactly: the MSP's own input link paired with each RR dyad of its set.
 
     The MSP z1, z2, z3 of an orientation set are a whole input dyad: fixed pivot
     A0 = -z2, crank length |z3| and moving pivot -1/z1 in the moving frame
     (Eqs. 13-16). It is the input link the orientations were computed from.
+    With ``scored`` False the starts' circuits are not traced (errors None,
+    circuit 0): the least squares start from the MSP's own input angles φ_i and
+    need neither, and the refined linkage is scored on its own.
     """
     frame = result.frame
     z, angles = problem.z, problem.angles
@@ -847,6 +1181,8 @@ def msp_starts(problem: Problem, result, sets) -> list[_Start]:
         for d, s in zip(result.dyads, result.dyad_sets):
             if s == k and d.type == "RR":
                 pending.append((FourBar(crank, d), k, phi))
+    if not scored:
+        return [_Start(fb, 0, None, k, phi, _msp_sign(fb, phi, z)) for fb, k, phi in pending]
     # every circuit of every start traced and scored in one stacked computation
     traced = trace_circuits([fb for fb, _, _ in pending])
     errors = iter(circuit_errors_many([c for cs in traced for c in cs], z, angles))
@@ -855,20 +1191,33 @@ def msp_starts(problem: Problem, result, sets) -> list[_Start]:
         if not errs:
             continue
         ci = int(np.argmin([e.mean_path_error / size + (e.max_angle_error or 0.0) for e in errs]))
-        miss = [np.sum(np.abs(fb.coupler_pose(phi, sign)[0] - z)) for sign in (1, -1)]
-        starts.append(_Start(fb, ci, errs[ci], k, phi, 1 if miss[0] <= miss[1] else -1))
+        starts.append(_Start(fb, ci, errs[ci], k, phi, _msp_sign(fb, phi, z)))
     return starts
 
 
+def _msp_sign(fb: FourBar, phi, z) -> int:
+    """The assembly sign whose coupler points at the input angles φ_i miss the positions least."""
+    miss = [np.sum(np.abs(fb.coupler_pose(phi, sign)[0] - z)) for sign in (1, -1)]
+    return 1 if miss[0] <= miss[1] else -1
+
+
 def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool = False,
-                  finalists: int | None = None, screen: int | None = None, msp: bool = True):
+                  finalists: int | None = None, screen: int | None = None, msp: bool = True, bar: float = np.inf):
     """Refine the best ``candidates`` linkages of a result, and the MSP starts; keep what ranks better.
+
+    With poses, a start whose cost after screening is not below ``bar`` is not carried on.
 
     A refined linkage replaces its start where it ranks better; one refined from
     an MSP start (:func:`msp_starts`, all orientation sets when MIC are given,
     the best linkage's otherwise) joins the list where it ranks better than the
     best. Refined linkages get new dyads, appended to ``result.dyads`` with the
     orientation set of their start; the linkages are ranked again.
+
+    With poses, the starts are screened together and the finalists carried on
+    together (:func:`_lm_stack`), and the finalists' circuits, errors and
+    defects computed in one stacked computation (:func:`_results`); in pure
+    path synthesis each start is run in turn (the reference iteration,
+    :func:`levenberg_marquardt`).
     """
     key = ranking(problem)
 
@@ -890,55 +1239,122 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         # an MSP input link far larger than the positions and the best linkage fits them by a
         # near-straight coupler curve of an outsized linkage: no start for a sane one
         limit = SIZE_LIMIT * max(span, extent(result.best.fourbar))
-        msps = [(None, s) for s in msp_starts(problem, result, sets) if extent(s.fourbar) <= limit]
-        starts += msps[:PATH_MSP_STARTS] if path and not all_sets else msps  # all of them in the fallback
+        msps = [(None, s) for s in msp_starts(problem, result, sets, scored=path) if extent(s.fourbar) <= limit]
+        if path and not all_sets:  # all of them in the fallback
+            msps = msps[:PATH_MSP_STARTS]
+        starts += msps
     # screen every start with a few evaluations, then carry the most promising on to convergence
     fits = []
     for k, link in starts:
         fit = _Fit.of(problem, link, size)
         if fit is not None:
             fits.append((k, link, fit))
+    if not path and not all_sets and not problem.mixed_constraints.count:
+        # the MSP starts (no MIC to meet) that start nearest to the positions, by their residuals at the start
+        msp_fits = [e for e in fits if e[0] is None]
+        if len(msp_fits) > POSE_MSP_STARTS:
+            stack = _Stack([fit for _, _, fit in msp_fits])
+            r = stack.residuals(np.arange(len(msp_fits)), np.array([fit.x for _, _, fit in msp_fits]))
+            cost = np.where(np.isfinite(r).all(axis=1), (r * r).sum(axis=1), np.inf)
+            keep = {id(msp_fits[j][2]) for j in np.argsort(cost, kind="stable")[:POSE_MSP_STARTS]}
+            fits = [e for e in fits if e[0] is not None or id(e[2]) in keep]
     if screen < MAX_NFEV:
-        for _, _, fit in fits:
-            fit.run(screen)
+        if path:
+            for _, _, fit in fits:
+                fit.run(screen)
+        else:
+            _run_stacked([fit for _, _, fit in fits], screen)
         fits.sort(key=lambda e: e[2].cost)
     else:  # no screening: in the order of the starts, each run when its turn comes
         screen = 0
-    done: list[np.ndarray] = []
     converged = getattr(result, "_converged", [])  # refined linkages at a least-squares minimum (kept, not
     # by id: the id of a linkage dropped meanwhile may be reused by a new one)
-    for k, link, fit in fits:
+    kept = getattr(result, "_fits", [])  # (refined linkage, its fit): the polish continues the fit
+
+    def finished() -> bool:
         top = min(out, key=key) if out else None
-        if top is not None and _finished(top, problem):
-            break  # met exactly, without defects: nothing left to gain
-        if len(done) >= finalists or fit.failed or (screen and fit.cost > race * fits[0][2].cost):
-            break
-        f = fit.model.full(fit.x)[:10]
-        if any(np.abs(f - g).max() < 1e-6 * size for g in done):
-            continue  # the same four-bar as one carried on already
-        fit.run(MAX_NFEV - screen)
-        done.append(fit.model.full(fit.x)[:10])
-        refined = fit.result()
+        return top is not None and _finished(top, problem)  # met exactly, without defects: nothing left to gain
+
+    def take(k, link, fit, refined, defects=None) -> None:
+        """Keep a refined linkage where it ranks better than its start (or, from an MSP start, than all)."""
         if refined is None:
-            continue
-        new = _as_linkage(result, link, *refined)
-        start_score = link.errors.mean_path_error / size + (link.errors.max_angle_error or 0.0)
+            return
+        new = _as_linkage(result, link, *refined, defects=defects)
+        e = link.errors
+        start_score = e.mean_path_error / size + (e.max_angle_error or 0.0) if e is not None else np.inf
         if new is None or (new.score > start_score and not (path and k is not None and key(new)[0] < key(link)[0])):
-            continue  # a refinement that fits worse than its start failed (unless it made a path linkage sane)
+            return  # a refinement that fits worse than its start failed (unless it made a path linkage sane)
         if k is not None and key(new) < key(link):
             out[k] = new
         elif k is None and (not out or key(new) < min(key(l) for l in out)):
             out.append(new)
         else:
-            continue
+            return
         _add_dyads(result, new)
+        kept.append((new, fit))
         if fit.converged:
             converged.append(new)
+
+    done: list[np.ndarray] = []
+    chosen = []
+    for k, link, fit in fits:
+        if path and finished():
+            break
+        if len(done) >= finalists or fit.failed or (screen and fit.cost > race * fits[0][2].cost) \
+                or (not path and fit.cost >= bar):
+            break
+        f = fit.model.full(fit.x)[:10]
+        if any(np.abs(f - g).max() < 1e-6 * size for g in done):
+            continue  # the same four-bar as one carried on already
+        if not path:  # chosen now, carried on together below
+            done.append(f)
+            chosen.append((k, link, fit))
+            continue
+        fit.run(MAX_NFEV - screen)
+        done.append(fit.model.full(fit.x)[:10])
+        take(k, link, fit, fit.result())
+    if chosen and not finished():
+        # the fallback over every candidate and set (no defect-free linkage yet) gets the whole MAX_NFEV
+        _run_stacked([fit for _, _, fit in chosen], (MAX_NFEV if all_sets else POSE_NFEV) - screen)
+        result._cost = min([fit.cost for _, _, fit in chosen if not fit.failed] + [getattr(result, "_cost", np.inf)])
+        for (k, link, fit), (refined, defects) in zip(chosen, _results([fit for _, _, fit in chosen], size)):
+            if finished():
+                break
+            take(k, link, fit, refined, defects)
     result.linkages = _ranked(out, problem, result.frame, result.notes)
     result._converged = converged
+    result._fits = kept
     result.notes.append(f"refined {len(starts)} start(s) by nonlinear least squares "
                         "(input order, one circuit, MIC and MOC kept)")
     return result
+
+
+def _results(fits, size: float) -> list:
+    """(:meth:`_Fit.result`, defects) of many fits, their circuits traced and scored in one stacked computation."""
+    fbs = []
+    for fit in fits:
+        fb = None
+        if not fit.failed and np.all(np.isfinite(fit.x)):
+            fb = fit.model.fourbar(fit.x)
+            if fb.input.length <= 0 or fb.output.length <= 0:
+                fb = None
+        fbs.append(fb)
+    live = [fb for fb in fbs if fb is not None]
+    traced = iter(trace_circuits(live))
+    circuits = {id(fb): next(traced) for fb in live}
+    errors = iter(circuit_errors_many([c for fb in live for c in circuits[id(fb)]], fits[0].problem.z,
+                                      fits[0].problem.angles))
+    out, scored = [], []
+    for fit, fb in zip(fits, fbs):
+        errs = [next(errors) for _ in circuits[id(fb)]] if fb is not None else []
+        if not errs:
+            out.append(None)
+            continue
+        ci = int(np.argmin([e.mean_path_error / fit.size + (e.max_angle_error or 0.0) for e in errs]))
+        out.append((fb, ci, errs))
+        scored.append((fb, ci, errs))
+    defects = iter(linkage_defects_many(scored, size))
+    return [(r, next(defects) if r is not None else None) for r in out]
 
 
 def refine_problem(problem: Problem, solve, result, candidates: int | None = None, rounds: int | None = None,
@@ -968,37 +1384,57 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
         return result  # the algebraic solve is exact already (five exact poses, say)
     path = problem.m == 0
     if candidates is None:
-        candidates = PATH_CANDIDATES if path else 4
+        candidates = PATH_CANDIDATES if path else POSE_CANDIDATES
     if rounds is None:
         rounds = PATH_ROUNDS if path else 3
     rr = reparametrize_rounds
     if rr is None:
         rr = PATH_REPARAMETRIZE_ROUNDS if path else REPARAMETRIZE_ROUNDS
-    best = refine_result(problem, reparametrize(problem, result, solve, rr), candidates)
-    for _ in range(rounds if problem.n else 0):
-        if not best.linkages or best.best.score < exact:
-            break
-        if any(l is best.best for l in getattr(best, "_converged", ())):
-            break  # a least-squares minimum: solved again at its crank angles, it is refined back to itself
-        start = crank_parameters(best.best)
-        if start is None:
-            break
-        sense, t = start
-        try:
-            new = _resorted(solve(problem, (sense,), {sense: t}))
-        except Exception:  # no solve at these parameters: keep what we have
-            break
-        if not new.linkages:
-            break
-        new = refine_result(problem, new, ALT_CANDIDATES if path else candidates, msp=ALT_MSP or not path)
-        if key(new.best) >= key(best.best):
-            break
-        new.notes.append("solved again at the crank angles of the refined linkage, and refined")
-        best = new
+    def alternate(best, rounds: int):
+        """Solve again at the best linkage's crank angles and refine, at most ``rounds`` times while it improves."""
+        for _ in range(rounds if problem.n else 0):
+            if not best.linkages or best.best.score < exact:
+                break
+            if any(l is best.best for l in getattr(best, "_converged", ())) and (path or _good(best.best, problem)):
+                # a least-squares minimum: solved again at its crank angles, it is refined back to itself (with poses,
+                # a defective one goes on: the solve may have defect-free candidates)
+                break
+            start = crank_parameters(best.best)
+            if start is None:
+                break
+            sense, t = start
+            bar = np.inf
+            declined = getattr(best, "_declined", None) if not path else None
+            if declined is not None and declined[0] == sense and np.array_equal(declined[1], t):
+                # solved at these t_i already by reparametrize (unrefined); its starts race the refined finalists
+                # (seeded (2, 4) with a fixed pivot, noisy (5, 7): the declined solve gained only where one of its
+                # starts was below their cost after screening)
+                new, bar, best._declined = declined[2], getattr(best, "_cost", np.inf), None
+            elif not path and not best.best.refined:
+                # no refinement beat the algebraic best, which came from the re-parametrized solve: solving again
+                # at its crank angles gained 2 small steps in 10 (seeded (3, 5), (5, 7) and noisy (5, 7) problems)
+                break
+            else:
+                try:
+                    new = _resorted(solve(problem, (sense,), {sense: t}))
+                except Exception:  # no solve at these parameters: keep what we have
+                    break
+            if not new.linkages:
+                break
+            new = refine_result(problem, new, ALT_CANDIDATES if path else candidates, msp=ALT_MSP or not path, bar=bar)
+            if key(new.best) >= key(best.best):
+                break
+            new.notes.append("solved again at the crank angles of the refined linkage, and refined")
+            best = new
+        return best
+
+    best = alternate(refine_result(problem, reparametrize(problem, result, solve, rr), candidates), rounds)
     if best.linkages and (not _good(best.best, problem) or (path and best.best.score > PATH_POOR)):
         # no defect-free linkage yet: start from every candidate and every orientation set's input link
         best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True,
                              finalists=None if path else FALLBACK_FINALISTS)
+        if not path and best.linkages and best.best.refined and not _good(best.best, problem):
+            best = alternate(best, 1)  # a refined, defective linkage: the solve at its crank angles may have better
     if path and not (best.linkages and _good(best.best, problem) and best.best.score <= PATH_OTHER_POOR):
         best = other_parameters(problem, solve, best)
     return polish(problem, best)
@@ -1039,15 +1475,39 @@ def other_parameters(problem: Problem, solve, result):
 
 
 def polish(problem: Problem, result, count: int | None = None):
-    """Refit the best ``count`` RR-RR linkages to the paper's mean distance (IRLS), where not exact."""
+    """Refit the best ``count`` RR-RR linkages to the paper's mean distance (IRLS), where not exact.
+
+    With poses, a linkage refined by :func:`refine_result` continues from its own
+    least-squares fit (no new start, no second L2 solve), each reweighted round
+    with at most ``POLISH_NFEV`` evaluations. An algebraic best linkage is
+    refined first where it has defects (the long refinement of the polish may
+    still end at a defect-free one), or where ``POLISH_ALGEBRAIC`` (a defect-free
+    one beat the refinements of refine_result already; on seeded and noisy
+    problems its polish lost to it again).
+    """
     key = ranking(problem)
 
     size = result.frame.scale
+    fits = getattr(result, "_fits", [])
     for k, link in enumerate(result.linkages[:POLISH_COUNT if count is None else count]):
         if link.score < 1e-9 or link.fourbar.output.type != "RR":
             continue
-        rounds = PATH_IRLS_ROUNDS if problem.m == 0 else IRLS_ROUNDS
-        refined = refine_linkage(problem, link, size, irls_rounds=rounds)
+        if problem.m == 0:
+            refined = refine_linkage(problem, link, size, irls_rounds=PATH_IRLS_ROUNDS)
+        else:
+            fit = next((f for l, f in fits if l is link), None)
+            if fit is None:
+                if _good(link, problem) and not POLISH_ALGEBRAIC:
+                    continue  # a defect-free algebraic best beat every refinement already
+                fit = _Fit.of(problem, link, size)
+                if fit is None:
+                    continue
+                fit.run(MAX_NFEV)
+            x = fit.x
+            fit.irls(IRLS_ROUNDS, POLISH_NFEV)
+            if fit.x is x and link.refined:
+                continue  # no reweighted round helped: the same linkage
+            refined = fit.result()
         if refined is None:
             continue
         new = _as_linkage(result, link, *refined)
