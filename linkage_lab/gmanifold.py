@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import cmath
 import math
 
 import numpy as np
@@ -40,6 +41,17 @@ G2[0, 6] = G2[6, 0] = 1.0
 G2[1, 3] = G2[3, 1] = -0.5
 G2[2, 4] = G2[4, 2] = -0.5
 
+_G12 = np.vstack([G1, G2])  # both quadrics stacked: one product gives G1 P and G2 P
+
+# Eq. 30's eight monomials as signed sums of the products Zi Zj (row 4 i + j of _ROW_MAP, 0-based):
+# Z1²+Z2², Z1Z3-Z2Z4, Z2Z3+Z1Z4, Z1Z3+Z2Z4, Z2Z3-Z1Z4, Z3Z4, Z3²-Z4², Z3²+Z4²
+_ROW_MAP = np.zeros((16, 8))
+for _col, _terms in enumerate([((0, 0, 1), (1, 1, 1)), ((0, 2, 1), (1, 3, -1)), ((1, 2, 1), (0, 3, 1)),
+                               ((0, 2, 1), (1, 3, 1)), ((1, 2, 1), (0, 3, -1)), ((2, 3, 1),),
+                               ((2, 2, 1), (3, 3, -1)), ((2, 2, 1), (3, 3, 1))]):
+    for _i, _j, _sign in _terms:
+        _ROW_MAP[4 * _i + _j, _col] = _sign
+
 # Fitted coefficients are q' = S^-1 q with column 6 doubled (see module docstring).
 _COLUMN_SCALE = np.array([1, 1, 1, 1, 1, 2, 1, 1], dtype=float)
 
@@ -53,10 +65,10 @@ def manifold_rows(Z: np.ndarray) -> np.ndarray:
     >>> manifold_rows(to_quaternion([2.0], [0.0], [0.0])).tolist()
     [[1.0, 0.0, 1.0, 0.0, -1.0, 0.0, -1.0, 1.0]]
     """
-    Z = np.atleast_2d(Z)
-    Z1, Z2, Z3, Z4 = Z[..., 0], Z[..., 1], Z[..., 2], Z[..., 3]
-    return np.stack([Z1**2 + Z2**2, Z1 * Z3 - Z2 * Z4, Z2 * Z3 + Z1 * Z4, Z1 * Z3 + Z2 * Z4,
-                     Z2 * Z3 - Z1 * Z4, Z3 * Z4, Z3**2 - Z4**2, Z3**2 + Z4**2], axis=-1)
+    Z = Z if isinstance(Z, np.ndarray) and Z.ndim >= 2 else np.atleast_2d(Z)
+    # every entry is a sum of at most two products Zi Zj: all products at once, then the signs of Eq. 30
+    products = (Z[..., :, None] * Z[..., None, :]).reshape(Z.shape[:-1] + (16,))
+    return products @ _ROW_MAP
 
 
 def quadric_residuals(q: np.ndarray) -> np.ndarray:
@@ -87,8 +99,9 @@ class ManifoldFit:
     @property
     def free_directions(self) -> int:
         """Number of (numerically) zero singular values: more than 3 leaves a family of dyads."""
-        s = self.singular_values
-        return int(np.sum(s <= 1e-9 * max(s[0], 1e-300)))
+        s = self.singular_values.tolist()
+        floor = 1e-9 * max(s[0], 1e-300)
+        return sum(v <= floor for v in s)
 
 
 def fit_manifold(A: np.ndarray, C: np.ndarray | None = None) -> ManifoldFit:
@@ -102,20 +115,22 @@ def fit_manifold(A: np.ndarray, C: np.ndarray | None = None) -> ManifoldFit:
     ((8, 3), 8)
     """
     A = np.asarray(A, dtype=float) * _COLUMN_SCALE
-    A = A / np.linalg.norm(A, axis=1, keepdims=True)
+    A /= np.sqrt(np.einsum("ij,ij->i", A, A))[:, None]  # unit rows
     if C is None or len(C) == 0:
-        N = np.eye(8)
+        N = None
+        AN, dim = A, 8
     else:
         C = np.asarray(C, dtype=float) / _COLUMN_SCALE
         N = scipy.linalg.null_space(C)
-    AN = A @ N
-    dim = N.shape[1]
+        AN, dim = A @ N, N.shape[1]
     if AN.shape[0] < dim:
         AN = np.vstack([AN, np.zeros((dim - AN.shape[0], dim))])
-    _, s, Vt = np.linalg.svd(AN, full_matrices=False)
+    # LAPACK's gesdd as numpy's svd calls it, without numpy's wrapper
+    _, s, Vt, info = scipy.linalg.lapack.dgesdd(AN, compute_uv=1, full_matrices=0)
+    if info != 0:
+        _, s, Vt = np.linalg.svd(AN, full_matrices=False)
     Y = Vt[-3:].T
-    pencil = (N @ Y) * _COLUMN_SCALE[:, None]
-    pencil, _ = np.linalg.qr(pencil)
+    pencil = _orthonormal((Y if N is None else N @ Y) * _COLUMN_SCALE[:, None])
     return ManifoldFit(singular_values=s, pencil=pencil, dimension=dim)
 
 
@@ -153,77 +168,61 @@ def _conic_points(D: np.ndarray, Q: np.ndarray, tol: float) -> list[np.ndarray]:
     return points
 
 
-def _solve3(J, b):
-    """x with J x = b for a 3x3 J (nested sequences), Gaussian elimination with partial pivoting.
-
-    None if a pivot vanishes (as LAPACK's ``gesv`` refuses an exactly singular J).
-    Unrolled: each row keeps only the entries later steps read.
-    """
-    r0, r1, r2 = (*J[0], b[0]), (*J[1], b[1]), (*J[2], b[2])
-    if abs(r1[0]) > abs(r0[0]):  # the first row of largest |pivot|, as max() picks it
-        if abs(r2[0]) > abs(r1[0]):
-            r0, r2 = r2, r0
-        else:
-            r0, r1 = r1, r0
-    elif abs(r2[0]) > abs(r0[0]):
-        r0, r2 = r2, r0
-    p = r0[0]
-    if p == 0.0:
-        return None
-    f = r1[0] / p
-    if f:
-        r1 = (0.0, r1[1] - f * r0[1], r1[2] - f * r0[2], r1[3] - f * r0[3])
-    f = r2[0] / p
-    if f:
-        r2 = (0.0, r2[1] - f * r0[1], r2[2] - f * r0[2], r2[3] - f * r0[3])
-    if abs(r2[1]) > abs(r1[1]):
-        r1, r2 = r2, r1
-    if r1[1] == 0.0:
-        return None
-    f = r2[1] / r1[1]
-    if f:
-        r2 = (0.0, 0.0, r2[2] - f * r1[2], r2[3] - f * r1[3])
-    if r2[2] == 0.0:
-        return None
-    x2 = r2[3] / r2[2]
-    x1 = (r1[3] - r1[2] * x2) / r1[1]
-    x0 = (r0[3] - r0[1] * x1 - r0[2] * x2) / r0[0]
-    return x0, x1, x2
-
-
-def _polish(x: np.ndarray, Q1: np.ndarray, Q2: np.ndarray, steps: int = 4) -> np.ndarray:
+def _polish(x, Q1, Q2, steps: int = 4) -> tuple[tuple, float, float]:
     """Gauss-Newton on x^T Q1 x = x^T Q2 x = 0 with |x| = 1 (3-vectors, in plain floats).
 
-    A step is taken only while it lowers the residual: at a double root J is
-    singular, so the better point is kept and the polish never steps away.
+    ``Q1``, ``Q2``: 3x3 (arrays or nested sequences). Returns the unit x and its two
+    residuals f1 = x^T Q1 x, f2 = x^T Q2 x. The step solves J dx = (-f1, -f2, 0) with
+    J = [2 Q1 x; 2 Q2 x; x^T] by Cramer's rule, written with cross products (a = Q1 x,
+    b = Q2 x): dx = -(f1 b × x + f2 x × a) / (2 a · (b × x)). A step is taken only
+    while it lowers the residual (at a double root J is singular: the better point is
+    kept and the polish never steps away), and the polish stops once a step is below
+    1e-14 (converged: the next one would be at round-off).
+
+    Examples
+    --------
+    >>> Q1 = np.diag([1.0, -1.0, 0.0]); Q2 = np.diag([0.0, 1.0, -1.0])  # x0² = x1² = x2²
+    >>> x, f1, f2 = _polish((0.6, 0.55, 0.5), Q1, Q2)
+    >>> [round(v * 3 ** 0.5, 12) for v in x], abs(f1) < 1e-15 and abs(f2) < 1e-15
+    ([1.0, 1.0, 1.0], True)
     """
-    (A0, A1, A2), (B0, B1, B2) = Q1.tolist(), Q2.tolist()
+    (A0, A1, A2) = Q1.tolist() if isinstance(Q1, np.ndarray) else Q1
+    (B0, B1, B2) = Q2.tolist() if isinstance(Q2, np.ndarray) else Q2
 
     def residual(v0, v1, v2):
-        a = (A0[0] * v0 + A0[1] * v1 + A0[2] * v2, A1[0] * v0 + A1[1] * v1 + A1[2] * v2,
-             A2[0] * v0 + A2[1] * v1 + A2[2] * v2)
-        b = (B0[0] * v0 + B0[1] * v1 + B0[2] * v2, B1[0] * v0 + B1[1] * v1 + B1[2] * v2,
-             B2[0] * v0 + B2[1] * v1 + B2[2] * v2)
-        return a, b, a[0] * v0 + a[1] * v1 + a[2] * v2, b[0] * v0 + b[1] * v1 + b[2] * v2
+        a0, a1, a2 = A0[0] * v0 + A0[1] * v1 + A0[2] * v2, A1[0] * v0 + A1[1] * v1 + A1[2] * v2, \
+            A2[0] * v0 + A2[1] * v1 + A2[2] * v2
+        b0, b1, b2 = B0[0] * v0 + B0[1] * v1 + B0[2] * v2, B1[0] * v0 + B1[1] * v1 + B1[2] * v2, \
+            B2[0] * v0 + B2[1] * v1 + B2[2] * v2
+        return a0, a1, a2, b0, b1, b2, a0 * v0 + a1 * v1 + a2 * v2, b0 * v0 + b1 * v1 + b2 * v2
 
-    v0, v1, v2 = x.tolist()
-    n = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
-    x = (v0 / n, v1 / n, v2 / n)
-    a, b, f1, f2 = residual(*x)
+    v0, v1, v2 = x.tolist() if isinstance(x, np.ndarray) else x
+    n = math.hypot(v0, v1, v2)
+    v0, v1, v2 = v0 / n, v1 / n, v2 / n
+    a0, a1, a2, b0, b1, b2, f1, f2 = residual(v0, v1, v2)
     best = math.hypot(f1, f2)
     for _ in range(steps):
-        dx = _solve3(((2 * a[0], 2 * a[1], 2 * a[2]), (2 * b[0], 2 * b[1], 2 * b[2]), x), (-f1, -f2, 0.0))
-        if dx is None:
+        if best == 0.0:
             break
-        y0, y1, y2 = x[0] + dx[0], x[1] + dx[1], x[2] + dx[2]
+        c0, c1, c2 = b1 * v2 - b2 * v1, b2 * v0 - b0 * v2, b0 * v1 - b1 * v0  # b × x
+        e0, e1, e2 = v1 * a2 - v2 * a1, v2 * a0 - v0 * a2, v0 * a1 - v1 * a0  # x × a
+        det = a0 * c0 + a1 * c1 + a2 * c2
+        if det == 0.0:
+            break
+        h = -0.5 / det
+        d0, d1, d2 = h * (f1 * c0 + f2 * e0), h * (f1 * c1 + f2 * e1), h * (f1 * c2 + f2 * e2)
+        if d0 * d0 + d1 * d1 + d2 * d2 <= 1e-28:  # |dx| <= 1e-14: converged (the next step is at round-off)
+            break
+        y0, y1, y2 = v0 + d0, v1 + d1, v2 + d2
         n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
-        y = (y0 / n, y1 / n, y2 / n)
-        ya, yb, g1, g2 = residual(*y)
-        r = math.hypot(g1, g2)
-        if not r < best:
+        y0, y1, y2 = y0 / n, y1 / n, y2 / n
+        r = residual(y0, y1, y2)
+        g = math.hypot(r[6], r[7])
+        if not g < best:
             break
-        x, a, b, f1, f2, best = y, ya, yb, g1, g2, r
-    return np.array(x)
+        v0, v1, v2, best = y0, y1, y2, g
+        a0, a1, a2, b0, b1, b2, f1, f2 = r
+    return (v0, v1, v2), f1, f2
 
 
 def _eigvals(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -248,6 +247,226 @@ def _line_basis(line: np.ndarray) -> np.ndarray:
     return Vt[1:].T
 
 
+# -- the pencil's intersection in plain floats (3x3 and 2x2 closed forms) -------------------------
+# The matrices here are 3x3 and 2x2: numpy's and LAPACK's fixed cost per call (microseconds) is many
+# times their arithmetic, so they are written out on Python floats. A symmetric 3x3 matrix is the
+# tuple of its upper triangle (s00, s01, s02, s11, s12, s22); a 3-vector is a tuple.
+_RETRY = object()  # a closed form met a case it does not decide reliably: use the LAPACK route
+
+
+def _full(S: tuple) -> tuple:
+    """The 3x3 symmetric matrix (rows) of an upper triangle."""
+    a, b, c, d, e, f = S
+    return (a, b, c), (b, d, e), (c, e, f)
+
+
+def _scaled(S: tuple, f: float) -> tuple:
+    """The upper triangle S times f."""
+    return S[0] * f, S[1] * f, S[2] * f, S[3] * f, S[4] * f, S[5] * f
+
+
+def _sym(M) -> tuple:
+    """Upper triangle of a 3x3 matrix (nested sequences) as the tuple (m00, m01, m02, m11, m12, m22)."""
+    (a, b, c), (_, d, e), (_, _, f) = M
+    return a, b, c, d, e, f
+
+
+def _cofactors(S: tuple) -> tuple:
+    """Cofactor matrix of the symmetric S (symmetric again, in the same upper-triangle order)."""
+    a, b, c, d, e, f = S
+    return d * f - e * e, c * e - b * f, b * e - c * d, a * f - c * c, b * c - a * e, a * d - b * b
+
+
+def _pencil_cubic(A: tuple, B: tuple) -> tuple[float, float, float, float]:
+    """Coefficients (c0, c1, c2, c3) of det(A + μB) = c0 + c1 μ + c2 μ² + c3 μ³ for symmetric 3x3 A, B.
+
+    c0 = det A and c3 = det B; c1 = tr(adj(A) B), c2 = tr(adj(B) A) (Jacobi's formula),
+    each trace a sum of products of cofactors with the other matrix's entries.
+    """
+    ca, cb = _cofactors(A), _cofactors(B)
+    return (A[0] * ca[0] + A[1] * ca[1] + A[2] * ca[2], _trace_product(ca, B), _trace_product(cb, A),
+            B[0] * cb[0] + B[1] * cb[1] + B[2] * cb[2])
+
+
+def _trace_product(C: tuple, S: tuple) -> float:
+    """tr(C S) for symmetric 3x3 C, S (upper triangles): the off-diagonal products count twice."""
+    return C[0] * S[0] + C[3] * S[3] + C[5] * S[5] + 2 * (C[1] * S[1] + C[2] * S[2] + C[4] * S[4])
+
+
+def _cubic_real_roots(c0: float, c1: float, c2: float, c3: float, sep: float = 1e-5):
+    """Real roots of c0 + c1 x + c2 x² + c3 x³ in closed form, each refined by one Newton step.
+
+    Three real roots by the trigonometric method, one by Cardano's (cosh or sinh
+    form). Returns None where a closed form is unreliable: a root near infinity
+    (|c3| small), or two roots closer than ``sep`` relative to their size (a
+    double root, real or a complex pair nearly so), where the caller uses LAPACK.
+
+    Examples
+    --------
+    >>> [round(r, 12) for r in sorted(_cubic_real_roots(-6.0, 11.0, -6.0, 1.0))]  # (x-1)(x-2)(x-3)
+    [1.0, 2.0, 3.0]
+    >>> [round(r, 12) for r in _cubic_real_roots(-2.0, 1.0, -2.0, 1.0)]  # (x-2)(x²+1)
+    [2.0]
+    >>> _cubic_real_roots(-4.0, 8.0, -5.0, 1.0) is None  # (x-1)(x-2)²: a double root
+    True
+    """
+    scale = max(abs(c0), abs(c1), abs(c2), abs(c3))
+    if not abs(c3) > 1e-6 * scale:  # also for scale 0 or NaN
+        return None
+    a, b, c = c2 / c3, c1 / c3, c0 / c3
+    # x = y - a/3 gives the depressed cubic y³ + p y + q = 0
+    p = b - a * a / 3
+    q = (2 * a * a - 9 * b) * a / 27 + c
+    shift = a / 3
+    if p < 0:
+        r = math.sqrt(-p / 3)  # y = 2 r cos θ (three real) or 2 r cosh θ (one real)
+        h = q / (2 * r * r * r)  # cos 3θ = -h
+        if abs(h) <= 1:
+            phi = math.acos(-h) / 3
+            roots = [2 * r * math.cos(phi - 2 * math.pi * k / 3) - shift for k in range(3)]
+            pair = None
+        else:
+            y = -math.copysign(2 * r * math.cosh(math.acosh(abs(h)) / 3), q)
+            roots, pair = [y - shift], y
+    elif p > 0:
+        r = math.sqrt(p / 3)
+        y = -2 * r * math.sinh(math.asinh(q / (2 * r * r * r)) / 3)
+        roots, pair = [y - shift], y
+    else:
+        y = -math.copysign(abs(q) ** (1 / 3), q)
+        roots, pair = [y - shift], y
+    big = max(1.0, max(abs(x) for x in roots))
+    if pair is not None:
+        # the other two roots of y³ + p y + q: y² + y0 y + (y0² + p) = 0, complex here
+        disc = 3 * pair * pair + 4 * p  # minus the discriminant of that quadratic
+        if not disc > (2 * sep * big) ** 2:  # imaginary part sqrt(disc) / 2
+            return None
+    else:
+        roots.sort()
+        if not min(roots[1] - roots[0], roots[2] - roots[1]) > sep * big:
+            return None
+    out = []
+    for x in roots:  # one Newton step on the cubic as given (Horner) mends the rounding of the closed form
+        d = (3 * c3 * x + 2 * c2) * x + c1
+        out.append(x - (((c3 * x + c2) * x + c1) * x + c0) / d if d else x)
+    return out
+
+
+def _eig2(p: float, r: float, s: float):
+    """Eigen-decomposition of the symmetric 2x2 [[p, r], [r, s]]: (f0, f1), (g0, g1) with f0 <= f1.
+
+    Closed form: f = (p+s)/2 ∓ hypot((p-s)/2, r), and the eigenvector of f1 at angle
+    θ = atan2(2r, p-s)/2 (the eigenvector of f0 is it turned by 90°).
+
+    Examples
+    --------
+    >>> f, g = _eig2(2.0, 1.0, 2.0)
+    >>> [round(v, 12) for v in f], [round(v, 12) for v in g[1]]
+    ([1.0, 3.0], [0.707106781187, 0.707106781187])
+    """
+    mean, h = (p + s) / 2, math.hypot((p - s) / 2, r)
+    theta = math.atan2(2 * r, p - s) / 2
+    c, sn = math.cos(theta), math.sin(theta)
+    return (mean - h, mean + h), ((-sn, c), (c, sn))
+
+
+def _complement(v: tuple) -> tuple[tuple, tuple]:
+    """An orthonormal basis (b0, b1) of the plane orthogonal to the non-zero 3-vector v (cross products)."""
+    x, y, z = v
+    n = math.hypot(x, y, z)
+    x, y, z = x / n, y / n, z / n
+    ax, ay, az = abs(x), abs(y), abs(z)
+    # b0 = v × e_k for the axis e_k least aligned with v, then b1 = v × b0
+    if ax <= ay and ax <= az:
+        b0 = (0.0, z, -y)
+    elif ay <= az:
+        b0 = (-z, 0.0, x)
+    else:
+        b0 = (y, -x, 0.0)
+    m = math.hypot(*b0)
+    b0 = (b0[0] / m, b0[1] / m, b0[2] / m)
+    return b0, (y * b0[2] - z * b0[1], z * b0[0] - x * b0[2], x * b0[1] - y * b0[0])
+
+
+def _form(S: tuple, u: tuple, v: tuple) -> float:
+    """uᵀ S v for the symmetric 3x3 S."""
+    a, b, c, d, e, f = S
+    return (u[0] * (a * v[0] + b * v[1] + c * v[2]) + u[1] * (b * v[0] + d * v[1] + e * v[2])
+            + u[2] * (c * v[0] + e * v[1] + f * v[2]))
+
+
+def _restrict(S: tuple, basis: tuple) -> tuple[float, float, float]:
+    """The 2x2 matrix Bᵀ S B of S on the plane with orthonormal basis B = (b0, b1): (p, r, s)."""
+    a, b, c, d, e, f = S
+    (x0, x1, x2), (y0, y1, y2) = basis
+    s0, s1, s2 = a * x0 + b * x1 + c * x2, b * x0 + d * x1 + e * x2, c * x0 + e * x1 + f * x2  # S b0
+    t0, t1, t2 = a * y0 + b * y1 + c * y2, b * y0 + d * y1 + e * y2, c * y0 + e * y1 + f * y2  # S b1
+    return x0 * s0 + x1 * s1 + x2 * s2, x0 * t0 + x1 * t1 + x2 * t2, y0 * t0 + y1 * t1 + y2 * t2
+
+
+def _on_basis(basis: tuple, g: tuple) -> tuple:
+    """The 3-vector g[0] b0 + g[1] b1."""
+    (b0, b1), (s, t) = basis, g
+    return (s * b0[0] + t * b1[0], s * b0[1] + t * b1[1], s * b0[2] + t * b1[2])
+
+
+def _line_pair_points(D: tuple, Q: tuple, tol: float, gap: float = 1e-4):
+    """:func:`_conic_points` in closed form: real points of the degenerate conic D on Q.
+
+    The lines of D = λ0 v0 v0ᵀ + λ1 v1 v1ᵀ (rank 2) meet in its null vector p, the
+    largest column of adj(D) = λ0 λ1 p pᵀ; on the plane orthogonal to p, D is the
+    2x2 form of eigenvalues λ0, λ1: of opposite signs two real lines
+    l = √|λ0| v0 ± √|λ1| v1, of one sign two complex lines through the real point p.
+    The points of a line l are span(p, m) with m ⊥ l in that plane; there Q is a
+    2x2 form whose signature gives two points, a double point (tangency) or none.
+
+    Returns ``_RETRY`` where LAPACK should decide: D near rank 1 (|λ1| < ``gap`` |λ0|,
+    the double-line case and its neighbourhood) or D not degenerate (μ inaccurate).
+    """
+    C = _cofactors(D)
+    c0, c1, c2 = abs(C[0]), abs(C[3]), abs(C[5])
+    if c0 >= c1 and c0 >= c2:
+        p = C[0], C[1], C[2]
+    elif c1 >= c2:
+        p = C[1], C[3], C[4]
+    else:
+        p = C[2], C[4], C[5]
+    if max(c0, c1, c2) == 0:
+        return _RETRY
+    n = math.hypot(*p)
+    p = (p[0] / n, p[1] / n, p[2] / n)
+    b0, b1 = _complement(p)
+    (f0, f1), (g0, g1) = _eig2(*_restrict(D, (b0, b1)))
+    (w0, v0), (w1, v1) = ((f0, g0), (f1, g1)) if abs(f0) >= abs(f1) else ((f1, g1), (f0, g0))
+    if not abs(w1) > gap * abs(w0) or abs(_form(D, p, p)) > 1e-8 * abs(w0):
+        return _RETRY
+    qa, qb, qc, qd, qe, qf = Q
+    Qp = (qa * p[0] + qb * p[1] + qc * p[2], qb * p[0] + qd * p[1] + qe * p[2], qc * p[0] + qe * p[1] + qf * p[2])
+    pQp = p[0] * Qp[0] + p[1] * Qp[1] + p[2] * Qp[2]
+    if w0 * w1 > 0:  # two complex lines meeting in one real point
+        return [p] if abs(pQp) <= 1e-8 * max(map(abs, Q)) else []
+    a, b = math.sqrt(abs(w0)), math.sqrt(abs(w1))
+    points = []
+    for s in (b, -b):
+        l0, l1 = a * v0[0] + s * v1[0], a * v0[1] + s * v1[1]  # the line, in the plane's basis (b0, b1)
+        k = math.hypot(l0, l1)
+        m0, m1 = l1 / k, -l0 / k  # m ⊥ l in the plane: the line's points are span(p, m)
+        m = (m0 * b0[0] + m1 * b1[0], m0 * b0[1] + m1 * b1[1], m0 * b0[2] + m1 * b1[2])
+        Qm = (qa * m[0] + qb * m[1] + qc * m[2], qb * m[0] + qd * m[1] + qe * m[2], qc * m[0] + qe * m[1] + qf * m[2])
+        (h0, h1), (e0, e1) = _eig2(pQp, m[0] * Qp[0] + m[1] * Qp[1] + m[2] * Qp[2],
+                                   m[0] * Qm[0] + m[1] * Qm[1] + m[2] * Qm[2])
+        hs = max(abs(h0), abs(h1))
+        if hs == 0:
+            continue
+        if abs(h0) <= tol * hs or abs(h1) <= tol * hs:  # tangent: one double point
+            points.append(_on_basis((p, m), e0 if abs(h0) <= abs(h1) else e1))
+        elif h0 * h1 < 0:
+            x, y = math.sqrt(abs(h1)), math.sqrt(abs(h0))
+            points += [_on_basis((p, m), (x * e0[0] + y * e1[0], x * e0[1] + y * e1[1])),
+                       _on_basis((p, m), (x * e0[0] - y * e1[0], x * e0[1] - y * e1[1]))]
+    return points
+
+
 def intersect_pencil(pencil: np.ndarray, tol: float = 1e-9) -> list[np.ndarray]:
     """Real points of the pencil span(pencil) on both quadrics of Eq. 42.
 
@@ -257,6 +476,13 @@ def intersect_pencil(pencil: np.ndarray, tol: float = 1e-9) -> list[np.ndarray]:
     points; intersecting each line with a conic gives every real point, with no
     affine chart whose line at infinity could hide a root. Each point is
     polished by Gauss-Newton and duplicates are merged.
+
+    The pencil's members are found as the real roots of the cubic det(Q1 + μ Q2)
+    in closed form, and each line pair is split by its adjugate and 2x2
+    eigen-decompositions in closed form (plain floats: on 3x3 matrices numpy's
+    cost per call is many times the arithmetic). Where a closed form is
+    unreliable -- a root of the cubic near infinity or nearly double (tangent
+    conics), a member near a double line -- LAPACK decides (ggev, eigh) as before.
 
     Returns
     -------
@@ -279,23 +505,55 @@ def intersect_pencil(pencil: np.ndarray, tol: float = 1e-9) -> list[np.ndarray]:
     >>> any(np.allclose(q[[2, 4]], [u, a]) for q in qs)
     True
     """
-    Q1 = pencil.T @ G1 @ pencil
-    Q2 = pencil.T @ G2 @ pencil
-    n1, n2 = np.abs(Q1).max(), np.abs(Q2).max()
+    return [np.array(q) for q in _pencil_points(_orthonormal(np.asarray(pencil, dtype=float)), tol)]
+
+
+def _orthonormal(M: np.ndarray) -> np.ndarray:
+    """The Q of a QR decomposition of M, as numpy's qr computes it (LAPACK's geqrf, then orgqr)."""
+    qr, tau, _, info = scipy.linalg.lapack.dgeqrf(M)
+    if info == 0:
+        Q, _, info = scipy.linalg.lapack.dorgqr(qr, tau)
+        if info == 0:
+            return Q
+    return np.linalg.qr(M)[0]
+
+
+def _pencil_points(P: np.ndarray, tol: float = 1e-9) -> list[list[float]]:
+    """:func:`intersect_pencil` on an orthonormal basis P (8, 3): unit q vectors as lists of floats.
+
+    With orthonormal columns |P λ| = |λ|, and q · r = λ · ρ: the points are unit and
+    told apart in pencil coordinates.
+    """
+    Q1, Q2 = np.matmul(P.T, (_G12 @ P).reshape(2, 8, 3)).tolist()  # Pᵀ G1 P and Pᵀ G2 P
+    A, B = _sym(Q1), _sym(Q2)
+    n1, n2 = max(map(abs, A)), max(map(abs, B))
     if n1 == 0 or n2 == 0:
         return []
-    Q1, Q2 = Q1 / n1, Q2 / n2
-    mus = _eigvals(Q1, -Q2)
-    candidates: list[tuple[float, list[np.ndarray]]] = []
+    A, B = _scaled(A, 1 / n1), _scaled(B, 1 / n2)  # each conic to unit size
+    S1, S2 = _full(A), _full(B)
+    mus = _cubic_real_roots(*_pencil_cubic(A, B))  # det(Q1 + μ Q2) = 0 in closed form
+    if mus is None:  # a root near infinity or a (nearly) double root: LAPACK's ggev
+        mus = _eigvals(np.array(S1), -np.array(S2)).tolist()
+    candidates: list[tuple[int, list]] = []
     for mu in mus:
-        if not np.isfinite(mu):
-            D, other = Q2, Q1
-        elif abs(mu.imag) > 1e-8 * max(1.0, abs(mu)):
-            continue
+        if isinstance(mu, complex):  # from ggev
+            if not cmath.isfinite(mu):
+                mu = math.inf
+            elif abs(mu.imag) > 1e-8 * max(1.0, abs(mu)):
+                continue
+            else:
+                mu = mu.real
+        if not math.isfinite(mu):  # ggev's infinite eigenvalue: Q2 itself is degenerate
+            D, other = B, A
+        elif abs(mu) <= 1:
+            D, other = (A[0] + mu * B[0], A[1] + mu * B[1], A[2] + mu * B[2], A[3] + mu * B[3], A[4] + mu * B[4],
+                        A[5] + mu * B[5]), B
         else:
-            mu = mu.real
-            D, other = (Q1 + mu * Q2, Q2) if abs(mu) <= 1 else (Q1 / mu + Q2, Q1)
-        pts = _conic_points(D, other, tol)
+            D, other = (A[0] / mu + B[0], A[1] / mu + B[1], A[2] / mu + B[2], A[3] / mu + B[3], A[4] / mu + B[4],
+                        A[5] / mu + B[5]), A
+        pts = _line_pair_points(D, other, tol)
+        if pts is _RETRY:  # near a double line: LAPACK's eigh decides
+            pts = [tuple(p.tolist()) for p in _conic_points(np.array(_full(D)), np.array(_full(other)), tol)]
         candidates.append((len(pts), pts))
         if len(pts) == 4:  # no member has more: the choice below would be this one
             break
@@ -303,14 +561,14 @@ def intersect_pencil(pencil: np.ndarray, tol: float = 1e-9) -> list[np.ndarray]:
         return []
     # the degenerate member with the most real points sees them all
     _, pts = max(candidates, key=lambda c: c[0])
-    out: list[np.ndarray] = []
+    lams: list[tuple] = []
     for p in pts:
-        lam = _polish(p, Q1, Q2)
-        if abs(lam @ Q1 @ lam) > 1e-6 or abs(lam @ Q2 @ lam) > 1e-6:
+        lam, f1, f2 = _polish(p, S1, S2)
+        if abs(f1) > 1e-6 or abs(f2) > 1e-6:
             continue
-        q = pencil @ lam
-        q = q / np.linalg.norm(q)
-        if any(abs(abs(q @ r) - 1) < 1e-9 for r in out):
-            continue
-        out.append(q)
-    return out
+        for r in lams:
+            if abs(abs(lam[0] * r[0] + lam[1] * r[1] + lam[2] * r[2]) - 1) < 1e-9:
+                break  # a repeated root
+        else:
+            lams.append(lam)
+    return (np.array(lams) @ P.T).tolist() if lams else []  # q = pencil @ λ, one a row

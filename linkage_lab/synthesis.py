@@ -30,11 +30,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .defects import Defects, linkage_defects_many
-from .dyads import Dyad, dyad_from_q, meets_constraint, motion_constraint_rows, q_from_dyad
+from .dyads import (Dyad, dyad_from_q, meets_constraint, motion_constraint_rows, q_pr_values, q_rp_values,
+                    q_rr_values)
 from .errors import ProblemError, UnderconstrainedError
 from .fourbar import FourBar, trace_circuits
 from .fourier import TaskCurve, fit_task_curve
-from .gmanifold import ManifoldFit, fit_manifold, intersect_pencil, manifold_rows
+from .gmanifold import ManifoldFit, _pencil_points, fit_manifold, manifold_rows
 from .metrics import CircuitErrors, _frozen, circuit_errors_many
 from .orientation import MSP, path_msp, solve_msp
 from .problem import MixedConstraints, Position, Problem, validate_problem
@@ -123,18 +124,20 @@ def classify(problem: Problem) -> Case:
     m, n = problem.m, problem.n
     N = m + n
     entry = table1_entry(m, n)
-    cell = _cell_name(m, n)
     if m == 0 and n < 4:
         raise UnderconstrainedError(
-            f"{cell}: pure path synthesis needs at least 4 path points (Table 1: X); add {4 - n} path point(s)",
+            f"{_cell_name(m, n)}: pure path synthesis needs at least 4 path points (Table 1: X); "
+            f"add {4 - n} path point(s)",
             m, n, {"positions": 4 - n})
     if n > 0 and N < 4:
         raise UnderconstrainedError(
-            f"{cell}: a Fourier task curve needs at least 4 positions (Table 1: X); add {4 - N} pose(s) or path point(s)",
+            f"{_cell_name(m, n)}: a Fourier task curve needs at least 4 positions (Table 1: X); "
+            f"add {4 - N} pose(s) or path point(s)",
             m, n, {"positions": 4 - N})
     if n == 0 and m < 3:
         raise UnderconstrainedError(
-            f"{cell}: poses alone need at least 3 poses, and 5 conditions with motion constraints (Table 1: X); "
+            f"{_cell_name(m, n)}: poses alone need at least 3 poses, and 5 conditions with motion constraints "
+            "(Table 1: X); "
             "add poses, or path points to make at least 4 positions", m, n, {"positions": 3 - m})
     mic = problem.mixed_constraints
     c = problem.motion_rows
@@ -158,7 +161,7 @@ def classify(problem: Problem) -> Case:
         parts.append(f"add {_plural(5 - conditions, 'motion constraint')} ({MOC_HINT}): "
                      f"the G-manifold fit needs 5 conditions and has {conditions}")
     if parts:
-        raise UnderconstrainedError(f"{cell}: " + " and ".join(parts) + f" (Table 1: {entry})", m, n, needs)
+        raise UnderconstrainedError(f"{_cell_name(m, n)}: " + " and ".join(parts) + f" (Table 1: {entry})", m, n, needs)
     if c > 5:
         raise ProblemError("motion_constraints", f"impose {c} conditions", "use at most 5: more leave no dyad to fit")
     motion = "over-constrained" if conditions > 5 else "fully constrained"
@@ -175,8 +178,10 @@ class Frame:
 
     @classmethod
     def of(cls, z: np.ndarray) -> "Frame":
-        center = complex(np.mean(z))
-        scale = float(np.sqrt(np.mean(np.abs(z - center) ** 2)))
+        z = np.asarray(z, dtype=complex)
+        center = complex(z.sum()) / len(z)  # the mean
+        d = z - center
+        scale = math.sqrt(np.vdot(d, d).real / len(z))  # the RMS radius
         return cls(center, scale if scale > 0 else 1.0)
 
     def point_in(self, p):
@@ -187,7 +192,9 @@ class Frame:
 
     def problem_in(self, problem: Problem) -> Problem:
         f = self.point_in
-        pos = tuple(Position(w.real, w.imag, p.angle) for p, w in ((p, f(p.z)) for p in problem.positions))
+        z = (problem.z - self.center) / self.scale
+        z.setflags(write=False)
+        pos = tuple(Position(w.real, w.imag, p.angle) for p, w in zip(problem.positions, z.tolist()))
         mic = problem.mixed_constraints
         fixed = None if mic.fixed_pivot is None else (f(complex(*mic.fixed_pivot)).real, f(complex(*mic.fixed_pivot)).imag)
         crank = None if mic.crank is None else replace(mic.crank, length=mic.crank.length / self.scale)
@@ -198,21 +205,27 @@ class Frame:
             conv = lambda pt: (g(complex(*pt)).real, g(complex(*pt)).imag)
             mocs.append(replace(c, through=None if c.through is None else tuple(conv(p) for p in c.through),
                                 point=None if c.point is None else conv(c.point)))
-        return Problem(pos, problem.name, MixedConstraints(fixed, crank, coupler), tuple(mocs))
+        local = Problem(pos, problem.name, MixedConstraints(fixed, crank, coupler), tuple(mocs))
+        # what Problem's cached properties would compute from these positions, already at hand
+        local.__dict__.update(z=z, m=problem.m, pose_mask=problem.pose_mask, angles=problem.angles)
+        return local
 
     def dyad_out(self, d: Dyad) -> Dyad:
         s = self.scale
+        fixed = moving = length = line = None
         if d.type == "RR":
-            out = Dyad("RR", None, self.point_out(d.fixed_pivot), d.moving_pivot * s, d.length * s)
+            fixed, moving, length = self.point_out(d.fixed_pivot), d.moving_pivot * s, d.length * s
+            q = q_rr_values(fixed, moving, length)
         elif d.type == "PR":
             L1, L2, L3 = d.line
-            out = Dyad("PR", None, moving_pivot=d.moving_pivot * s,
-                       line=(L1, L2, L3 * s - (L1 * self.center.real + L2 * self.center.imag)))
+            moving, line = d.moving_pivot * s, (L1, L2, L3 * s - (L1 * self.center.real + L2 * self.center.imag))
+            q = q_pr_values(line, moving)
         else:
             M1, M2, M3 = d.line
-            out = Dyad("RP", None, fixed_pivot=self.point_out(d.fixed_pivot), line=(M1, M2, M3 * s))
-        q = q_from_dyad(out)
-        return Dyad(out.type, q / np.linalg.norm(q), out.fixed_pivot, out.moving_pivot, out.length, out.line)
+            fixed, line = self.point_out(d.fixed_pivot), (M1, M2, M3 * s)
+            q = q_rp_values(fixed, line)
+        norm = math.hypot(*q)
+        return Dyad(d.type, np.array([v / norm for v in q]), fixed, moving, length, line)
 
 
 # -- results -------------------------------------------------------------------------
@@ -328,15 +341,12 @@ def _poses(problem: Problem, sense: str | None, mic: MixedConstraints, notes: li
     if problem.n == 0:
         return [(None, None, None, problem.angles, np.ones(len(z)), z, problem.angles)]
     curve = fit_task_curve(z, SENSES[sense], t=t)
-    if problem.m == 0:
-        msps = path_msp(curve, mic)
-    else:
-        pose = np.flatnonzero(problem.pose_mask)
-        msps = [solve_msp(curve, pose, problem.angles[pose], mic)]
+    pose = np.flatnonzero(problem.pose_mask)
+    msps = path_msp(curve, mic) if problem.m == 0 else [solve_msp(curve, pose, problem.angles[pose], mic)]
     out = []
     for msp in msps:
         zeta, modulus = msp.orientation(curve, curve.t)
-        zeta = np.where(problem.pose_mask, problem.angles, zeta)
+        zeta[pose] = problem.angles[pose]  # the given angles at the poses
         fit_z, fit_zeta = z, zeta
         if problem.m == 0 and len(z) < 5:
             # pure path synthesis at n = 4: add task-curve samples between the points
@@ -359,7 +369,7 @@ def _dyads_of_set(fit: ManifoldFit, problem: Problem, notes: list[str], label: s
                      f"({why}); no dyads were chosen from it")
         return []
     dyads, spurious, unreal = [], 0, 0
-    roots = intersect_pencil(fit.pencil)
+    roots = _pencil_points(fit.pencil)
     if not roots:
         notes.append(f"{label}: the fitted pencil meets the two quadrics of Eq. 42 in no real point "
                      "(every solution is complex): these poses admit no real dyad")
@@ -382,24 +392,37 @@ def _dyads_of_set(fit: ManifoldFit, problem: Problem, notes: list[str], label: s
     if unreal:
         notes.append(f"{label}: dropped {_plural(unreal, 'solution')} of Eq. 42 that are no real dyad "
                      "(negative squared length or zero-length link)")
-    return sorted(dyads, key=lambda d: _dyad_key(d, problem.z))
+    if len(dyads) < 2:
+        return dyads
+    view = _key_view(problem.z)
+    return sorted(dyads, key=lambda d: _dyad_key(d, problem.z, view))
 
 
-def _dyad_key(d: Dyad, z: np.ndarray) -> tuple:
+def _key_view(z: np.ndarray) -> tuple[complex, complex]:
+    """Position 1 and the turn exp(-j arg(z2 - z1)) that puts the first chord on the x axis."""
+    z0 = complex(z[0])
+    return z0, (cmath.exp(-1j * cmath.phase(complex(z[1]) - z0)) if len(z) > 1 else 1.0)
+
+
+def _dyad_key(d: Dyad, z: np.ndarray, view: tuple[complex, complex] | None = None) -> tuple:
     """A sort key of a dyad (in the computation's unit-size coordinates) that no rotation,
     translation or scaling of the problem changes: fixed-frame points are seen from
     position 1 with the first chord as x axis; moving-frame points are invariant already.
-    The roots of Eq. 42 come in an order that depends on the coordinates; this fixes it."""
-    turn = np.exp(-1j * np.angle(z[1] - z[0])) if len(z) > 1 else 1.0
+    The roots of Eq. 42 come in an order that depends on the coordinates; this fixes it.
+    ``view``: :func:`_key_view` of z, if already at hand."""
+    z0, turn = _key_view(z) if view is None else view
     if d.type == "RR":
-        a, b = (d.fixed_pivot - z[0]) * turn, d.moving_pivot
+        a, b = (d.fixed_pivot - z0) * turn, d.moving_pivot
     elif d.type == "PR":  # the line's normal up to sign (squared) and distance from position 1
         L1, L2, L3 = d.line
-        a, b = (complex(L1, L2) * turn) ** 2, complex(abs(L1 * z[0].real + L2 * z[0].imag + L3), 0) + d.moving_pivot
+        a, b = (complex(L1, L2) * turn) ** 2, complex(abs(L1 * z0.real + L2 * z0.imag + L3), 0) + d.moving_pivot
     else:
         M1, M2, _ = d.line
-        a, b = (d.fixed_pivot - z[0]) * turn, complex(M1, M2) ** 2
-    return ("RR", "PR", "RP").index(d.type), *(round(float(v), 6) for v in (a.real, a.imag, b.real, b.imag))
+        a, b = (d.fixed_pivot - z0) * turn, complex(M1, M2) ** 2
+    return _TYPE_ORDER[d.type], round(a.real, 6), round(a.imag, 6), round(b.real, 6), round(b.imag, 6)
+
+
+_TYPE_ORDER = {"RR": 0, "PR": 1, "RP": 2}
 
 
 def _pair(i: Dyad, j: Dyad) -> FourBar | None:
