@@ -60,7 +60,7 @@ def random_figures(m: int, n: int, count: int, refine: bool, seed: int = 1234) -
     return {"failures": failures, "path": np.median(path), "angle": np.median(angle), "rel": np.median(rel),
             "max_rel": np.max(rel), "size": np.median(sizes), "max_size": np.max(sizes),
             "in_order": ordered, "defect_free": free, "time": np.median(times), "mean_time": np.mean(times),
-            "count": count}
+            "count": count, "rels": rel, "times": times, "sizes": sizes}
 
 
 def main(argv=None) -> None:
@@ -76,6 +76,7 @@ def main(argv=None) -> None:
         f = lambda d: f"{d['mean_path_error']:.4f} / {d['max_angle_error']:.4f}"
         print(f"{ex:9} {PAPER[ex][0]:.4f} / {PAPER[ex][1]:.4f} {TARGET[ex][0]:.4f} / {TARGET[ex][1]:.4f} "
               f"{f(b):>16} {f(a):>16} {tb:7.2f}s {ta:7.2f}s")
+    pooled: dict = {}
     for seed in args.seed:
         print()
         print(f"Seeded random exact problems ({args.count} each, seed {seed}); CPU seconds a problem, median and mean")
@@ -85,10 +86,26 @@ def main(argv=None) -> None:
         for m, n in ((3, 5), (5, 7), (0, 12)):
             for refine in (False, True):
                 r = random_figures(m, n, args.count, refine, seed)
+                pool = pooled.setdefault((m, n, refine), {"rels": [], "times": [], "sizes": [], "in_order": 0,
+                                                          "failures": 0, "count": 0})
+                for k in ("rels", "times", "sizes"):
+                    pool[k] += r[k]
+                for k in ("in_order", "failures", "count"):
+                    pool[k] += r[k]
                 print(f"({m}, {n}){'':3} {'refine' if refine else 'before':7} {r['failures']:>4} {r['path']:11.2e} "
                       f"{r['angle']:12.2e} {r['rel']:9.2e} {r['max_rel']:10.2e} {r['size']:9.2f} "
                       f"{r['max_size']:8.2f} {r['in_order']:>5}/{r['count']:<2} {r['defect_free']:>6}/{r['count']:<2} "
                       f"{r['time']:9.3f} {r['mean_time']:7.3f}")
+
+    if len(args.seed) > 1:
+        print()
+        print(f"Pooled over seeds {' '.join(map(str, args.seed))}: median and max path error / diagonal, "
+              "median and max size / diagonal, in order, CPU seconds a problem (median, mean)")
+        for (m, n, refine), r in pooled.items():
+            print(f"({m}, {n}){'':3} {'refine' if refine else 'before':7} {np.median(r['rels']):9.2e} "
+                  f"{np.max(r['rels']):10.2e} {np.median(r['sizes']):9.2f} {np.max(r['sizes']):8.2f} "
+                  f"{r['in_order']:>5}/{r['count'] - r['failures']:<3} {np.median(r['times']):7.3f} "
+                  f"{np.mean(r['times']):7.3f}")
 
 
 if __name__ == "__main__":
