@@ -426,6 +426,21 @@ def _evaluation_rows(N: int, pose: tuple, sense: int):
     return out
 
 
+def _closure_terms(A0, la, B0, lb, c, e, sign):
+    """The closure of an RR-RR four-bar at input phasors e = e^{jθ} (arrays broadcast; see
+    :meth:`_Residuals.jacobian`): A = A0 + l_a e, w = A - B0, E + ... = 2 conj(w) c,
+    G = l_b² - |w|² - |c|², R = √(E² + F²), G / R and the coupler angle ζ on assembly ``sign``."""
+    A = A0 + la * e
+    w = A - B0
+    K = np.conj(w) * c
+    E, F = 2 * K.real, -2 * K.imag
+    G = lb * lb - (w.real ** 2 + w.imag ** 2) - (c.real ** 2 + c.imag ** 2)
+    R = np.hypot(E, F)
+    ratio = G / np.where(R > 0, R, 1e-300)
+    zeta = np.arctan2(F, E) + sign * np.arccos(np.minimum(np.maximum(ratio, -1.0), 1.0))  # clipped
+    return A, w, E, F, G, R, ratio, zeta
+
+
 class _Residuals:
     """The residuals of :func:`refine_linkage` and their analytic Jacobian, functions of the full vector f.
 
@@ -456,17 +471,9 @@ class _Residuals:
     def _closure(self, f, theta):
         """e^{jθ}, A, w, c, E, F, G, R = √(E² + F²), G / R and ζ at the angles θ (see :meth:`jacobian`)."""
         A0, am, B0, bm = complex(f[0], f[1]), complex(f[3], f[4]), complex(f[5], f[6]), complex(f[7], f[8])
-        la, lb = f[2], f[9]
         e = np.exp(1j * theta)
-        A = A0 + la * e
         c = bm - am
-        w = A - B0
-        K = np.conj(w) * c
-        E, F = 2 * K.real, -2 * K.imag
-        G = lb * lb - (w.real ** 2 + w.imag ** 2) - (c.real ** 2 + c.imag ** 2)
-        R = np.hypot(E, F)
-        ratio = G / np.where(R > 0, R, 1e-300)
-        zeta = np.arctan2(F, E) + self.sign * np.arccos(np.minimum(np.maximum(ratio, -1.0), 1.0))  # clipped
+        A, w, E, F, G, R, ratio, zeta = _closure_terms(A0, f[2], B0, f[9], c, e, self.sign)
         return e, A, w, c, E, F, G, R, ratio, zeta
 
     def _closure_at(self, f):
@@ -655,17 +662,9 @@ class _Stack:
         f = self.c0[rows] + (self.M[rows] @ x[:, :, None])[:, :, 0]
         A0, am = (f[:, 0] + 1j * f[:, 1])[:, None], (f[:, 3] + 1j * f[:, 4])[:, None]
         B0, bm = (f[:, 5] + 1j * f[:, 6])[:, None], (f[:, 7] + 1j * f[:, 8])[:, None]
-        la, lb = f[:, 2:3], f[:, 9:10]
         e = np.exp(1j * (f[:, 10:] @ self.theta.T))  # (K, T)
-        A = A0 + la * e
         c = bm - am
-        w = A - B0
-        K = np.conj(w) * c
-        E, F = 2 * K.real, -2 * K.imag
-        G = lb * lb - (w.real ** 2 + w.imag ** 2) - (c.real ** 2 + c.imag ** 2)
-        R = np.hypot(E, F)
-        ratio = G / np.where(R > 0, R, 1e-300)
-        zeta = np.arctan2(F, E) + self.sign[rows, None] * np.arccos(np.clip(ratio, -1.0, 1.0))
+        A, w, E, F, G, R, ratio, zeta = _closure_terms(A0, f[:, 2:3], B0, f[:, 9:10], c, e, self.sign[rows, None])
         return f, e, A, w, c, E, F, G, R, ratio, zeta
 
     def residuals(self, rows, x) -> np.ndarray:
