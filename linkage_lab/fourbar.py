@@ -83,8 +83,9 @@ class Circuit:
         """Loop parameter of the coupler point nearest to each of the points ``z``.
 
         Dense sampling finds the nearest sample; Newton's method on |P(s) - z|²
-        with finite differences then converges onto the curve. The work is done
-        by :class:`CircuitBatch`, which runs many circuits at once.
+        with finite differences then converges onto the curve, from it and from
+        the best sample of any other pass of the curve that could come nearer. The
+        work is done by :class:`CircuitBatch`, which runs many circuits at once.
         """
         return CircuitBatch([self]).nearest(z, count, newton_steps)[0]
 
@@ -781,7 +782,8 @@ class CircuitBatch:
         """Newton's method on |P(s) - z|² from the samples si (circuits, points), within a sample each way.
 
         Returns the loop parameters and the distances at the last iterate but one
-        (an upper bound of the distance, within rounding, that costs no evaluation).
+        (the found distance to within the last, converged step; it costs no evaluation
+        and serves as the threshold of :func:`_other_passes`).
         """
         h = 0.05 / count
         lo, hi = si - 1.0 / count, si + 1.0 / count
