@@ -179,8 +179,8 @@ def test_random_refined_pure_path_synthesis():
 
 
 def residual_model(seed, m=3, N=9, disturb=0.05):
-    """A _Residuals of random exact positions and a disturbed full vector f near its mechanism."""
-    from linkage_lab.refine import _Residuals
+    """A Residuals of random exact positions and a disturbed full vector f near its mechanism."""
+    from linkage_lab.refine import Residuals
 
     rng = np.random.default_rng(seed)
     fb = random_grashof_fourbar(rng)
@@ -192,7 +192,7 @@ def residual_model(seed, m=3, N=9, disturb=0.05):
     f = np.concatenate([[i.fixed_pivot.real, i.fixed_pivot.imag, i.length, i.moving_pivot.real, i.moving_pivot.imag,
                          o.fixed_pivot.real, o.fixed_pivot.imag, o.moving_pivot.real, o.moving_pivot.imag, o.length],
                         phi])
-    return _Residuals(p, 1.7, 1, 1), f + rng.normal(0, disturb, len(f)), rng
+    return Residuals(p, 1.7, 1, 1), f + rng.normal(0, disturb, len(f)), rng
 
 
 def central_differences(res, f, h=1e-6):
@@ -267,7 +267,7 @@ def cyclically_monotone(s):
 
 
 def test_pure_path_ranking_puts_outsized_linkages_after_sane_ones():
-    from linkage_lab.refine import SANE_SIZE, _ranked, ranking
+    from linkage_lab.refine import SANE_SIZE, ranked, ranking
 
     fb, p = list(random_problems(0, 12, 4, np.random.default_rng(99)))[3]
     result = synthesize(p)
@@ -280,9 +280,9 @@ def test_pure_path_ranking_puts_outsized_linkages_after_sane_ones():
     big_fb = FourBar(replace(i, fixed_pivot=i.fixed_pivot + 100 * d), best.fourbar.output)
     assert extent(big_fb) > SANE_SIZE * d
     big = replace(best, fourbar=big_fb, score=0.0)
-    ranked = _ranked([big, *result.linkages], p, result.frame, [])
-    assert ranked[0] is not big and ranked.index(big) >= len(sane)
-    assert all(extent(l.fourbar) <= SANE_SIZE * d and l.defects.in_order for l in ranked[:len(sane)])
+    order = ranked([big, *result.linkages], p, result.frame, [])
+    assert order[0] is not big and order.index(big) >= len(sane)
+    assert all(extent(l.fourbar) <= SANE_SIZE * d and l.defects.in_order for l in order[:len(sane)])
     # with poses the ranking is synthesize's own (defect-free first, then by score)
     _, q = list(random_problems(3, 5, 1, np.random.default_rng(5)))[0]
     plain = synthesize(q)
@@ -333,24 +333,24 @@ def test_refinement_is_reproducible():
 
 def stacked_fits(examples_dir, count=8):
     """Fits of Example 1's best candidates (several senses and assembly signs), for the stacked refinement."""
-    from linkage_lab.refine import _Fit
+    from linkage_lab.refine import Fit
 
     p = load_problem(examples_dir / "example1.json")
     result = synthesize(p)
-    fits = [f for f in (_Fit.of(p, l, result.frame.scale) for l in result.linkages[:count]) if f is not None]
+    fits = [f for f in (Fit.of(p, l, result.frame.scale) for l in result.linkages[:count]) if f is not None]
     assert len(fits) >= 4
     return p, fits
 
 
 def test_stacked_residuals_and_jacobians_are_each_fits_own(examples_dir):
-    """_Stack evaluates K fits at once: the same rows as each fit's _Residuals, penalties included."""
-    from linkage_lab.refine import _Stack
+    """Stack evaluates K fits at once: the same rows as each fit's Residuals, penalties included."""
+    from linkage_lab.refine import Stack
 
     _, fits = stacked_fits(examples_dir)
     rng = np.random.default_rng(0)
     for f in fits:
         f.res.weights = rng.uniform(0.5, 2.0, f.res.N)
-    stack = _Stack(fits)
+    stack = Stack(fits)
     rows = np.arange(len(fits))
     for disturb in (0.05, 0.5):  # the larger one stretches links past assembly and steps out of order
         X = np.array([f.x + rng.normal(0, disturb, len(f.x)) for f in fits])
@@ -367,11 +367,11 @@ def test_stacked_residuals_and_jacobians_are_each_fits_own(examples_dir):
 
 
 def test_stacked_levenberg_marquardt_ends_where_each_fit_alone_does(examples_dir):
-    """_lm_stack is levenberg_marquardt for every fit at once: converged fits reach the same minimum."""
-    from linkage_lab.refine import _lm_stack, _Stack, levenberg_marquardt
+    """lm_stack is levenberg_marquardt for every fit at once: converged fits reach the same minimum."""
+    from linkage_lab.refine import Stack, levenberg_marquardt, lm_stack
 
     _, fits = stacked_fits(examples_dir)
-    x, r, conv, failed = _lm_stack(_Stack(fits), np.array([f.x for f in fits]), 60)
+    x, r, conv, failed = lm_stack(Stack(fits), np.array([f.x for f in fits]), 60)
     assert not failed.any() and conv.sum() >= 2
     for k, f in enumerate(fits):
         xs, rs, cs = levenberg_marquardt(f._residuals, f._jacobian, f.x, 60)

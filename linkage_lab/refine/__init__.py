@@ -33,7 +33,7 @@ steps close the gap:
    :mod:`linkage_lab.fourbar`), so dζ follows by implicit differentiation.
    Where the positions carry poses, every start first gets a few evaluations
    and only the most promising (by cost, duplicates dropped) are carried on
-   to convergence (:func:`driver.refine_result`); in pure path synthesis the least
+   to convergence (:func:`pose.refine_result`); in pure path synthesis the least
    squares crawl along flat valleys and every start is carried on. The least
    squares are this module's own :func:`levenberg_marquardt`, reproducible
    bit for bit (scipy's MINPACK was not, see there). With poses the starts
@@ -53,8 +53,8 @@ steps close the gap:
    best linkage beat every refinement already and is not polished). With
    poses, where no linkage meets the positions exactly by then, the problem
    is solved again over part of a turn and every start refined
-   (:func:`driver.partial_turns`), and the best linkage's least squares run
-   on to convergence (:func:`driver.finish`): on exact positions over
+   (:func:`pose.partial_turns`), and the best linkage's least squares run
+   on to convergence (:func:`pose.finish`): on exact positions over
    0.5-0.95 of a turn this raised the share refined to exact from 11 and 25
    of 40 ((3, 5), (5, 7)) to 36 and 38 (``tests/test_refine_exact.py``), and
    on noisy (5, 7) problems lowered the median score by a fifth, at about
@@ -67,7 +67,7 @@ steps close the gap:
    only a poor one, or none at all), every candidate and every orientation
    set's MSP start is refined (score above ``budget.PATH.poor``) and the problem is
    solved again (score above ``budget.PATH.other_poor``) at other parameters t_i
-   (:func:`other_parameters`: uniform steps and chord length over part of a
+   (:func:`path.other_parameters`: uniform steps and chord length over part of a
    turn, instead of Eq. 19's chord length over the closed curve). Its budget
    (:data:`budget.PATH`) keeps a (0, 12) problem under 0.2 s.
 
@@ -78,25 +78,24 @@ it ranks better.
 
 Modules: :mod:`.budget` (weights, thresholds, budgets), :mod:`.model` (unknowns,
 residuals, Jacobians), :mod:`.lm` (Levenberg-Marquardt), :mod:`.fit` (one
-refinement, its starts), :mod:`.ranking`, :mod:`.reparametrize`, :mod:`.driver`
-(the stages). The synthesis is passed in as a callable (``solve``): this
+refinement, its starts), :mod:`.ranking`, :mod:`.reparametrize`, the two
+strategies :mod:`.pose` (positions with poses) and :mod:`.path` (pure path
+synthesis), each its stages and budget, and :mod:`.driver` (dispatches once
+to the strategy, then polishes). The synthesis is passed in as a callable (``solve``): this
 package does not import :mod:`linkage_lab.synthesis`.
 """
 
 
-from . import budget
+from . import budget, path, pose
 from .budget import EXACT, MAX_NFEV, SANE_SIZE, SIZE_LIMIT, TWO_PI
-from .driver import other_parameters, polish, refine_problem, refine_result
+from .driver import polish, refine_problem, said_against
 from .fit import Fit, Start, fit_results, msp_starts, refine_linkage, run_stacked
 from .lm import levenberg_marquardt, lm_stack
 from .model import Model, Residuals, Stack
-from .ranking import diagonal, extent, ranked, ranking, sane
+from .ranking import Kept, diagonal, extent, ranked, ranking, sane
 from .reparametrize import crank_parameters, reparametrize
 
-__all__ = ["refine_problem", "refine_result", "refine_linkage", "reparametrize", "crank_parameters", "msp_starts",
-           "other_parameters", "polish", "levenberg_marquardt", "lm_stack", "ranking", "ranked", "diagonal",
-           "extent", "sane", "Fit", "Start", "Model", "Residuals", "Stack", "fit_results", "run_stacked", "budget",
-           "EXACT", "MAX_NFEV", "SANE_SIZE", "SIZE_LIMIT", "TWO_PI"]
-
-# the names of the single-module layout, as the tests of refine.py used them
-_Residuals, _Stack, _Fit, _lm_stack, _ranked = Residuals, Stack, Fit, lm_stack, ranked
+__all__ = ["refine_problem", "polish", "said_against", "pose", "path", "refine_linkage", "reparametrize",
+           "crank_parameters", "msp_starts", "levenberg_marquardt", "lm_stack", "ranking", "ranked", "diagonal",
+           "extent", "sane", "Kept", "Fit", "Start", "Model", "Residuals", "Stack", "fit_results", "run_stacked",
+           "budget", "EXACT", "MAX_NFEV", "SANE_SIZE", "SIZE_LIMIT", "TWO_PI"]

@@ -111,7 +111,7 @@ class PoseBudget:
     spans : tuple of float
         Where the positions are not met exactly yet: the fractions of a turn
         over which the problem is solved again at open chord-length and at
-        uniform parameters (:func:`~linkage_lab.refine.driver.partial_turns`). Half a turn to
+        uniform parameters (:func:`~linkage_lab.refine.pose.partial_turns`). Half a turn to
         nearly a whole one, in tenths: the crank of a task met over part of a
         turn travels that far, and a tenth of a turn is about the error of
         chord length that the least squares recover from.

@@ -23,8 +23,39 @@ from ..results import score
 from . import budget
 from .lm import levenberg_marquardt, lm_stack
 from .model import Model, Residuals, Stack, unit_q
+from .ranking import diagonal, extent
 
-__all__ = ["Fit", "Start", "refine_linkage", "msp_starts", "run_stacked", "fit_results"]
+__all__ = ["Fit", "Start", "refine_linkage", "msp_starts", "run_stacked", "fit_results", "refine_starts",
+           "fits_of"]
+
+
+def refine_starts(problem: Problem, result, candidates: int, msp: bool, all_sets: bool, scored: bool,
+                  msp_count: int | None = None) -> list:
+    """The starts of a refinement, ``(k, linkage)``: the best ``candidates`` RR-RR linkages (``k`` their index),
+    then (``msp``) the MSP starts (``k`` None, :func:`msp_starts`), at most ``msp_count`` of them.
+
+    The MSP starts are every orientation set's where ``all_sets`` or MIC are given, the best linkage's set's
+    otherwise; an MSP input link far larger than the positions and the best linkage fits them by a
+    near-straight coupler curve of an outsized linkage (more than ``SIZE_LIMIT`` times): no start for a sane one.
+    """
+    starts = [(k, l) for k, l in enumerate(result.linkages) if l.fourbar.output.type == "RR"][:candidates]
+    if result.linkages and problem.n and msp:
+        every = all_sets or problem.mixed_constraints.count
+        sets = range(len(result.orientation_sets)) if every else [result.best_set]
+        limit = budget.SIZE_LIMIT * max(diagonal(problem.z), extent(result.best.fourbar))
+        msps = [(None, s) for s in msp_starts(problem, result, sets, scored=scored) if extent(s.fourbar) <= limit]
+        starts += msps if msp_count is None else msps[:msp_count]
+    return starts
+
+
+def fits_of(problem: Problem, starts, size: float) -> list:
+    """``(k, linkage, Fit)`` of each start that can be refined (an RR output)."""
+    fits = []
+    for k, link in starts:
+        fit = Fit.of(problem, link, size)
+        if fit is not None:
+            fits.append((k, link, fit))
+    return fits
 
 
 def run_stacked(fits, nfev: int) -> None:

@@ -16,10 +16,13 @@ from ..fourbar import FourBar
 from ..input_link import carried_mic
 from ..problem import Problem
 from ..quality import assess_fourbar, task_extent
+from dataclasses import replace
+
 from ..results import Linkage, rank_key, rank_linkages, score
 from .budget import EXACT, SANE_SIZE, SIZE_LIMIT
 
-__all__ = ["diagonal", "extent", "ranking", "sane"]
+__all__ = ["diagonal", "extent", "ranking", "sane", "ranked", "resorted", "as_linkage", "good", "settled",
+           "add_dyads", "Kept"]
 
 
 def diagonal(z) -> float:
@@ -121,3 +124,57 @@ def add_dyads(result, linkage) -> None:
     result.dyad_sets += [linkage.orientation_set, linkage.orientation_set]
 
 
+class Kept:
+    """A result's linkages while refinements arrive: a refined linkage is kept only where it ranks better.
+
+    It replaces its start where it ranks better by :func:`ranking` (one from an
+    MSP start, ``k`` None, joins the list where it ranks better than all), and
+    never where it fits worse than its start, unless ``sane_exception`` (pure
+    path synthesis) and the refinement made an insane start sane. :meth:`close`
+    ranks the list as the result asked and records the fits.
+    """
+
+    def __init__(self, problem: Problem, result, sane_exception: bool = False):
+        self.problem, self.result, self.sane_exception = problem, result, sane_exception
+        self.key = ranking(problem)
+        self.size = result.frame.scale if result.frame is not None else 1.0
+        self.out = list(result.linkages)
+        # refined linkages at a least-squares minimum (kept as objects, not by id: the id of a linkage dropped
+        # meanwhile may be reused by a new one), and each refined linkage with its fit (the polish continues it)
+        self.converged, self.fits = list(result.refinement.converged), list(result.refinement.fits)
+
+    def settled(self) -> bool:
+        """The best linkage so far is met exactly, without defects: nothing left to gain."""
+        top = min(self.out, key=self.key) if self.out else None
+        return top is not None and settled(top, self.problem)
+
+    def take(self, k, link, fit, refined, defects=None) -> None:
+        """Keep a refined linkage (``refined``: :meth:`Fit.result`) where it ranks better than its start."""
+        if refined is None:
+            return
+        key = self.key
+        new = as_linkage(self.result, link, *refined, defects=defects)
+        e = link.errors
+        start_score = score(e, self.size) if e is not None else np.inf
+        if new is None or (new.score > start_score
+                           and not (self.sane_exception and k is not None and key(new)[0] < key(link)[0])):
+            return  # a refinement that fits worse than its start failed (unless it made a path linkage sane)
+        if k is not None and key(new) < key(link):
+            self.out[k] = new
+        elif k is None and (not self.out or key(new) < min(key(l) for l in self.out)):
+            self.out.append(new)
+        else:
+            return
+        add_dyads(self.result, new)
+        self.fits.append((new, fit))
+        if fit.converged:
+            self.converged.append(new)
+
+    def close(self, starts: int):
+        """The result, its linkages ranked, the fits recorded, a note of the ``starts`` refined."""
+        result = self.result
+        result.linkages = ranked(self.out, self.problem, result.frame, result.notes, result.rank_by)
+        result.refinement = replace(result.refinement, converged=tuple(self.converged), fits=tuple(self.fits))
+        result.notes.append(f"refined {starts} start(s) by nonlinear least squares "
+                            "(input order, one circuit, MIC and MOC kept)")
+        return result

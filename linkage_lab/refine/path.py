@@ -1,0 +1,149 @@
+"""The path strategy: the refinement of pure path synthesis (no pose, m = 0).
+
+With no pose to hold the coupler, the least squares crawl along flat valleys
+and a few evaluations say little of where a start ends: every start is run to
+convergence in turn (the reference iteration,
+:func:`~linkage_lab.refine.lm.levenberg_marquardt`), within the budget
+:data:`budget.PATH`, and the ranking puts *sane* linkages first
+(:func:`~linkage_lab.refine.ranking.ranking`). :func:`refine` runs the stages:
+re-parametrize and refine (:func:`refine_result`), alternate solves at the
+refined crank angles with refinements (:func:`alternate`), a fallback over
+every candidate and orientation set where no good linkage (or only a poor
+one) was found, and solves at other parameters t_i (:func:`other_parameters`).
+:func:`refit` is the polish of one linkage towards the paper's mean distance.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..parameters import open_chord_parameters, uniform_parameters
+from ..problem import Problem
+from . import budget
+from .budget import EXACT, MAX_NFEV
+from .fit import fits_of, refine_linkage, refine_starts
+from .ranking import Kept, good, ranking, resorted
+from .reparametrize import crank_parameters, reparametrize
+
+__all__ = ["refine", "refine_result", "alternate", "other_parameters", "refit"]
+
+
+def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool = False,
+                  finalists: int | None = None, msp: bool = True):
+    """Refine the best ``candidates`` linkages of a result, and the MSP starts, each in turn; keep what ranks better.
+
+    No screening: each start is run to convergence (``MAX_NFEV``) in the order
+    of the starts, at most ``finalists`` (duplicates dropped), until a good
+    linkage meets the points exactly. The MSP starts are the best linkage's
+    orientation set's (``budget.PATH.msp_starts`` of them), or every set's
+    where ``all_sets`` or MIC are given. A refined linkage replaces its start
+    where it ranks better, or where it fits worse but made an insane start sane
+    (:class:`~linkage_lab.refine.ranking.Kept`).
+    """
+    if finalists is None:
+        finalists = budget.PATH.finalists
+    size = result.frame.scale if result.frame is not None else 1.0
+    starts = refine_starts(problem, result, candidates, msp, all_sets, scored=True,
+                           msp_count=None if all_sets else budget.PATH.msp_starts)
+    kept = Kept(problem, result, sane_exception=True)
+    done: list[np.ndarray] = []
+    for k, link, fit in fits_of(problem, starts, size):
+        if kept.settled() or len(done) >= finalists or fit.failed:
+            break
+        f = fit.model.full(fit.x)[:10]
+        if any(np.abs(f - g).max() < 1e-6 * size for g in done):
+            continue  # the same four-bar as one carried on already
+        fit.run(MAX_NFEV)
+        done.append(fit.model.full(fit.x)[:10])
+        kept.take(k, link, fit, fit.result())
+    return kept.close(len(starts))
+
+
+def refine(problem: Problem, solve, result, candidates: int | None = None, rounds: int | None = None,
+           exact: float = EXACT, reparametrize_rounds: int | None = None):
+    """The path strategy's stages (see the module text); ``None`` settings are ``budget.PATH``'s."""
+    if candidates is None:
+        candidates = budget.PATH.candidates
+    if rounds is None:
+        rounds = budget.PATH.rounds
+    if reparametrize_rounds is None:
+        reparametrize_rounds = budget.PATH.reparametrize_rounds
+    first = refine_result(problem, reparametrize(problem, result, solve, reparametrize_rounds), candidates)
+    best = alternate(problem, solve, first, rounds, exact)
+    if best.linkages and (not good(best.best, problem) or best.best.score > budget.PATH.poor):
+        # no good linkage yet, or a poor one: start from every candidate and every orientation set's input link
+        best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True)
+    if not (best.linkages and good(best.best, problem) and best.best.score <= budget.PATH.other_poor):
+        best = other_parameters(problem, solve, best)
+    return best
+
+
+def alternate(problem: Problem, solve, best, rounds: int, exact: float = EXACT):
+    """Solve again at the best linkage's crank angles and refine, at most ``rounds`` times while it improves.
+
+    A best linkage at a least-squares minimum ends it: solved again at its
+    crank angles, it is refined back to itself. Each round refines
+    ``budget.PATH.alt_candidates`` candidates (MSP starts only if
+    ``budget.PATH.alt_msp``).
+    """
+    key = ranking(problem)
+    for _ in range(rounds if problem.n else 0):
+        if not best.linkages or best.best.score < exact:
+            break
+        if any(l is best.best for l in best.refinement.converged):
+            break
+        start = crank_parameters(best.best)
+        if start is None:
+            break
+        sense, t = start
+        try:
+            new = resorted(solve(problem, (sense,), {sense: t}))
+        except Exception:  # no solve at these parameters: keep what we have
+            break
+        if not new.linkages:
+            break
+        new = refine_result(problem, new, budget.PATH.alt_candidates, msp=budget.PATH.alt_msp)
+        if key(new.best) >= key(best.best):
+            break
+        new.notes.append("solved again at the crank angles of the refined linkage, and refined")
+        best = new
+    return best
+
+
+def other_parameters(problem: Problem, solve, result):
+    """No good linkage (or a poor one, or none): solve at other parameters, refine the best.
+
+    Chord length (Eq. 19's t_i here) can be far from the crank's own
+    parameters; uniform steps and chord length scaled so that the points span
+    each fraction of a turn in ``budget.PATH.spans`` give other task curves (both
+    senses), and the ``budget.PATH.other_solves`` solves whose best linkage ranks best by
+    :func:`ranking` are refined. The best result is kept.
+    """
+    key = ranking(problem)
+    z = problem.z
+    solves = []
+    for span in budget.PATH.spans:
+        for t in (uniform_parameters(len(z), span), open_chord_parameters(z, span)):
+            try:
+                new = resorted(solve(problem, ("ccw", "cw"), {"ccw": t, "cw": t}))
+            except Exception:  # no solve at these parameters
+                continue
+            if new.linkages:
+                solves.append(new)
+    solves.sort(key=lambda r: key(r.best))
+    best = result
+    for new in solves[:budget.PATH.other_solves]:
+        new = refine_result(problem, new, budget.PATH.alt_candidates, msp=False)
+        if not best.linkages or key(new.best) < key(best.best):
+            new.notes.append("solved again at other parameters t_i (uniform, chord length over part of a turn), "
+                             "and refined")
+            best = new
+        if good(best.best, problem):
+            break
+    return best
+
+
+def refit(problem: Problem, result, link, size: float):
+    """The polish of one linkage (:func:`linkage_lab.refine.driver.polish`): refined again from it,
+    with ``budget.PATH.irls_rounds`` reweighted rounds. Returns :meth:`Fit.result`, or None."""
+    return refine_linkage(problem, link, size, irls_rounds=budget.PATH.irls_rounds)

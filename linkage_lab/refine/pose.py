@@ -1,0 +1,270 @@
+"""The pose strategy: the refinement of problems whose positions carry poses (m > 0).
+
+Poses fix the moving frame, so a few evaluations of least squares tell which
+start ends best: every start is screened together (:func:`lm_stack`), the most
+promising carried on together, within the budget :data:`budget.POSE`.
+:func:`refine` runs the stages: re-parametrize and refine
+(:func:`refine_result`), alternate solves at the refined crank angles with
+refinements (:func:`alternate`), a fallback over every candidate where no
+defect-free linkage was found, and where the positions are not met exactly
+yet, solves over part of a turn (:func:`partial_turns`) and the best
+linkage's least squares run on to convergence (:func:`finish`).
+:func:`refit` is the polish of one linkage towards the paper's mean distance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from ..parameters import open_chord_parameters, uniform_parameters
+from ..problem import Problem
+from . import budget
+from .budget import EXACT, MAX_NFEV
+from .fit import Fit, fit_results, fits_of, refine_starts, run_stacked
+from .model import Stack
+from .ranking import Kept, add_dyads, as_linkage, good, ranked, ranking, resorted, settled
+from .reparametrize import crank_parameters, reparametrize
+
+__all__ = ["refine", "refine_result", "alternate", "partial_turns", "finish", "refit"]
+
+
+def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool = False,
+                  finalists: int | None = None, msp: bool = True, bar: float = np.inf, nfev: int | None = None):
+    """Refine the best ``candidates`` linkages of a result, and the MSP starts; keep what ranks better.
+
+    Every start is screened with ``budget.POSE.screen_nfev`` evaluations, all
+    of them in one stacked computation (:func:`run_stacked`); the most
+    promising ``finalists`` (by cost, duplicates dropped; none whose cost is
+    not below ``bar`` or more than ``budget.POSE.race`` times the best's) are
+    carried on together to ``nfev`` evaluations in all, screening included (by
+    default ``MAX_NFEV`` over every set, ``budget.POSE.nfev`` otherwise), and
+    their circuits, errors and defects computed in one stacked computation
+    (:func:`fit_results`).
+
+    A refined linkage replaces its start where it ranks better; one refined from
+    an MSP start (:func:`~linkage_lab.refine.fit.msp_starts`, all orientation
+    sets when MIC are given or ``all_sets``, the best linkage's otherwise) joins
+    the list where it ranks better than the best (:class:`~linkage_lab.refine.ranking.Kept`).
+    """
+    if finalists is None:
+        finalists = budget.POSE.finalists
+    screen = budget.POSE.screen_nfev
+    size = result.frame.scale if result.frame is not None else 1.0
+    starts = refine_starts(problem, result, candidates, msp, all_sets, scored=False)
+    fits = fits_of(problem, starts, size)
+    if not all_sets and not problem.mixed_constraints.count:
+        # the MSP starts (no MIC to meet) that start nearest to the positions, by their residuals at the start
+        msp_fits = [e for e in fits if e[0] is None]
+        if len(msp_fits) > budget.POSE.msp_starts:
+            stack = Stack([fit for _, _, fit in msp_fits])
+            r = stack.residuals(np.arange(len(msp_fits)), np.array([fit.x for _, _, fit in msp_fits]))
+            cost = np.where(np.isfinite(r).all(axis=1), (r * r).sum(axis=1), np.inf)
+            keep = {id(msp_fits[j][2]) for j in np.argsort(cost, kind="stable")[:budget.POSE.msp_starts]}
+            fits = [e for e in fits if e[0] is not None or id(e[2]) in keep]
+    run_stacked([fit for _, _, fit in fits], screen)
+    fits.sort(key=lambda e: e[2].cost)
+    kept = Kept(problem, result)
+    done: list[np.ndarray] = []
+    chosen = []
+    for k, link, fit in fits:
+        if len(done) >= finalists or fit.failed or fit.cost > budget.POSE.race * fits[0][2].cost or fit.cost >= bar:
+            break
+        f = fit.model.full(fit.x)[:10]
+        if any(np.abs(f - g).max() < 1e-6 * size for g in done):
+            continue  # the same four-bar as one carried on already
+        done.append(f)
+        chosen.append((k, link, fit))
+    if chosen and not kept.settled():
+        # the fallback over every candidate and set (no defect-free linkage yet) gets the whole MAX_NFEV
+        if nfev is None:
+            nfev = MAX_NFEV if all_sets else budget.POSE.nfev
+        run_stacked([fit for _, _, fit in chosen], nfev - screen)
+        cost = min([fit.cost for _, _, fit in chosen if not fit.failed] + [result.refinement.cost])
+        result.refinement = replace(result.refinement, cost=cost)
+        for (k, link, fit), (refined, defects) in zip(chosen, fit_results([fit for _, _, fit in chosen], size)):
+            if kept.settled():
+                break
+            kept.take(k, link, fit, refined, defects)
+    return kept.close(len(starts))
+
+
+def refine(problem: Problem, solve, result, candidates: int | None = None, rounds: int | None = None,
+           exact: float = EXACT, reparametrize_rounds: int | None = None):
+    """The pose strategy's stages (see the module text); ``None`` settings are ``budget.POSE``'s."""
+    if candidates is None:
+        candidates = budget.POSE.candidates
+    if rounds is None:
+        rounds = budget.POSE.rounds
+    if reparametrize_rounds is None:
+        reparametrize_rounds = budget.POSE.reparametrize_rounds
+    first = refine_result(problem, reparametrize(problem, result, solve, reparametrize_rounds), candidates)
+    best = alternate(problem, solve, first, rounds, candidates, exact)
+    if best.linkages and not good(best.best, problem):
+        # no defect-free linkage yet: start from every candidate and every orientation set's input link
+        best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True,
+                             finalists=budget.POSE.fallback_finalists)
+        if best.linkages and best.best.refined and not good(best.best, problem):
+            # a refined, defective linkage: the solve at its crank angles may have better
+            best = alternate(problem, solve, best, 1, candidates, exact)
+    if best.linkages and not settled(best.best, problem, exact):
+        best = finish(problem, partial_turns(problem, solve, best, exact))
+    return best
+
+
+def alternate(problem: Problem, solve, best, rounds: int, candidates: int, exact: float = EXACT):
+    """Solve again at the best linkage's crank angles and refine, at most ``rounds`` times while it improves.
+
+    A best linkage at a least-squares minimum that is defect-free ends it (solved
+    again at its crank angles, it is refined back to itself; a defective one goes
+    on: the solve may have defect-free candidates), and so does an algebraic best
+    linkage (no refinement beat it, and it came from the re-parametrized solve:
+    solving again at its crank angles gained 2 small steps in 10 on seeded
+    (3, 5), (5, 7) and noisy (5, 7) problems). Where
+    :func:`~linkage_lab.refine.reparametrize.reparametrize` solved at these
+    t_i already and declined the solve, that solve's starts race the refined
+    finalists (their cost after screening is the bar): on seeded (2, 4)
+    problems with a fixed pivot and noisy (5, 7) ones, the declined solve
+    gained only where one of its starts was below it.
+    """
+    key = ranking(problem)
+    for _ in range(rounds if problem.n else 0):
+        if not best.linkages or best.best.score < exact:
+            break
+        if any(l is best.best for l in best.refinement.converged) and good(best.best, problem):
+            break
+        start = crank_parameters(best.best)
+        if start is None:
+            break
+        sense, t = start
+        bar = np.inf
+        declined = best.refinement.declined
+        if declined is not None and declined[0] == sense and np.array_equal(declined[1], t):
+            new, bar = declined[2], best.refinement.cost
+            best.refinement = replace(best.refinement, declined=None)
+        elif not best.best.refined:
+            break
+        else:
+            try:
+                new = resorted(solve(problem, (sense,), {sense: t}))
+            except Exception:  # no solve at these parameters: keep what we have
+                break
+        if not new.linkages:
+            break
+        new = refine_result(problem, new, candidates, bar=bar)
+        if key(new.best) >= key(best.best):
+            break
+        new.notes.append("solved again at the crank angles of the refined linkage, and refined")
+        best = new
+    return best
+
+
+def partial_turns(problem: Problem, solve, result, exact: float = EXACT):
+    """Where no linkage meets the positions exactly yet: solve over part of a turn, refine every start.
+
+    Eq. 19's chord length spreads the positions over the whole closed task
+    curve, as if the crank made a full turn from the first position back to
+    it; a linkage that meets them over part of a turn has parameters t_i in
+    [0, span]. The re-parametrization reads those off the best linkage, but
+    a best linkage far from the answer stays in its own basin. Solving at
+    parameters over each fraction of a turn in ``budget.POSE.spans`` (both
+    senses; open chord length and uniform steps; spans nearest to the best
+    linkage's own crank travel first) gives other task curves and other
+    candidates; every candidate and every orientation set's MSP start is
+    refined (``budget.POSE.span_finalists`` finalists of
+    ``budget.POSE.span_nfev`` evaluations), until a defect-free linkage meets
+    the positions to ``exact``. The best result by :func:`ranking` is kept.
+
+    Examples
+    --------
+    Exact positions of a random crank-rocker over 0.9 of a turn, whose
+    re-parametrized and refined solve stays at a score of 8e-4 (a local minimum):
+
+    >>> from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+    >>> from linkage_lab.synthesis import synthesize
+    >>> rng = np.random.default_rng(5)
+    >>> p = sample_problem(random_grashof_fourbar(rng), 3, 5, rng, span=0.9)
+    >>> best = synthesize(p, refine=True).best   # refine calls partial_turns here
+    >>> bool(best.score < 1e-12 and best.defects.defect_free)
+    True
+    """
+    key = ranking(problem)
+    best = result
+    spans = list(budget.POSE.spans)
+    start = crank_parameters(result.best) if result.linkages else None
+    if start is not None:  # nearest first to the travel of the best linkage's crank
+        spans.sort(key=lambda s: abs(s - start[1][-1]))
+    tries = [(span, rule, t) for span in spans for rule, t in
+             (("chord length", open_chord_parameters(problem.z, span)),
+              ("uniform steps", uniform_parameters(len(problem.z), span)))]
+    for span, rule, t in tries:
+        try:
+            new = resorted(solve(problem, ("ccw", "cw"), {"ccw": t, "cw": t}))
+        except Exception:  # no solve at these parameters
+            continue
+        if not new.linkages:
+            continue
+        new = refine_result(problem, new, candidates=len(new.linkages), all_sets=True,
+                            finalists=budget.POSE.span_finalists, nfev=budget.POSE.span_nfev)
+        if key(new.best) < key(best.best):
+            new.notes.append(f"solved again at parameters t_i by {rule} over {span:g} of a turn, and refined")
+            best = new
+        if settled(best.best, problem, exact):
+            break
+    return best
+
+
+def finish(problem: Problem, result):
+    """Run the best linkage's least squares on to convergence (``budget.POSE.finish_nfev``, ftol 1e-15).
+
+    The budgets of :func:`refine_result` stop a fit after a fixed number of
+    evaluations; a best linkage stopped there may be a few steps from meeting
+    exact positions exactly. Its fit (or a new one from it) continues; the
+    result replaces it where it ranks better.
+    """
+    link = result.best
+    if link.score < EXACT or link.fourbar.output.type != "RR":
+        return result
+    size = result.frame.scale
+    fit = next((f for l, f in result.refinement.fits if l is link), None) or Fit.of(problem, link, size)
+    if fit is None:
+        return result
+    fit.converged = False
+    fit.run(budget.POSE.finish_nfev, ftol=1e-15)
+    refined = fit.result()
+    new = None if refined is None else as_linkage(result, link, *refined)
+    key = ranking(problem)
+    if new is not None and key(new) < key(link):
+        result.linkages[0] = new
+        add_dyads(result, new)
+        result.refinement = replace(result.refinement, fits=result.refinement.fits + ((new, fit),))
+        result.linkages = ranked(result.linkages, problem, result.frame, result.notes, result.rank_by)
+    return result
+
+
+def refit(problem: Problem, result, link, size: float):
+    """The polish of one linkage (:func:`linkage_lab.refine.driver.polish`): its own fit, reweighted.
+
+    A linkage refined by :func:`refine_result` continues from its least-squares
+    fit (no new start, no second L2 solve), each reweighted round with at most
+    ``budget.POSE.irls_nfev`` evaluations. An algebraic linkage is refined first
+    where it has defects (the long refinement of the polish may still end at a
+    defect-free one), or where ``budget.POSE.polish_algebraic`` (a defect-free
+    one beat the refinements of refine_result already; on seeded and noisy
+    problems its polish lost to it again). Returns :meth:`Fit.result`, or None
+    where nothing changed.
+    """
+    fit = next((f for l, f in result.refinement.fits if l is link), None)
+    if fit is None:
+        if good(link, problem) and not budget.POSE.polish_algebraic:
+            return None  # a defect-free algebraic best beat every refinement already
+        fit = Fit.of(problem, link, size)
+        if fit is None:
+            return None
+        fit.run(MAX_NFEV)
+    x = fit.x
+    fit.irls(budget.POSE.irls_rounds, budget.POSE.irls_nfev)
+    if fit.x is x and link.refined:
+        return None  # no reweighted round helped: the same linkage
+    return fit.result()
