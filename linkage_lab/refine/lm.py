@@ -16,11 +16,29 @@ from scipy.linalg.lapack import dposv
 
 from .model import Stack
 
-__all__ = ["LM_DAMPING", "levenberg_marquardt", "lm_stack"]
+__all__ = ["LM_DAMPING", "levenberg_marquardt", "lm_stack", "sum_squares"]
 
 #: Initial λ relative to the scaled J^T J: near Gauss-Newton, because the starts are algebraic
 #: solutions near a minimum, where full Gauss-Newton steps converge fastest; λ grows where they fail.
 LM_DAMPING = 1e-7
+
+
+def sum_squares(r) -> np.ndarray:
+    """|r|² of each row of ``r`` (the last axis summed): inf where it overflows.
+
+    A start far from any linkage (a coupler of zero length divides the closure
+    by zero, :func:`~linkage_lab.refine.model._closure_terms`) can have
+    residuals near the largest float; their square is inf, and such a fit is
+    as failed as one with non-finite residuals. The overflow is the answer
+    here, not an accident, so numpy is not asked to warn about it.
+
+    Examples
+    --------
+    >>> sum_squares(np.array([[3.0, 4.0], [1e200, 0.0]])).tolist()
+    [25.0, inf]
+    """
+    with np.errstate(over="ignore"):
+        return (r * r).sum(axis=-1)
 
 
 def levenberg_marquardt(fun, jac, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 1e-13, gtol: float = 1e-13,
@@ -120,7 +138,7 @@ def lm_stack(stack: Stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 
     K, P = x.shape
     every = np.arange(K)
     r = stack.residuals(every, x)
-    ss = (r * r).sum(axis=1)
+    ss = sum_squares(r)
     failed = ~np.isfinite(ss)
     done, conv = failed.copy(), np.zeros(K, bool)
     nfev = np.ones(K, int)
@@ -167,7 +185,7 @@ def lm_stack(stack: Stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 
         x_new = x[live] + step * inv[live]
         r_new = stack.residuals(live, x_new)
         nfev[live] += 1
-        ss_new = (r_new * r_new).sum(axis=1)
+        ss_new = sum_squares(r_new)
         s_old = ss[live]
         # the decrease of |r|² the linear model predicts, and the actual one
         predicted = -(step * (2 * gs[live] + (As[live] @ step[:, :, None])[:, :, 0])).sum(axis=1)

@@ -23,6 +23,7 @@ from ..problem import Problem
 from . import budget
 from .budget import EXACT, MAX_NFEV
 from .fit import Fit, fit_results, fits_of, refine_starts, run_stacked
+from .lm import sum_squares
 from .model import Stack
 from .ranking import Kept, add_dyads, as_linkage, good, ranked, ranking, resorted, settled
 from .reparametrize import crank_parameters, reparametrize
@@ -60,7 +61,7 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         if len(msp_fits) > budget.POSE.msp_starts:
             stack = Stack([fit for _, _, fit in msp_fits])
             r = stack.residuals(np.arange(len(msp_fits)), np.array([fit.x for _, _, fit in msp_fits]))
-            cost = np.where(np.isfinite(r).all(axis=1), (r * r).sum(axis=1), np.inf)
+            cost = np.where(np.isfinite(r).all(axis=1), sum_squares(r), np.inf)
             keep = {id(msp_fits[j][2]) for j in np.argsort(cost, kind="stable")[:budget.POSE.msp_starts]}
             fits = [e for e in fits if e[0] is not None or id(e[2]) in keep]
     run_stacked([fit for _, _, fit in fits], screen)
