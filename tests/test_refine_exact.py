@@ -65,3 +65,43 @@ def test_turning_angles_of_sparse_positions_over_most_of_a_turn():
         assert got is not None and got[0] == sense
         assert np.allclose(got[1] - got[1][0], phi - phi[0], atol=1e-12)
     assert turning_angles(np.array([0.0, 1.0, 0.5, 2.0])) is None  # neither sense in order within a turn
+
+
+def rounded(problem, decimals: int):
+    """The problem with every coordinate and angle rounded to ``decimals`` (a table of a simulated mechanism)."""
+    from dataclasses import replace
+
+    return replace(problem, positions=tuple(
+        replace(q, x=round(q.x, decimals), y=round(q.y, decimals),
+                angle=None if q.angle is None else round(q.angle, decimals)) for q in problem.positions))
+
+
+def test_the_precision_of_positions_is_read_from_their_decimals(examples_dir):
+    from linkage_lab.io import load_problem
+    from linkage_lab.refine.pose import precision
+
+    assert precision(load_problem(examples_dir / "example1.json")) == (0.005, 0.0005)  # 2-3 decimals, angles 3
+    _, p = next(random_problems(3, 5, 1, np.random.default_rng(1)))
+    assert max(precision(p)) < 1e-14  # computed in floating point: round-off
+    assert precision(rounded(p, 3)) == (0.0005, 0.0005)
+
+
+@pytest.mark.parametrize("m, n, seed", [(3, 5, 1), (5, 7, 2)])
+def test_rounded_positions_over_part_of_a_turn_end_within_their_rounding(m, n, seed):
+    """Exact positions rounded to three decimals: no linkage meets them to 1e-6; the refined best linkage should
+    score no worse than the source mechanism does on them, or than a linkage missing every position by the
+    largest rounding (the goal of the search over part of a turn there, refine.pose.met)."""
+    from linkage_lab.metrics import circuit_errors
+    from linkage_lab.results import score
+
+    count, within = 12, 0
+    for fb, p in random_problems(m, n, count, np.random.default_rng(seed), span=(0.5, 0.95)):
+        q = rounded(p, 3)
+        result = synthesize(q, refine=True, rank_by="error")
+        size = result.frame.scale
+        truth = min(score(circuit_errors(c, q.z, q.angles), size) for c in fb.circuits())
+        assert 1e-6 < truth < 1e-2  # rounded: the source mechanism no longer meets them exactly, but nearly
+        goal = max(truth, np.sqrt(2) * 5e-4 / size + 5e-4)
+        within += bool(result.best.score <= goal and result.best.defects.defect_free)
+    print(f"({m}, {n}) rounded to 3 decimals: {within}/{count} refined to within the rounding or the source")
+    assert within >= 0.9 * count

@@ -58,7 +58,11 @@ steps close the gap:
    0.5-0.95 of a turn this raised the share refined to exact from 11 and 25
    of 40 ((3, 5), (5, 7)) to 36 and 38 (``tests/test_refine_exact.py``), and
    on noisy (5, 7) problems lowered the median score by a fifth, at about
-   15 times the CPU time there (about 1.4 s a problem instead of 0.09 s).
+   13 times the CPU time there (about 1.45 s a problem instead of 0.11 s).
+   Positions written to a few decimals (typed, measured or tabled, like the
+   paper's examples) are met exactly by no linkage: there the search runs
+   only where the best linkage misses them by more than their rounding
+   (:func:`pose.met`, :func:`pose.precision`), and stops where one does not.
 4. **Pure path synthesis** (0 poses) has nothing to hold the coupler: least
    squares may fit the points by a near-straight stretch of the coupler curve
    of an outsized linkage. Its ranking (:func:`ranking`) puts *sane* linkages

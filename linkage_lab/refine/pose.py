@@ -28,7 +28,8 @@ from .model import Stack
 from .ranking import Kept, add_dyads, as_linkage, good, ranked, ranking, resorted, settled
 from .reparametrize import crank_parameters, reparametrize
 
-__all__ = ["refine", "refine_result", "alternate", "partial_turns", "finish", "refit"]
+__all__ = ["refine", "refine_result", "alternate", "partial_turns", "finish", "refit", "decimals", "precision",
+           "met"]
 
 
 def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool = False,
@@ -109,9 +110,66 @@ def refine(problem: Problem, solve, result, candidates: int | None = None, round
         if best.linkages and best.best.refined and not good(best.best, problem):
             # a refined, defective linkage: the solve at its crank angles may have better
             best = alternate(problem, solve, best, 1, candidates, exact)
-    if best.linkages and not settled(best.best, problem, exact):
+    if best.linkages and not met(best.best, problem, best.frame.scale, exact):
+        # the best misses the positions by more than their precision: a better basin may exist
         best = finish(problem, partial_turns(problem, solve, best, exact))
     return best
+
+
+def decimals(value: float) -> int:
+    """Decimals of a float in its shortest decimal form that reads back as the same float (trailing zeros dropped).
+
+    Examples
+    --------
+    >>> [decimals(v) for v in (0.35, -1.585, 3.0, 1e-05, 1.5e-07, 1200.0, 2 / 3)]
+    [2, 3, 0, 5, 8, 0, 16]
+    """
+    mantissa, _, exponent = repr(abs(float(value))).partition("e")
+    whole, _, fraction = mantissa.partition(".")
+    return len(fraction.rstrip("0")) - int(exponent or 0)
+
+
+def precision(problem: Problem) -> tuple[float, float]:
+    """Half a unit in the last decimal the positions are written to: (coordinates, angles).
+
+    The decimals of a data set are the median over its coordinates (and over
+    its angles): a value that ends in zeros reads back shorter (1.0, -2.8 in a
+    table of two decimals). Positions computed in floating point carry 15-17
+    digits, and their precision is round-off.
+
+    Examples
+    --------
+    >>> from linkage_lab.problem import Position
+    >>> precision(Problem((Position(0.35, -1.16), Position(-1.585, -1.7, 5.853), Position(1.0, 2.25, 0.412))))
+    (0.005, 0.0005)
+    """
+    def half_unit(values) -> float:
+        return 0.5 * 10.0 ** -float(np.median([decimals(v) for v in values])) if values else 0.0
+
+    return (half_unit([v for q in problem.positions for v in (q.x, q.y)]),
+            half_unit([q.angle for q in problem.positions if q.angle is not None]))
+
+
+def met(linkage, problem: Problem, size: float, exact: float = EXACT) -> bool:
+    """:func:`~linkage_lab.refine.ranking.settled`, or defect-free and within the positions' :func:`precision`.
+
+    Within the precision: a score (:func:`linkage_lab.results.score`, path
+    errors relative to ``size``) no larger than that of a linkage missing
+    every position by the largest displacement their rounding can make, √2
+    half-units in the plane and a half-unit in angle. The data then say
+    nothing more, and the search over part of a turn (:func:`partial_turns`,
+    :func:`finish`) has nothing left to find: it is that search's goal where
+    no linkage meets the positions to ``exact``, which rounded positions do
+    not allow. (On exact positions of random crank-rockers rounded to three
+    decimals, the refinement without the search left half the problems at
+    more than twice the search's score, up to 0.17 against 1.5e-4; with this
+    goal all but one end within it, ``tests/test_refine_exact.py``.) On
+    positions computed in floating point it is :func:`settled` itself.
+    """
+    if settled(linkage, problem, exact):
+        return True
+    path, angle = precision(problem)
+    return good(linkage, problem) and linkage.score <= np.sqrt(2) * path / size + angle
 
 
 def alternate(problem: Problem, solve, best, rounds: int, candidates: int, exact: float = EXACT):
@@ -211,7 +269,7 @@ def partial_turns(problem: Problem, solve, result, exact: float = EXACT):
         if key(new.best) < key(best.best):
             new.notes.append(f"solved again at parameters t_i by {rule} over {span:g} of a turn, and refined")
             best = new
-        if settled(best.best, problem, exact):
+        if met(best.best, problem, best.frame.scale, exact):
             break
     return best
 
