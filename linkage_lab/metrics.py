@@ -275,4 +275,3 @@ def _matching_branch(circuit: Circuit, z: np.ndarray, angles: np.ndarray, count:
     return frac(out)
 
 
-_frozen = frozen_record  # the name synthesis.py imports (until it imports frozen_record)

@@ -41,7 +41,7 @@ from .fourbar import FourBar, crank_driven, trace_circuits
 from .fourier import fit_task_curve
 from .gmanifold import ManifoldFit, fit_manifold, manifold_rows, pencil_points
 from .input_link import given_mic, mic_dyads, reaching_orientations
-from .metrics import _frozen, circuit_errors_many
+from .metrics import circuit_errors_many, frozen_record
 from .orientation import path_msp, solve_msp
 from .problem import DYAD_TYPES, MixedConstraints, MotionConstraint, Position, Problem, validate_problem  # noqa: F401
 from .quality import SHORT_LINK, assess_fourbar, is_degenerate, linkage_size, task_extent
@@ -482,11 +482,11 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
         err = errs[ci]
         conf = _configuration(fb, err.points[0], err.angles[0])
         error = score(err, size)
-        linkages.append(_frozen(Linkage, dyads=(ia, ib), orientation_set=dyad_sets[ia], fourbar=fb, circuit=ci,
-                                errors=err, grashof=fb.grashof(), configuration=conf, score=error,
-                                defects=d, refined=False,
-                                quality=assess_fourbar(fb, error, d.transmission_angle, extent),
-                                mic=mic if dyad_roles[ia] == "mic" else ()))
+        linkages.append(frozen_record(Linkage, dyads=(ia, ib), orientation_set=dyad_sets[ia], fourbar=fb, circuit=ci,
+                                       errors=err, grashof=fb.grashof(), configuration=conf, score=error,
+                                       defects=d, refined=False,
+                                       quality=assess_fourbar(fb, error, d.transmission_angle, extent),
+                                       mic=mic if dyad_roles[ia] == "mic" else ()))
     linkages = rank_linkages(linkages, problem, frame, notes, rank_by)
     if not linkages:
         notes.append(f"no linkage: {plural(len(dyads), 'real dyad')} found, and no two of them assemble "

@@ -148,6 +148,4 @@ def private_imports() -> list[tuple[str, str, str]]:
 
 
 def test_no_private_name_is_imported_across_modules():
-    # synthesis.py (design intent's) still imports metrics._frozen, now metrics.frozen_record
-    pending = {("linkage_lab.synthesis", "metrics", "_frozen")}
-    assert set(private_imports()) <= pending
+    assert private_imports() == []
