@@ -14,7 +14,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .closure import coupler_angle, dyad_closure
+from .closure import Closure, closure, closure_affine, closure_real, closure_slope, coupler_angle
 from .nearest import nearest_samples, other_passes
 
 __all__ = ["TWO_PI", "frac", "Circuit", "CircuitBatch", "trace_circuits"]
@@ -101,59 +101,41 @@ class Circuit:
 
 
 # -- many linkages at once ------------------------------------------------------------
-def _coefficient_arrays(fourbars) -> tuple[np.ndarray, ...]:
-    """:meth:`FourBar.coefficients` of each linkage, stacked: nine arrays of shape (F,)."""
+def _coefficient_arrays(fourbars) -> Closure:
+    """The :class:`~linkage_lab.closure.Closure` of each linkage, stacked: nine arrays of shape (F,)."""
     rows = [fb.coefficients() for fb in fourbars]
     cols = list(zip(*rows)) if rows else [()] * 9
     kinds = (complex, float, complex, float, complex, complex, float, float, complex)
-    return tuple(np.array(c, dtype=k) for c, k in zip(cols, kinds))
+    return Closure(*(np.array(c, dtype=k) for c, k in zip(cols, kinds)))
 
 
-def _closure(k, phi):
-    """A(φ), E, F, G of the closure equation; ``k`` broadcasts against φ."""
-    A0, l, a_m, wa, wb, g, g0, gw, h = k
-    A = A0 + l * np.exp(1j * phi)
-    w = wa * A + wb
-    K = np.conj(w) * g
-    G = g0 + gw * (w.real**2 + w.imag**2) + (h.real * A.real + h.imag * A.imag)
-    return A, K.real, -K.imag, G
+def _take(k: Closure, rows) -> Closure:
+    """The closures of the linkages ``rows``."""
+    return Closure(*(c[rows] for c in k))
 
 
 def _discriminant(k, phi):
-    _, E, F, G = _closure(k, phi)
+    A = k.A0 + k.l * np.exp(1j * phi)
+    E, F, G = closure(k, A)
     return E**2 + F**2 - G**2
 
 
 _TRIG: dict = {}
 
 
-def _affine_closure(k):
-    """|w|² and G as affine functions of cos φ, sin φ: (W0, W1, (s0, s1, s2), (G0, G1, G2)).
-
-    With u = exp(jφ), A = A0 + l u and w = wa A + wb = W0 + W1 u (W1 = wa l), so
-    |w|² = |W0|² + W1² + 2 W1 Re(conj(W0) u) = s0 + s1 cos φ + s2 sin φ and
-    G = g0 + gw |w|² + Re(conj(h) A) = G0 + G1 cos φ + G2 sin φ.
-    """
-    A0, l, a_m, wa, wb, g, g0, gw, h = k
-    W0, W1 = wa * A0 + wb, wa * l
-    s = W0.real**2 + W0.imag**2 + W1**2, 2 * W1 * W0.real, 2 * W1 * W0.imag
-    G = g0 + gw * s[0] + (h.real * A0.real + h.imag * A0.imag), gw * s[1] + l * h.real, gw * s[2] + l * h.imag
-    return W0, W1, s, G
-
-
 def _grid_discriminant(k, grid: int):
     """The discriminant at φ = 2π i / grid for each linkage: (linkages, grid).
 
     E + jF = w conj(g), so E² + F² = |g|² |w|²; with |w|² and G affine in cos φ,
-    sin φ (:func:`_affine_closure`) the discriminant is a trigonometric
+    sin φ (:func:`~linkage_lab.closure.closure_affine`) the discriminant is a trigonometric
     polynomial of degree 2, evaluated as one product of its five coefficients
     with a cached table of 1, cos φ, sin φ, cos 2φ, sin 2φ.
     """
     if grid not in _TRIG:
         phi = np.arange(grid) * TWO_PI / grid
         _TRIG[grid] = np.stack([np.ones(grid), np.cos(phi), np.sin(phi), np.cos(2 * phi), np.sin(2 * phi)])
-    _, _, (s0, s1, s2), (G0, G1, G2) = _affine_closure(k)
-    g = k[5]
+    _, _, (s0, s1, s2), (G0, G1, G2) = closure_affine(k)
+    g = k.g
     gg = g.real**2 + g.imag**2
     d = np.stack([gg * s0 - G0**2 - (G1**2 + G2**2) / 2, gg * s1 - 2 * G0 * G1, gg * s2 - 2 * G0 * G2,
                   (G2**2 - G1**2) / 2, -G1 * G2], axis=1)
@@ -161,37 +143,26 @@ def _grid_discriminant(k, grid: int):
 
 
 def _closure_matrix(k) -> np.ndarray:
-    """ax, ay, E, F, G of :func:`_closure_real` as affine functions of (1, cos φ, sin φ): (linkages, 5, 3).
+    """ax, ay, E, F, G of :func:`~linkage_lab.closure.closure_real` as affine functions of
+    (1, cos φ, sin φ): (linkages, 5, 3).
 
     A = A0 + l exp(jφ), E + jF = w conj(g) with w = W0 + W1 exp(jφ), and G from
-    :func:`_affine_closure`: on a grid shared by many linkages the closure is
+    :func:`~linkage_lab.closure.closure_affine`: on a grid shared by many linkages the closure is
     one matrix product.
     """
-    A0, l, g = k[0], k[1], k[5]
-    W0, W1, _, G = _affine_closure(k)
+    A0, l, g = k.A0, k.l, k.g
+    W0, W1, _, G = closure_affine(k)
     zero = np.zeros_like(l)
     return np.stack([A0.real, l, zero, A0.imag, zero, l,
                      W0.real * g.real + W0.imag * g.imag, W1 * g.real, W1 * g.imag,
                      W0.imag * g.real - W0.real * g.imag, -W1 * g.imag, W1 * g.real, *G], axis=-1).reshape(-1, 5, 3)
 
 
-def _closure_real(k, cos_phi, sin_phi):
-    """:func:`_closure` from cos φ and sin φ in real arithmetic: A = (ax, ay), E, F, G."""
-    A0, l, a_m, wa, wb, g, g0, gw, h = k
-    ax = A0.real + l * cos_phi
-    ay = A0.imag + l * sin_phi
-    wx, wy = wa * ax + wb.real, wa * ay + wb.imag
-    E = wx * g.real + wy * g.imag
-    F = wy * g.real - wx * g.imag
-    G = g0 + gw * (wx * wx + wy * wy) + (h.real * ax + h.imag * ay)
-    return ax, ay, E, F, G
-
-
 def _pose(k, phi, sign):
     """Coupler point and angle ζ at input angle φ on assembly sign ±1."""
-    A, E, F, G = _closure(k, phi)
-    zeta = coupler_angle(E, F, G, sign)
-    return A - k[2] * np.exp(1j * zeta), zeta
+    A = k.A0 + k.l * np.exp(1j * phi)
+    zeta = coupler_angle(*closure(k, A), sign)
+    return A - k.a_m * np.exp(1j * zeta), zeta
 
 
 def _points(k, cos_phi, sin_phi, sign):
@@ -211,7 +182,7 @@ def _point_halves(k, cos_phi, sin_phi):
     A - a_m (e + jf)(c + j sign sqrt(1 - c²)); the two signs share everything but
     the last product, so a full-turn linkage's two circuits cost little more than one.
     """
-    return _halves(k[2], *_closure_real(k, cos_phi, sin_phi))
+    return _halves(k.a_m, *closure_real(k, cos_phi, sin_phi))
 
 
 def _halves(a_m, ax, ay, E, F, G):
@@ -237,17 +208,10 @@ def _refine_edges(k, lo, hi, steps: int = 5):
     root = flo * fhi < 0
     with np.errstate(divide="ignore", invalid="ignore"):
         x = np.where(root, lo - flo * (hi - lo) / np.where(root, fhi - flo, 1.0), hi)
-    A0, l, a_m, wa, wb, g, g0, gw, h = k
     for _ in range(steps):
-        e = l * np.exp(1j * x)
-        A = A0 + e
-        dA = 1j * e
-        w, dw = wa * A + wb, wa * dA
-        K, dK = np.conj(w) * g, np.conj(dw) * g
-        G = g0 + gw * (w.real**2 + w.imag**2) + (h.real * A.real + h.imag * A.imag)
-        dG = 2 * gw * (w.real * dw.real + w.imag * dw.imag) + (h.real * dA.real + h.imag * dA.imag)
-        f = K.real**2 + K.imag**2 - G**2
-        df = 2 * (K.real * dK.real + K.imag * dK.imag - G * dG)
+        (E, F, G), (dE, dF, dG) = closure_slope(k, x)
+        f = E**2 + F**2 - G**2
+        df = 2 * (E * dE + F * dF - G * dG)
         with np.errstate(divide="ignore", invalid="ignore"):
             step = np.where(df != 0, -f / np.where(df != 0, df, 1.0), 0.0)
         x = np.where(root, np.clip(x + step, lo, hi), x)
@@ -296,7 +260,7 @@ def trace_circuits(fourbars, grid: int = 720) -> list[list[Circuit]]:
         ends = np.empty(0)
         if len(rows):
             lo = phi[cols]
-            ends = _refine_edges(tuple(c[rows] for c in k), lo, lo + TWO_PI / grid).tolist()
+            ends = _refine_edges(_take(k, rows), lo, lo + TWO_PI / grid).tolist()
         first = np.searchsorted(rows, np.arange(len(todo))).tolist()
         last = np.searchsorted(rows, np.arange(len(todo)), side="right").tolist()
         for i, fb in enumerate(todo):
@@ -361,9 +325,9 @@ class CircuitBatch:
         self._a_arc, self._b_arc = self._a[self._arc], self._b[self._arc]
 
     @cached_property
-    def _k(self) -> tuple:
+    def _k(self) -> Closure:
         """The circuits' :meth:`FourBar.coefficients`, stacked as columns (circuits, 1)."""
-        return tuple(c[:, None] for c in _coefficient_arrays([c.linkage for c in self.circuits]))
+        return Closure(*(c[:, None] for c in _coefficient_arrays([c.linkage for c in self.circuits])))
 
     @cached_property
     def _full_of(self) -> np.ndarray:
@@ -376,7 +340,7 @@ class CircuitBatch:
                 first[key] = len(firsts)
                 firsts.append(r)
             of.append(first[key])
-        self._full_k = tuple(c[firsts] for c in self._k)  # a linkage's two circuits share its closure
+        self._full_k = _take(self._k, firsts)  # a linkage's two circuits share its closure
         return np.array(of, dtype=int)
 
     def __len__(self) -> int:
@@ -406,7 +370,7 @@ class CircuitBatch:
     def moving_pivots(self, s):
         """Moving pivots of the input and output dyads (fixed frame) at loop parameters s (circuits, k).
 
-        In the arithmetic of :meth:`FourBar.pivots` (the closure by output type), so
+        In the arithmetic of :meth:`FourBar.pivots` (:func:`~linkage_lab.closure.closure`), so
         the same as it to the last bit; the output's is NaN for an RP output (it has none).
         """
         phi, sign = self.parameters(s)
@@ -414,26 +378,13 @@ class CircuitBatch:
 
     def _pivots(self, u, sign):
         """:meth:`moving_pivots` at u = exp(jφ) and assembly signs, φ and signs from :meth:`parameters`."""
-        fourbars = [c.linkage for c in self.circuits]
-        kinds = [fb.output.type for fb in fourbars]
-        groups = sorted(set(kinds))
-        kinds = np.array(kinds)
-        out = None if len(groups) == 1 else (np.empty(u.shape, dtype=complex), np.empty(u.shape, dtype=complex))
-        for kind in groups:
-            rows = slice(None) if out is None else np.flatnonzero(kinds == kind)
-            fbs = fourbars if out is None else [fourbars[r] for r in rows]
-            k = tuple(np.array(v)[:, None] for v in zip(*[fb.closure_constants() for fb in fbs]))
-            A0, length, a_m, b_m = (np.array(v)[:, None] for v in zip(*[
-                (fb.input.fixed_pivot, fb.input.length, fb.input.moving_pivot,
-                 np.nan if fb.output.moving_pivot is None else fb.output.moving_pivot) for fb in fbs]))
-            A = A0 + length * u[rows]
-            zeta = coupler_angle(*dyad_closure(kind, A, k), sign[rows])
-            rot = np.exp(1j * zeta)
-            point = A - a_m * rot
-            if out is None:  # one output type: no gathering
-                return point + rot * a_m, point + rot * b_m
-            out[0][rows], out[1][rows] = point + rot * a_m, point + rot * b_m
-        return out
+        k = self._k
+        b_m = np.array([np.nan if c.linkage.output.moving_pivot is None else c.linkage.output.moving_pivot
+                        for c in self.circuits], dtype=complex)[:, None]
+        A = k.A0 + k.l * u
+        rot = np.exp(1j * coupler_angle(*closure(k, A), sign))
+        point = A - k.a_m * rot
+        return point + rot * k.a_m, point + rot * b_m
 
     def _sample_points(self, count: int):
         """Coupler points (x, y), each (circuits, count), at s = i / count.
@@ -448,8 +399,8 @@ class CircuitBatch:
         full = self._full[:, 0]
         if full.any():  # each full-turn linkage once, then its circuits by sign
             u, rows = self._full_of, np.flatnonzero(full)
-            M = _closure_matrix(tuple(c[:, 0] for c in self._full_k))
-            xb, xd, yb, yd = _halves(self._full_k[2], *(M @ grid["basis"]).transpose(1, 0, 2))
+            M = _closure_matrix(_take(self._full_k, (slice(None), 0)))
+            xb, xd, yb, yd = _halves(self._full_k.a_m, *(M @ grid["basis"]).transpose(1, 0, 2))
             plus = self._sign[rows, 0] > 0  # x = xb + sign xd: each sign's sum once a linkage
             for sign, pick in ((1, plus), (-1, ~plus)):
                 if pick.any():
@@ -458,9 +409,9 @@ class CircuitBatch:
         arc = self._arc
         if len(self._arc_rows):  # out on sign +1 for i < m, back on sign -1 at the angle of sample count - i
             phi = self._a_arc + (self._b_arc - self._a_arc) * grid["w"]
-            M = _closure_matrix(tuple(c[arc, 0] for c in self._k))
+            M = _closure_matrix(_take(self._k, (arc, 0)))
             basis = np.stack([np.ones_like(phi), np.cos(phi), np.sin(phi)], axis=1)
-            xb, xd, yb, yd = _halves(self._k[2][arc], *(M @ basis).transpose(1, 0, 2))
+            xb, xd, yb, yd = _halves(self._k.a_m[arc], *(M @ basis).transpose(1, 0, 2))
             m = (count + 1) // 2
             back = slice(count - m, 0, -1)
             X[arc, :m], Y[arc, :m] = xb[:, :m] + xd[:, :m], yb[:, :m] + yd[:, :m]

@@ -7,7 +7,7 @@ angle ζ (its orientation), and the second dyad then reads
     E(φ) cos ζ + F(φ) sin ζ = G(φ)
 
 for each dyad type (RR: |B - B0| = l_B; PR: B on a fixed line; RP: the moving
-line through a fixed point). Its two solutions ζ = atan2(F, E) ± acos(G / √(E²+F²))
+line through a fixed point), in one form for every type (:mod:`linkage_lab.closure`). Its two solutions ζ = atan2(F, E) ± acos(G / √(E²+F²))
 are the two assembly modes; they exist where the discriminant E²+F²-G² >= 0.
 
 A *circuit* is a connected piece of the configuration curve. Where the input
@@ -23,7 +23,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .circuits import TWO_PI, Circuit, CircuitBatch, frac, trace_circuits
-from .closure import coupler_angle, dyad_closure
+from .closure import Closure, closure, closure_constants, coupler_angle
 from .dyads import Dyad
 
 __all__ = ["FourBar", "crank_driven", "Circuit", "CircuitBatch", "trace_circuits", "TWO_PI", "frac"]
@@ -68,27 +68,7 @@ class FourBar:
 
     def _coefficients(self, phi):
         A = self.input_pivot(phi)
-        return (A, *dyad_closure(self.output.type, A, self.closure_constants()))
-
-    def closure_constants(self) -> tuple:
-        """Constants of the closure equation for the output's type: (P, Q, r1, r2, r3).
-
-        RR: (B0, b_m - a_m, l_B², |b_m - a_m|², 0); PR: (0, (L1 - j L2)(b_m - a_m), L1, L2, L3);
-        RP: (B0, M1 + j M2, -(M1 Re a_m + M2 Im a_m + M3), 0, 0). See :func:`dyad_closure`.
-        """
-        if "closure" not in self._cache:
-            a_m, out = self.input.moving_pivot, self.output
-            if out.type == "RR":
-                c = out.moving_pivot - a_m
-                k = (out.fixed_pivot, c, out.length**2, abs(c) ** 2, 0.0)
-            elif out.type == "PR":
-                L1, L2, L3 = out.line
-                k = (0j, complex(L1, -L2) * (out.moving_pivot - a_m), L1, L2, L3)
-            else:
-                M1, M2, M3 = out.line
-                k = (out.fixed_pivot, complex(M1, M2), -(M1 * a_m.real + M2 * a_m.imag + M3), 0.0, 0.0)
-            self._cache["closure"] = k
-        return self._cache["closure"]
+        return (A, *closure(self.coefficients(), A))
 
     def discriminant(self, phi) -> np.ndarray:
         """E² + F² - G²: non-negative where the linkage can be assembled at φ."""
@@ -117,29 +97,18 @@ class FourBar:
             trace_circuits([self], grid)
         return self._cache["circuits"]
 
-    def coefficients(self) -> tuple:
-        """Constants of the closure equation in one form for every output type.
+    def coefficients(self) -> Closure:
+        """The constants of the closure equation E cos ζ + F sin ζ = G (:func:`~linkage_lab.closure.closure_constants`).
 
-        With A(φ) = A0 + l exp(jφ) and w = wa A + wb, the closure equation is
-        E cos ζ + F sin ζ = G with E + jF = conj(conj(w) g) and
-        G = g0 + gw |w|² + Re(conj(h) A): (A0, l, a_m, wa, wb, g, g0, gw, h).
+        Returns
+        -------
+        Closure
+            (A0, l, a_m, wa, wb, g, g0, gw, h): w = wa A + wb, E + jF = w conj(g),
+            G = g0 + gw |w|² + Re(conj(h) A).
         """
-        if "coefficients" in self._cache:
-            return self._cache["coefficients"]
-        a_m = self.input.moving_pivot
-        out = self.output
-        if out.type == "RR":
-            c = out.moving_pivot - a_m
-            k = (1.0, -out.fixed_pivot, 2 * c, out.length**2 - abs(c) ** 2, -1.0, 0j)
-        elif out.type == "PR":
-            L1, L2, L3 = out.line
-            k = (0.0, complex(L1, L2), out.moving_pivot - a_m, -L3, 0.0, complex(-L1, -L2))
-        else:
-            M1, M2, M3 = out.line
-            k = (-1.0, out.fixed_pivot, complex(M1, M2), -(M1 * a_m.real + M2 * a_m.imag + M3), 0.0, 0j)
-        result = (complex(self.input.fixed_pivot), float(self.input.length), complex(a_m)) + k
-        self._cache["coefficients"] = result
-        return result
+        if "coefficients" not in self._cache:
+            self._cache["coefficients"] = closure_constants(self.input, self.output)
+        return self._cache["coefficients"]
 
     def _edge(self, lo: float, hi: float) -> float:
         f = self.discriminant
