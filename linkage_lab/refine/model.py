@@ -22,6 +22,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..closure import closure, coupler_angle, rr_closure
 from ..dyads import Dyad, q_from_dyad
 from ..fourbar import FourBar
 from ..metrics import wrap_angle
@@ -184,17 +185,15 @@ def _evaluation_rows(N: int, pose: tuple, sense: int):
 
 def _closure_terms(A0, la, B0, lb, c, e, sign):
     """The closure of an RR-RR four-bar at input phasors e = e^{jθ} (arrays broadcast; see
-    :meth:`Residuals.jacobian`): A = A0 + l_a e, w = A - B0, E + ... = 2 conj(w) c,
-    G = l_b² - |w|² - |c|², R = √(E² + F²), G / R and the coupler angle ζ on assembly ``sign``."""
+    :meth:`Residuals.jacobian`): A = A0 + l_a e, w = A - B0, E, F, G of :func:`~linkage_lab.closure.closure`
+    (E + jF = 2 w conj(c), G = l_b² - |c|² - |w|²), R = √(E² + F²), G / R and the coupler angle ζ on
+    assembly ``sign`` (:func:`~linkage_lab.closure.coupler_angle`)."""
     A = A0 + la * e
     w = A - B0
-    K = np.conj(w) * c
-    E, F = 2 * K.real, -2 * K.imag
-    G = lb * lb - (w.real ** 2 + w.imag ** 2) - (c.real ** 2 + c.imag ** 2)
+    E, F, G = closure(rr_closure(A0, la, None, B0, c, lb), A)
     R = np.hypot(E, F)
     ratio = G / np.where(R > 0, R, 1e-300)
-    zeta = np.arctan2(F, E) + sign * np.arccos(np.minimum(np.maximum(ratio, -1.0), 1.0))  # clipped
-    return A, w, E, F, G, R, ratio, zeta
+    return A, w, E, F, G, R, ratio, coupler_angle(E, F, G, sign)
 
 
 class Residuals:
