@@ -50,7 +50,7 @@ from .fourier import design_matrix, harmonic_set
 from .parameters import chord_parameters
 from .problem import COORD_MAX, REPEAT, SAME_POINT, validate_problem
 from .quality import assess_fourbar, is_degenerate, task_extent
-from .gmanifold import G1, G2, COLUMN_SCALE, manifold_rows
+from .gmanifold import COLUMN_SCALE, intersect_pencils, manifold_rows
 from .quaternion import to_quaternion
 from .results import has_defect, score
 
@@ -223,136 +223,6 @@ def _lstsq(M: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.linalg.solve(R, np.einsum("...ji,...j->...i", Q.conj(), b)[..., None])[..., 0]
 
 
-def _sorted_eigh(D: np.ndarray):
-    w, V = np.linalg.eigh(D)
-    order = np.argsort(-np.abs(w), axis=-1)
-    return np.take_along_axis(w, order, -1), np.take_along_axis(V, order[..., None, :], -1)
-
-
-def _line_points(line: np.ndarray, Q: np.ndarray, tol: float):
-    """Up to two real points of the conic Q on each line (stacked): (..., 2, 3) and validity (..., 2)."""
-    # an orthonormal basis of the plane orthogonal to ``line`` (points s b0 + t b1 on the line)
-    _, _, Vt = np.linalg.svd(line[..., None, :])
-    basis = np.swapaxes(Vt[..., 1:, :], -1, -2)  # (..., 3, 2)
-    M = np.swapaxes(basis, -1, -2) @ Q @ basis
-    f, g = np.linalg.eigh(M)
-    fs = np.abs(f).max(axis=-1)
-    f0, f1 = f[..., 0], f[..., 1]
-    tangent = (np.abs(f0) <= tol * fs) | (np.abs(f1) <= tol * fs)
-    cross = ~tangent & (f0 * f1 < 0)
-    a, b = np.sqrt(np.abs(f1)), np.sqrt(np.abs(f0))
-    g0, g1 = g[..., :, 0], g[..., :, 1]
-    k = np.where(np.abs(f0) <= np.abs(f1), 0, 1)
-    gt = np.where((k == 0)[..., None], g0, g1)
-    p1 = np.where(tangent[..., None], gt, a[..., None] * g0 + b[..., None] * g1)
-    p2 = a[..., None] * g0 - b[..., None] * g1
-    pts = np.stack([basis @ p1[..., None], basis @ p2[..., None]], axis=-3)[..., 0]
-    ok = np.stack([tangent | cross, cross], axis=-1) & (fs > 0)[..., None]
-    return pts, ok
-
-
-def _conic_points(D: np.ndarray, Q: np.ndarray, tol: float):
-    """Stacked ``gmanifold._conic_points``: points (..., 4, 3) of the line pair D on Q, validity (..., 4)."""
-    w, V = _sorted_eigh(D)
-    scale = np.abs(w[..., 0])
-    double = np.abs(w[..., 1]) <= tol * scale
-    two = ~double & (w[..., 0] * w[..., 1] < 0)
-    single = ~double & ~two
-    a, b = np.sqrt(np.abs(w[..., 0]))[..., None], np.sqrt(np.abs(w[..., 1]))[..., None]
-    V0, V1, V2 = V[..., :, 0], V[..., :, 1], V[..., :, 2]
-    line1 = np.where(double[..., None], V0, a * V0 + b * V1)
-    line2 = a * V0 - b * V1
-    p1, ok1 = _line_points(line1, Q, tol)
-    p2, ok2 = _line_points(np.where(two[..., None], line2, V0), Q, tol)
-    pts = np.concatenate([p1, p2], axis=-2)
-    ok = np.concatenate([ok1 & (double | two)[..., None], ok2 & two[..., None]], axis=-1)
-    # two complex lines meeting in one real point
-    on_q = np.abs(np.einsum("...i,...ij,...j->...", V2, Q, V2)) <= 1e-8 * np.abs(Q).max(axis=(-1, -2))
-    pts[..., 0, :] = np.where(single[..., None], V2, pts[..., 0, :])
-    ok[..., 0] = np.where(single, on_q, ok[..., 0])
-    ok &= (scale > 0)[..., None]
-    return pts, ok
-
-
-def _pencil_roots(Q1: np.ndarray, Q2: np.ndarray):
-    """The three members α Q1 + β Q2 (max(|α|, |β|) = 1) with det = 0, and whether each is real."""
-    mus = np.array([-1.0, 0.0, 1.0, 2.0])
-    dets = np.linalg.det(Q1[..., None, :, :] + mus[:, None, None] * Q2[..., None, :, :])  # (..., 4)
-    c = dets @ np.linalg.inv(np.vander(mus, 4, increasing=True)).T  # det(Q1 + μ Q2) = c0 + c1 μ + c2 μ² + c3 μ³
-    in_mu = np.abs(c[..., 3]) >= np.abs(c[..., 0])
-    lead = np.where(in_mu, c[..., 3], c[..., 0])
-    lead = np.where(lead == 0, 1.0, lead)
-    # monic cubic in μ (or in ν = 1/μ): x³ + p2 x² + p1 x + p0
-    p2 = np.where(in_mu, c[..., 2], c[..., 1]) / lead
-    p1 = np.where(in_mu, c[..., 1], c[..., 2]) / lead
-    p0 = np.where(in_mu, c[..., 0], c[..., 3]) / lead
-    comp = np.zeros(c.shape[:-1] + (3, 3))
-    comp[..., 0, :] = np.stack([-p2, -p1, -p0], axis=-1)
-    comp[..., 1, 0] = comp[..., 2, 1] = 1.0
-    roots = np.linalg.eigvals(comp)  # (..., 3)
-    real = np.abs(roots.imag) <= 1e-8 * np.maximum(1.0, np.abs(roots))
-    r = roots.real
-    big = np.abs(r) > 1
-    safe = np.where(big, r, 1.0)
-    # in μ: (1, μ) or (1/μ, 1); in ν: (ν, 1) or (1, 1/ν)
-    im = in_mu[..., None]
-    alpha = np.where(im, np.where(big, 1 / safe, 1.0), np.where(big, 1.0, r))
-    beta = np.where(im, np.where(big, 1.0, r), np.where(big, 1 / safe, 1.0))
-    return alpha, beta, real
-
-
-def _polish(x: np.ndarray, Q1: np.ndarray, Q2: np.ndarray, ok: np.ndarray, steps: int = 4) -> np.ndarray:
-    """Stacked Gauss-Newton on x^T Q1 x = x^T Q2 x = 0, |x| = 1; x (..., k, 3)."""
-    x = x / np.where(ok, np.linalg.norm(x, axis=-1), 1.0)[..., None]
-    active = ok.copy()
-    eye = np.eye(3)
-    for _ in range(steps):
-        a = np.einsum("...ij,...kj->...ki", Q1, x)
-        b = np.einsum("...ij,...kj->...ki", Q2, x)
-        F = np.stack([(a * x).sum(-1), (b * x).sum(-1), np.zeros(x.shape[:-1])], axis=-1)
-        J = np.stack([2 * a, 2 * b, x], axis=-2)
-        singular = np.linalg.det(J) == 0
-        active &= ~singular
-        J = np.where(active[..., None, None], J, eye)
-        dx = np.linalg.solve(J, np.where(active[..., None], -F, 0.0)[..., None])[..., 0]
-        x = x + dx
-        x = x / np.where(ok, np.linalg.norm(x, axis=-1), 1.0)[..., None]
-    return x
-
-
-def _intersect(pencil: np.ndarray, tol: float = 1e-9):
-    """Stacked ``gmanifold.intersect_pencil``: unit q (..., 4, 8) and validity (..., 4)."""
-    P = pencil
-    Q1 = np.swapaxes(P, -1, -2) @ G1 @ P
-    Q2 = np.swapaxes(P, -1, -2) @ G2 @ P
-    n1 = np.abs(Q1).max(axis=(-1, -2))
-    n2 = np.abs(Q2).max(axis=(-1, -2))
-    good = (n1 > 0) & (n2 > 0)
-    Q1 = Q1 / np.where(good, n1, 1.0)[..., None, None]
-    Q2 = Q2 / np.where(good, n2, 1.0)[..., None, None]
-    alpha, beta, real = _pencil_roots(Q1, Q2)
-    D = alpha[..., None, None] * Q1[..., None, :, :] + beta[..., None, None] * Q2[..., None, :, :]  # (..., 3, 3, 3)
-    other = np.where((np.abs(alpha) >= np.abs(beta))[..., None, None], Q2[..., None, :, :], Q1[..., None, :, :])
-    pts, ok = _conic_points(D, other, tol)  # (..., 3 roots, 4, 3)
-    ok &= real[..., None]
-    best = np.argmax(ok.sum(-1), axis=-1)  # the degenerate member with the most real points sees them all
-    pts = np.take_along_axis(pts, best[..., None, None, None], -3)[..., 0, :, :]
-    ok = np.take_along_axis(ok, best[..., None, None], -2)[..., 0, :] & good[..., None]
-    lam = _polish(pts, Q1, Q2, ok)
-    r1 = np.abs(np.einsum("...ki,...ij,...kj->...k", lam, Q1, lam))
-    r2 = np.abs(np.einsum("...ki,...ij,...kj->...k", lam, Q2, lam))
-    ok &= (r1 <= 1e-6) & (r2 <= 1e-6)
-    q = np.einsum("...ij,...kj->...ki", P, lam)
-    q = q / np.where(ok, np.linalg.norm(q, axis=-1), 1.0)[..., None]
-    keep = np.zeros_like(ok)
-    for j in range(4):  # merge repeated roots, keeping the first
-        dup = np.zeros(ok.shape[:-1], dtype=bool)
-        for i in range(j):
-            dup |= keep[..., i] & (np.abs(np.abs((q[..., i, :] * q[..., j, :]).sum(-1)) - 1) < 1e-9)
-        keep[..., j] = ok[..., j] & ~dup
-    return q, keep
-
-
 # -- the solve -------------------------------------------------------------------------------
 def _check_shape(angles: np.ndarray) -> tuple[int, int]:
     pose = ~np.isnan(angles[0])
@@ -442,7 +312,7 @@ def _solve_chunk(z: np.ndarray, angles: np.ndarray, senses) -> dict:
     pencil, _ = np.linalg.qr(np.swapaxes(Vt[..., -3:, :], -1, -2) * COLUMN_SCALE[:, None])
     free = (s <= 1e-9 * np.maximum(s[..., :1], 1e-300)).sum(-1)
     family = free > 3
-    q, ok = _intersect(pencil)
+    q, ok = intersect_pencils(pencil)
     ok &= ~family[..., None] & np.stack(oks, axis=1)[..., None]
     # RR dyads read off q (dyads.rr_from_q), then back in the problem's coordinates (as Frame.dyad_out)
     fixed, moving, length, rr, real = rr_from_q(q)

@@ -31,10 +31,11 @@ import numpy as np
 import scipy.linalg
 import scipy.linalg.lapack
 
-from ._kernels.small import cubic_real_roots, eig2
+from ._kernels.small import (RETRY, cubic_real_roots, ggev_eigvals, line_pair_points, pencil_cubic, polish_point,
+                             sym_full, sym_of, sym_scaled)
 
 __all__ = ["G1", "G2", "COLUMN_SCALE", "manifold_rows", "quadric_residuals", "ManifoldFit", "fit_manifold",
-           "intersect_pencil", "pencil_points"]
+           "conic_points", "pencil_members", "intersect_pencils", "intersect_pencil", "pencil_points"]
 
 # Eq. 42 as symmetric matrices: q^T G1 q = q1 q6 + q2 q5 - q3 q4, q^T G2 q = 2 q1 q7 - q2 q4 - q3 q5.
 G1 = np.zeros((8, 8))
@@ -188,283 +189,236 @@ def fit_manifold(A: np.ndarray, C: np.ndarray | None = None) -> ManifoldFit:
     return ManifoldFit(singular_values=s, pencil=pencil, dimension=dim)
 
 
-def _conic_points(D: np.ndarray, Q: np.ndarray, tol: float) -> list[np.ndarray]:
-    """Real points of the degenerate conic D (a line pair) that lie on the conic Q."""
+# -- the pencil's intersection with the quadrics of Eq. 42 ---------------------------------------
+# The readable form works on stacks of pencils (leading batch axes) with numpy's linear algebra;
+# pencil_points is its fast form for one pencil, on Python floats (linkage_lab._kernels.small).
+def _sorted_eigh(D: np.ndarray):
+    """eigh of symmetric matrices (..., 3, 3), eigenvalues by decreasing magnitude."""
     w, V = np.linalg.eigh(D)
-    order = np.argsort(-np.abs(w))
-    w, V = w[order], V[:, order]
-    scale = abs(w[0])
-    if scale == 0:
-        return []
-    lines = []
-    if abs(w[1]) <= tol * scale:  # a double line
-        lines.append(V[:, 0])
-    elif w[0] * w[1] < 0:  # two real lines
-        a, b = np.sqrt(abs(w[0])), np.sqrt(abs(w[1]))
-        lines += [a * V[:, 0] + b * V[:, 1], a * V[:, 0] - b * V[:, 1]]
-    else:  # two complex lines meeting in one real point
-        p = V[:, 2]
-        return [p] if abs(p @ Q @ p) <= 1e-8 * np.abs(Q).max() else []
-    points = []
-    for line in lines:
-        basis = _line_basis(line)  # (3, 2): points s b0 + t b1 on the line
-        M = basis.T @ Q @ basis
-        f, g = np.linalg.eigh(M)
-        fs = np.abs(f).max()
-        if fs == 0:
-            continue
-        if abs(f[0]) <= tol * fs or abs(f[1]) <= tol * fs:  # tangent: one double point
-            k = 0 if abs(f[0]) <= abs(f[1]) else 1
-            points.append(basis @ g[:, k])
-        elif f[0] * f[1] < 0:
-            a, b = np.sqrt(abs(f[1])), np.sqrt(abs(f[0]))
-            points += [basis @ (a * g[:, 0] + b * g[:, 1]), basis @ (a * g[:, 0] - b * g[:, 1])]
-    return points
+    order = np.argsort(-np.abs(w), axis=-1)
+    return np.take_along_axis(w, order, -1), np.take_along_axis(V, order[..., None, :], -1)
 
 
-def _polish(x, Q1, Q2, steps: int = 4) -> tuple[tuple, float, float]:
-    """Gauss-Newton on x^T Q1 x = x^T Q2 x = 0 with |x| = 1 (3-vectors, in plain floats).
+def _line_points(line: np.ndarray, Q: np.ndarray, tol: float):
+    """Up to two real points of the conic Q on each line: (..., 2, 3) and validity (..., 2).
 
-    ``Q1``, ``Q2``: 3x3 (arrays or nested sequences). Returns the unit x and its two
-    residuals f1 = x^T Q1 x, f2 = x^T Q2 x. The step solves J dx = (-f1, -f2, 0) with
-    J = [2 Q1 x; 2 Q2 x; x^T] by Cramer's rule, written with cross products (a = Q1 x,
-    b = Q2 x): dx = -(f1 b × x + f2 x × a) / (2 a · (b × x)). A step is taken only
-    while it lowers the residual (at a double root J is singular: the better point is
-    kept and the polish never steps away), and the polish stops once a step is below
-    1e-14 (converged: the next one would be at round-off).
-
-    Examples
-    --------
-    >>> Q1 = np.diag([1.0, -1.0, 0.0]); Q2 = np.diag([0.0, 1.0, -1.0])  # x0² = x1² = x2²
-    >>> x, f1, f2 = _polish((0.6, 0.55, 0.5), Q1, Q2)
-    >>> [round(v * 3 ** 0.5, 12) for v in x], abs(f1) < 1e-15 and abs(f2) < 1e-15
-    ([1.0, 1.0, 1.0], True)
+    The line's points are s b0 + t b1 for an orthonormal basis (b0, b1) of the
+    plane orthogonal to ``line``; there Q is a 2x2 form whose signature gives two
+    points, a double point (tangency) or none.
     """
-    (A0, A1, A2) = Q1.tolist() if isinstance(Q1, np.ndarray) else Q1
-    (B0, B1, B2) = Q2.tolist() if isinstance(Q2, np.ndarray) else Q2
-
-    def residual(v0, v1, v2):
-        a0, a1, a2 = A0[0] * v0 + A0[1] * v1 + A0[2] * v2, A1[0] * v0 + A1[1] * v1 + A1[2] * v2, \
-            A2[0] * v0 + A2[1] * v1 + A2[2] * v2
-        b0, b1, b2 = B0[0] * v0 + B0[1] * v1 + B0[2] * v2, B1[0] * v0 + B1[1] * v1 + B1[2] * v2, \
-            B2[0] * v0 + B2[1] * v1 + B2[2] * v2
-        return a0, a1, a2, b0, b1, b2, a0 * v0 + a1 * v1 + a2 * v2, b0 * v0 + b1 * v1 + b2 * v2
-
-    v0, v1, v2 = x.tolist() if isinstance(x, np.ndarray) else x
-    n = math.hypot(v0, v1, v2)
-    v0, v1, v2 = v0 / n, v1 / n, v2 / n
-    a0, a1, a2, b0, b1, b2, f1, f2 = residual(v0, v1, v2)
-    best = math.hypot(f1, f2)
-    for _ in range(steps):
-        if best == 0.0:
-            break
-        c0, c1, c2 = b1 * v2 - b2 * v1, b2 * v0 - b0 * v2, b0 * v1 - b1 * v0  # b × x
-        e0, e1, e2 = v1 * a2 - v2 * a1, v2 * a0 - v0 * a2, v0 * a1 - v1 * a0  # x × a
-        det = a0 * c0 + a1 * c1 + a2 * c2
-        if det == 0.0:
-            break
-        h = -0.5 / det
-        d0, d1, d2 = h * (f1 * c0 + f2 * e0), h * (f1 * c1 + f2 * e1), h * (f1 * c2 + f2 * e2)
-        if d0 * d0 + d1 * d1 + d2 * d2 <= 1e-28:  # |dx| <= 1e-14: converged (the next step is at round-off)
-            break
-        y0, y1, y2 = v0 + d0, v1 + d1, v2 + d2
-        n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
-        y0, y1, y2 = y0 / n, y1 / n, y2 / n
-        r = residual(y0, y1, y2)
-        g = math.hypot(r[6], r[7])
-        if not g < best:
-            break
-        v0, v1, v2, best = y0, y1, y2, g
-        a0, a1, a2, b0, b1, b2, f1, f2 = r
-    return (v0, v1, v2), f1, f2
+    _, _, Vt = np.linalg.svd(line[..., None, :])
+    basis = np.swapaxes(Vt[..., 1:, :], -1, -2)  # (..., 3, 2)
+    M = np.swapaxes(basis, -1, -2) @ Q @ basis
+    f, g = np.linalg.eigh(M)
+    fs = np.abs(f).max(axis=-1)
+    f0, f1 = f[..., 0], f[..., 1]
+    tangent = (np.abs(f0) <= tol * fs) | (np.abs(f1) <= tol * fs)
+    cross = ~tangent & (f0 * f1 < 0)
+    a, b = np.sqrt(np.abs(f1)), np.sqrt(np.abs(f0))
+    g0, g1 = g[..., :, 0], g[..., :, 1]
+    k = np.where(np.abs(f0) <= np.abs(f1), 0, 1)
+    gt = np.where((k == 0)[..., None], g0, g1)
+    p1 = np.where(tangent[..., None], gt, a[..., None] * g0 + b[..., None] * g1)
+    p2 = a[..., None] * g0 - b[..., None] * g1
+    pts = np.stack([basis @ p1[..., None], basis @ p2[..., None]], axis=-3)[..., 0]
+    ok = np.stack([tangent | cross, cross], axis=-1) & (fs > 0)[..., None]
+    return pts, ok
 
 
-def _eigvals(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``scipy.linalg.eigvals(a, b)`` through LAPACK's ggev directly (same values, less overhead)."""
-    alphar, alphai, beta, *_, info = scipy.linalg.lapack.dggev(a, b, compute_vl=0, compute_vr=0)
-    if info != 0:
-        return scipy.linalg.eigvals(a, b)
-    alpha = alphar + 1j * alphai if np.any(alphai != 0) else alphar
-    w = np.empty_like(alpha)
-    nonzero = beta != 0
-    w[nonzero] = alpha[nonzero] / beta[nonzero]
-    w[~nonzero & (alpha != 0)] = np.inf
-    w[~nonzero & (alpha == 0)] = np.nan
-    return w
+def conic_points(D: np.ndarray, Q: np.ndarray, tol: float = 1e-9):
+    """Real points of the degenerate conic D (a line pair) on the conic Q, with leading batch axes.
 
+    D = λ0 v0 v0ᵀ + λ1 v1 v1ᵀ (+ λ2 v2 v2ᵀ, λ2 ≈ 0): a double line v0 where
+    |λ1| <= tol |λ0|; two real lines √|λ0| v0 ± √|λ1| v1 where λ0 λ1 < 0; else two
+    complex lines meeting in the one real point v2. Each line meets Q in up to two
+    real points.
 
-def _line_basis(line: np.ndarray) -> np.ndarray:
-    """``scipy.linalg.null_space(line[None, :])`` for a non-zero 3-vector: (3, 2)."""
-    _, s, Vt = np.linalg.svd(line[None, :])
-    if not s[0] > 0:
-        return scipy.linalg.null_space(line[None, :])
-    return Vt[1:].T
-
-
-# -- the pencil's intersection in plain floats (3x3 and 2x2 closed forms) -------------------------
-# The matrices here are 3x3 and 2x2: numpy's and LAPACK's fixed cost per call (microseconds) is many
-# times their arithmetic, so they are written out on Python floats. A symmetric 3x3 matrix is the
-# tuple of its upper triangle (s00, s01, s02, s11, s12, s22); a 3-vector is a tuple.
-_RETRY = object()  # a closed form met a case it does not decide reliably: use the LAPACK route
-
-
-def _full(S: tuple) -> tuple:
-    """The 3x3 symmetric matrix (rows) of an upper triangle."""
-    a, b, c, d, e, f = S
-    return (a, b, c), (b, d, e), (c, e, f)
-
-
-def _scaled(S: tuple, f: float) -> tuple:
-    """The upper triangle S times f."""
-    return S[0] * f, S[1] * f, S[2] * f, S[3] * f, S[4] * f, S[5] * f
-
-
-def _sym(M) -> tuple:
-    """Upper triangle of a 3x3 matrix (nested sequences) as the tuple (m00, m01, m02, m11, m12, m22)."""
-    (a, b, c), (_, d, e), (_, _, f) = M
-    return a, b, c, d, e, f
-
-
-def _cofactors(S: tuple) -> tuple:
-    """Cofactor matrix of the symmetric S (symmetric again, in the same upper-triangle order)."""
-    a, b, c, d, e, f = S
-    return d * f - e * e, c * e - b * f, b * e - c * d, a * f - c * c, b * c - a * e, a * d - b * b
-
-
-def _pencil_cubic(A: tuple, B: tuple) -> tuple[float, float, float, float]:
-    """Coefficients (c0, c1, c2, c3) of det(A + μB) = c0 + c1 μ + c2 μ² + c3 μ³ for symmetric 3x3 A, B.
-
-    c0 = det A and c3 = det B; c1 = tr(adj(A) B), c2 = tr(adj(B) A) (Jacobi's formula),
-    each trace a sum of products of cofactors with the other matrix's entries.
-    """
-    ca, cb = _cofactors(A), _cofactors(B)
-    return (A[0] * ca[0] + A[1] * ca[1] + A[2] * ca[2], _trace_product(ca, B), _trace_product(cb, A),
-            B[0] * cb[0] + B[1] * cb[1] + B[2] * cb[2])
-
-
-def _trace_product(C: tuple, S: tuple) -> float:
-    """tr(C S) for symmetric 3x3 C, S (upper triangles): the off-diagonal products count twice."""
-    return C[0] * S[0] + C[3] * S[3] + C[5] * S[5] + 2 * (C[1] * S[1] + C[2] * S[2] + C[4] * S[4])
-
-
-def _complement(v: tuple) -> tuple[tuple, tuple]:
-    """An orthonormal basis (b0, b1) of the plane orthogonal to the non-zero 3-vector v (cross products)."""
-    x, y, z = v
-    n = math.hypot(x, y, z)
-    x, y, z = x / n, y / n, z / n
-    ax, ay, az = abs(x), abs(y), abs(z)
-    # b0 = v × e_k for the axis e_k least aligned with v, then b1 = v × b0
-    if ax <= ay and ax <= az:
-        b0 = (0.0, z, -y)
-    elif ay <= az:
-        b0 = (-z, 0.0, x)
-    else:
-        b0 = (y, -x, 0.0)
-    m = math.hypot(*b0)
-    b0 = (b0[0] / m, b0[1] / m, b0[2] / m)
-    return b0, (y * b0[2] - z * b0[1], z * b0[0] - x * b0[2], x * b0[1] - y * b0[0])
-
-
-def _form(S: tuple, u: tuple, v: tuple) -> float:
-    """uᵀ S v for the symmetric 3x3 S."""
-    a, b, c, d, e, f = S
-    return (u[0] * (a * v[0] + b * v[1] + c * v[2]) + u[1] * (b * v[0] + d * v[1] + e * v[2])
-            + u[2] * (c * v[0] + e * v[1] + f * v[2]))
-
-
-def _restrict(S: tuple, basis: tuple) -> tuple[float, float, float]:
-    """The 2x2 matrix Bᵀ S B of S on the plane with orthonormal basis B = (b0, b1): (p, r, s)."""
-    a, b, c, d, e, f = S
-    (x0, x1, x2), (y0, y1, y2) = basis
-    s0, s1, s2 = a * x0 + b * x1 + c * x2, b * x0 + d * x1 + e * x2, c * x0 + e * x1 + f * x2  # S b0
-    t0, t1, t2 = a * y0 + b * y1 + c * y2, b * y0 + d * y1 + e * y2, c * y0 + e * y1 + f * y2  # S b1
-    return x0 * s0 + x1 * s1 + x2 * s2, x0 * t0 + x1 * t1 + x2 * t2, y0 * t0 + y1 * t1 + y2 * t2
-
-
-def _on_basis(basis: tuple, g: tuple) -> tuple:
-    """The 3-vector g[0] b0 + g[1] b1."""
-    (b0, b1), (s, t) = basis, g
-    return (s * b0[0] + t * b1[0], s * b0[1] + t * b1[1], s * b0[2] + t * b1[2])
-
-
-def _line_pair_points(D: tuple, Q: tuple, tol: float, gap: float = 1e-4):
-    """:func:`_conic_points` in closed form: real points of the degenerate conic D on Q.
-
-    The lines of D = λ0 v0 v0ᵀ + λ1 v1 v1ᵀ (rank 2) meet in its null vector p, the
-    largest column of adj(D) = λ0 λ1 p pᵀ; on the plane orthogonal to p, D is the
-    2x2 form of eigenvalues λ0, λ1: of opposite signs two real lines
-    l = √|λ0| v0 ± √|λ1| v1, of one sign two complex lines through the real point p.
-    The points of a line l are span(p, m) with m ⊥ l in that plane; there Q is a
-    2x2 form whose signature gives two points, a double point (tangency) or none.
-
-    Returns ``_RETRY`` where LAPACK should decide: D near rank 1 (|λ1| < ``gap`` |λ0|,
-    the double-line case and its neighbourhood) or D not degenerate (μ inaccurate).
-    """
-    C = _cofactors(D)
-    c0, c1, c2 = abs(C[0]), abs(C[3]), abs(C[5])
-    if c0 >= c1 and c0 >= c2:
-        p = C[0], C[1], C[2]
-    elif c1 >= c2:
-        p = C[1], C[3], C[4]
-    else:
-        p = C[2], C[4], C[5]
-    if max(c0, c1, c2) == 0:
-        return _RETRY
-    n = math.hypot(*p)
-    p = (p[0] / n, p[1] / n, p[2] / n)
-    b0, b1 = _complement(p)
-    (f0, f1), (g0, g1) = eig2(*_restrict(D, (b0, b1)))
-    (w0, v0), (w1, v1) = ((f0, g0), (f1, g1)) if abs(f0) >= abs(f1) else ((f1, g1), (f0, g0))
-    if not abs(w1) > gap * abs(w0) or abs(_form(D, p, p)) > 1e-8 * abs(w0):
-        return _RETRY
-    qa, qb, qc, qd, qe, qf = Q
-    Qp = (qa * p[0] + qb * p[1] + qc * p[2], qb * p[0] + qd * p[1] + qe * p[2], qc * p[0] + qe * p[1] + qf * p[2])
-    pQp = p[0] * Qp[0] + p[1] * Qp[1] + p[2] * Qp[2]
-    if w0 * w1 > 0:  # two complex lines meeting in one real point
-        return [p] if abs(pQp) <= 1e-8 * max(map(abs, Q)) else []
-    a, b = math.sqrt(abs(w0)), math.sqrt(abs(w1))
-    points = []
-    for s in (b, -b):
-        l0, l1 = a * v0[0] + s * v1[0], a * v0[1] + s * v1[1]  # the line, in the plane's basis (b0, b1)
-        k = math.hypot(l0, l1)
-        m0, m1 = l1 / k, -l0 / k  # m ⊥ l in the plane: the line's points are span(p, m)
-        m = (m0 * b0[0] + m1 * b1[0], m0 * b0[1] + m1 * b1[1], m0 * b0[2] + m1 * b1[2])
-        Qm = (qa * m[0] + qb * m[1] + qc * m[2], qb * m[0] + qd * m[1] + qe * m[2], qc * m[0] + qe * m[1] + qf * m[2])
-        (h0, h1), (e0, e1) = eig2(pQp, m[0] * Qp[0] + m[1] * Qp[1] + m[2] * Qp[2],
-                                   m[0] * Qm[0] + m[1] * Qm[1] + m[2] * Qm[2])
-        hs = max(abs(h0), abs(h1))
-        if hs == 0:
-            continue
-        if abs(h0) <= tol * hs or abs(h1) <= tol * hs:  # tangent: one double point
-            points.append(_on_basis((p, m), e0 if abs(h0) <= abs(h1) else e1))
-        elif h0 * h1 < 0:
-            x, y = math.sqrt(abs(h1)), math.sqrt(abs(h0))
-            points += [_on_basis((p, m), (x * e0[0] + y * e1[0], x * e0[1] + y * e1[1])),
-                       _on_basis((p, m), (x * e0[0] - y * e1[0], x * e0[1] - y * e1[1]))]
-    return points
-
-
-def intersect_pencil(pencil: np.ndarray, tol: float = 1e-9) -> list[np.ndarray]:
-    """Real points of the pencil span(pencil) on both quadrics of Eq. 42.
-
-    In pencil coordinates λ (q = pencil @ λ) the two quadrics are conics of the
-    projective plane. A real degenerate member D = Q1 + μ Q2 of their pencil
-    (a real generalized eigenvalue) is a pair of lines through all common
-    points; intersecting each line with a conic gives every real point, with no
-    affine chart whose line at infinity could hide a root. Each point is
-    polished by Gauss-Newton and duplicates are merged.
-
-    The pencil's members are found as the real roots of the cubic det(Q1 + μ Q2)
-    in closed form, and each line pair is split by its adjugate and 2x2
-    eigen-decompositions in closed form (plain floats: on 3x3 matrices numpy's
-    cost per call is many times the arithmetic). Where a closed form is
-    unreliable -- a root of the cubic near infinity or nearly double (tangent
-    conics), a member near a double line -- LAPACK decides (ggev, eigh) as before.
+    Parameters
+    ----------
+    D, Q : ndarray (..., 3, 3)
+        Symmetric; D degenerate.
+    tol : float
+        Relative tolerance of a double line or tangency.
 
     Returns
     -------
-    list of ndarray (8,)
-        Unit q vectors, up to four.
+    points : ndarray (..., 4, 3)
+    valid : ndarray of bool (..., 4)
+        Which points are real points of both.
+
+    Examples
+    --------
+    The lines x = ±y meet the circle x² + y² = 2 z² in (±1, ±1, 1):
+
+    >>> pts, ok = conic_points(np.diag([1.0, -1.0, 0.0]), np.diag([1.0, 1.0, -2.0]))
+    >>> ok.tolist(), sorted(np.round(np.abs(pts / pts[:, 2:]), 12).tolist()) == [[1.0, 1.0, 1.0]] * 4
+    ([True, True, True, True], True)
+    """
+    w, V = _sorted_eigh(D)
+    scale = np.abs(w[..., 0])
+    double = np.abs(w[..., 1]) <= tol * scale
+    two = ~double & (w[..., 0] * w[..., 1] < 0)
+    single = ~double & ~two
+    a, b = np.sqrt(np.abs(w[..., 0]))[..., None], np.sqrt(np.abs(w[..., 1]))[..., None]
+    V0, V1, V2 = V[..., :, 0], V[..., :, 1], V[..., :, 2]
+    line1 = np.where(double[..., None], V0, a * V0 + b * V1)
+    line2 = a * V0 - b * V1
+    p1, ok1 = _line_points(line1, Q, tol)
+    p2, ok2 = _line_points(np.where(two[..., None], line2, V0), Q, tol)
+    pts = np.concatenate([p1, p2], axis=-2)
+    ok = np.concatenate([ok1 & (double | two)[..., None], ok2 & two[..., None]], axis=-1)
+    # two complex lines meeting in one real point
+    on_q = np.abs(np.einsum("...i,...ij,...j->...", V2, Q, V2)) <= 1e-8 * np.abs(Q).max(axis=(-1, -2))
+    pts[..., 0, :] = np.where(single[..., None], V2, pts[..., 0, :])
+    ok[..., 0] = np.where(single, on_q, ok[..., 0])
+    ok &= (scale > 0)[..., None]
+    return pts, ok
+
+
+def pencil_members(Q1: np.ndarray, Q2: np.ndarray):
+    """The degenerate members α Q1 + β Q2 (max(|α|, |β|) = 1) of a pencil of conics, with leading batch axes.
+
+    det(Q1 + μ Q2) = c0 + c1 μ + c2 μ² + c3 μ³ (its coefficients from four values of
+    μ), made monic in μ or, where c3 is the smaller end, in ν = 1/μ; its roots are
+    the eigenvalues of the companion matrix.
+
+    Parameters
+    ----------
+    Q1, Q2 : ndarray (..., 3, 3)
+        Symmetric.
+
+    Returns
+    -------
+    alpha, beta : ndarray (..., 3)
+    real : ndarray of bool (..., 3)
+        Which roots are real.
+
+    Examples
+    --------
+    >>> alpha, beta, real = pencil_members(np.diag([1.0, 2.0, 3.0]), -np.eye(3))
+    >>> sorted(np.round(beta / alpha, 12).tolist()), real.tolist()  # α diag(1, 2, 3) - β I singular: β/α = 1, 2, 3
+    ([1.0, 2.0, 3.0], [True, True, True])
+    """
+    mus = np.array([-1.0, 0.0, 1.0, 2.0])
+    dets = np.linalg.det(Q1[..., None, :, :] + mus[:, None, None] * Q2[..., None, :, :])  # (..., 4)
+    c = dets @ np.linalg.inv(np.vander(mus, 4, increasing=True)).T
+    in_mu = np.abs(c[..., 3]) >= np.abs(c[..., 0])
+    lead = np.where(in_mu, c[..., 3], c[..., 0])
+    lead = np.where(lead == 0, 1.0, lead)
+    # monic cubic in μ (or in ν = 1/μ): x³ + p2 x² + p1 x + p0
+    p2 = np.where(in_mu, c[..., 2], c[..., 1]) / lead
+    p1 = np.where(in_mu, c[..., 1], c[..., 2]) / lead
+    p0 = np.where(in_mu, c[..., 0], c[..., 3]) / lead
+    comp = np.zeros(c.shape[:-1] + (3, 3))
+    comp[..., 0, :] = np.stack([-p2, -p1, -p0], axis=-1)
+    comp[..., 1, 0] = comp[..., 2, 1] = 1.0
+    roots = np.linalg.eigvals(comp)  # (..., 3)
+    real = np.abs(roots.imag) <= 1e-8 * np.maximum(1.0, np.abs(roots))
+    r = roots.real
+    big = np.abs(r) > 1
+    safe = np.where(big, r, 1.0)
+    # in μ: (1, μ) or (1/μ, 1); in ν: (ν, 1) or (1, 1/ν)
+    im = in_mu[..., None]
+    alpha = np.where(im, np.where(big, 1 / safe, 1.0), np.where(big, 1.0, r))
+    beta = np.where(im, np.where(big, 1.0, r), np.where(big, 1 / safe, 1.0))
+    return alpha, beta, real
+
+
+def _polish(x: np.ndarray, Q1: np.ndarray, Q2: np.ndarray, ok: np.ndarray, steps: int = 4) -> np.ndarray:
+    """Gauss-Newton on x^T Q1 x = x^T Q2 x = 0, |x| = 1, for points x (..., k, 3); ``ok`` marks the real ones."""
+    x = x / np.where(ok, np.linalg.norm(x, axis=-1), 1.0)[..., None]
+    active = ok.copy()
+    eye = np.eye(3)
+    for _ in range(steps):
+        a = np.einsum("...ij,...kj->...ki", Q1, x)
+        b = np.einsum("...ij,...kj->...ki", Q2, x)
+        F = np.stack([(a * x).sum(-1), (b * x).sum(-1), np.zeros(x.shape[:-1])], axis=-1)
+        J = np.stack([2 * a, 2 * b, x], axis=-2)
+        singular = np.linalg.det(J) == 0
+        active &= ~singular
+        J = np.where(active[..., None, None], J, eye)
+        dx = np.linalg.solve(J, np.where(active[..., None], -F, 0.0)[..., None])[..., 0]
+        x = x + dx
+        x = x / np.where(ok, np.linalg.norm(x, axis=-1), 1.0)[..., None]
+    return x
+
+
+def intersect_pencils(pencil: np.ndarray, tol: float = 1e-9):
+    """Real points of pencils span(pencil) on both quadrics of Eq. 42, with leading batch axes.
+
+    In pencil coordinates λ (q = pencil @ λ) the two quadrics are conics Q1, Q2 of
+    the projective plane. A real degenerate member D = α Q1 + β Q2 of their pencil
+    (:func:`pencil_members`) is a pair of lines through all common points;
+    intersecting each line with a conic (:func:`conic_points`) gives every real
+    point, with no affine chart whose line at infinity could hide a root. The
+    member with the most real points sees them all; each point is polished by
+    Gauss-Newton and repeated roots are merged.
+
+    Parameters
+    ----------
+    pencil : ndarray (..., 8, 3)
+        Orthonormal bases of the pencils (:attr:`ManifoldFit.pencil`).
+    tol : float
+        Relative tolerance of a double line or tangency.
+
+    Returns
+    -------
+    q : ndarray (..., 4, 8)
+        Unit q of each point.
+    valid : ndarray of bool (..., 4)
+        Which slots hold a real point (at most four).
+
+    Examples
+    --------
+    Five poses of a moving body: a known RR dyad is among the solutions.
+
+    >>> from linkage_lab.quaternion import to_quaternion
+    >>> rng = np.random.default_rng(1)
+    >>> a, b, u, v, l = 0.3, -0.2, 1.0, 0.5, 2.0  # fixed pivot, moving pivot, length
+    >>> phi = rng.uniform(0, 2 * np.pi, 5); zeta = rng.uniform(-1, 1, 5)
+    >>> B = a + 1j * b + l * np.exp(1j * phi)  # moving pivot in the fixed frame
+    >>> d = B - (u + 1j * v) * np.exp(1j * zeta)  # frame origin
+    >>> fit = fit_manifold(manifold_rows(to_quaternion(d.real, d.imag, zeta)))
+    >>> q, valid = intersect_pencils(fit.pencil[None])
+    >>> any(np.allclose(p[[2, 4]] / p[0], [u, a]) for p in q[0][valid[0]])
+    True
+    """
+    P = pencil
+    Q1 = np.swapaxes(P, -1, -2) @ G1 @ P
+    Q2 = np.swapaxes(P, -1, -2) @ G2 @ P
+    n1 = np.abs(Q1).max(axis=(-1, -2))
+    n2 = np.abs(Q2).max(axis=(-1, -2))
+    good = (n1 > 0) & (n2 > 0)
+    Q1 = Q1 / np.where(good, n1, 1.0)[..., None, None]  # each conic to unit size
+    Q2 = Q2 / np.where(good, n2, 1.0)[..., None, None]
+    alpha, beta, real = pencil_members(Q1, Q2)
+    D = alpha[..., None, None] * Q1[..., None, :, :] + beta[..., None, None] * Q2[..., None, :, :]  # (..., 3, 3, 3)
+    other = np.where((np.abs(alpha) >= np.abs(beta))[..., None, None], Q2[..., None, :, :], Q1[..., None, :, :])
+    pts, ok = conic_points(D, other, tol)  # (..., 3 members, 4, 3)
+    ok &= real[..., None]
+    best = np.argmax(ok.sum(-1), axis=-1)  # the degenerate member with the most real points sees them all
+    pts = np.take_along_axis(pts, best[..., None, None, None], -3)[..., 0, :, :]
+    ok = np.take_along_axis(ok, best[..., None, None], -2)[..., 0, :] & good[..., None]
+    lam = _polish(pts, Q1, Q2, ok)
+    r1 = np.abs(np.einsum("...ki,...ij,...kj->...k", lam, Q1, lam))
+    r2 = np.abs(np.einsum("...ki,...ij,...kj->...k", lam, Q2, lam))
+    ok &= (r1 <= 1e-6) & (r2 <= 1e-6)
+    q = np.einsum("...ij,...kj->...ki", P, lam)
+    q = q / np.where(ok, np.linalg.norm(q, axis=-1), 1.0)[..., None]
+    keep = np.zeros_like(ok)
+    for j in range(4):  # merge repeated roots, keeping the first
+        dup = np.zeros(ok.shape[:-1], dtype=bool)
+        for i in range(j):
+            dup |= keep[..., i] & (np.abs(np.abs((q[..., i, :] * q[..., j, :]).sum(-1)) - 1) < 1e-9)
+        keep[..., j] = ok[..., j] & ~dup
+    return q, keep
+
+
+def intersect_pencil(pencil: np.ndarray, tol: float = 1e-9) -> list[np.ndarray]:
+    """Real points of one pencil span(pencil) on both quadrics of Eq. 42: :func:`intersect_pencils` for one.
+
+    Computed by :func:`pencil_points`, the fast form for one pencil (tested
+    against :func:`intersect_pencils` in tests/test_gmanifold.py).
 
     Parameters
     ----------
@@ -508,17 +462,22 @@ def _orthonormal(M: np.ndarray) -> np.ndarray:
 
 
 def pencil_points(P: np.ndarray, tol: float = 1e-9) -> list[list[float]]:
-    """:func:`intersect_pencil` on an orthonormal basis P (8, 3): unit q vectors as lists of floats.
+    """:func:`intersect_pencils` for one orthonormal pencil P (8, 3), fast: unit q vectors as lists of floats.
 
-    With orthonormal columns |P λ| = |λ|, and q · r = λ · ρ: the points are unit and
-    told apart in pencil coordinates.
+    The same steps on Python floats (closed forms of :mod:`linkage_lab._kernels.small`:
+    the cubic det(Q1 + μ Q2) = 0, each line pair by its adjugate and 2x2
+    eigen-decompositions, the polish by Cramer's rule). Where a closed form is
+    unreliable -- a root of the cubic near infinity or nearly double (tangent
+    conics), a member near a double line -- LAPACK decides (``ggev``, and
+    :func:`conic_points`). With orthonormal columns |P λ| = |λ|, and q · r = λ · ρ:
+    the points are unit and told apart in pencil coordinates.
 
     Parameters
     ----------
     P : ndarray (8, 3)
         Orthonormal columns.
     tol : float
-        As in :func:`intersect_pencil`.
+        As in :func:`intersect_pencils`.
 
     Returns
     -------
@@ -532,15 +491,15 @@ def pencil_points(P: np.ndarray, tol: float = 1e-9) -> list[list[float]]:
     True
     """
     Q1, Q2 = np.matmul(P.T, (_G12 @ P).reshape(2, 8, 3)).tolist()  # Pᵀ G1 P and Pᵀ G2 P
-    A, B = _sym(Q1), _sym(Q2)
+    A, B = sym_of(Q1), sym_of(Q2)
     n1, n2 = max(map(abs, A)), max(map(abs, B))
     if n1 == 0 or n2 == 0:
         return []
-    A, B = _scaled(A, 1 / n1), _scaled(B, 1 / n2)  # each conic to unit size
-    S1, S2 = _full(A), _full(B)
-    mus = cubic_real_roots(*_pencil_cubic(A, B))  # det(Q1 + μ Q2) = 0 in closed form
+    A, B = sym_scaled(A, 1 / n1), sym_scaled(B, 1 / n2)  # each conic to unit size
+    S1, S2 = sym_full(A), sym_full(B)
+    mus = cubic_real_roots(*pencil_cubic(A, B))  # det(Q1 + μ Q2) = 0 in closed form
     if mus is None:  # a root near infinity or a (nearly) double root: LAPACK's ggev
-        mus = _eigvals(np.array(S1), -np.array(S2)).tolist()
+        mus = ggev_eigvals(np.array(S1), -np.array(S2)).tolist()
     candidates: list[tuple[int, list]] = []
     for mu in mus:
         if isinstance(mu, complex):  # from ggev
@@ -558,9 +517,10 @@ def pencil_points(P: np.ndarray, tol: float = 1e-9) -> list[list[float]]:
         else:
             D, other = (A[0] / mu + B[0], A[1] / mu + B[1], A[2] / mu + B[2], A[3] / mu + B[3], A[4] / mu + B[4],
                         A[5] / mu + B[5]), A
-        pts = _line_pair_points(D, other, tol)
-        if pts is _RETRY:  # near a double line: LAPACK's eigh decides
-            pts = [tuple(p.tolist()) for p in _conic_points(np.array(_full(D)), np.array(_full(other)), tol)]
+        pts = line_pair_points(D, other, tol)
+        if pts is RETRY:  # near a double line: LAPACK's eigh decides
+            found, ok = conic_points(np.array(sym_full(D)), np.array(sym_full(other)), tol)
+            pts = [tuple(p) for p, o in zip(found.tolist(), ok.tolist()) if o]
         candidates.append((len(pts), pts))
         if len(pts) == 4:  # no member has more: the choice below would be this one
             break
@@ -570,7 +530,7 @@ def pencil_points(P: np.ndarray, tol: float = 1e-9) -> list[list[float]]:
     _, pts = max(candidates, key=lambda c: c[0])
     lams: list[tuple] = []
     for p in pts:
-        lam, f1, f2 = _polish(p, S1, S2)
+        lam, f1, f2 = polish_point(p, S1, S2)
         if abs(f1) > 1e-6 or abs(f2) > 1e-6:
             continue
         for r in lams:
@@ -579,4 +539,3 @@ def pencil_points(P: np.ndarray, tol: float = 1e-9) -> list[list[float]]:
         else:
             lams.append(lam)
     return (np.array(lams) @ P.T).tolist() if lams else []  # q = pencil @ λ, one a row
-

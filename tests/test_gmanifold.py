@@ -73,9 +73,22 @@ import itertools  # noqa: E402
 import scipy.linalg  # noqa: E402
 
 from linkage_lab import gmanifold  # noqa: E402
-from linkage_lab._kernels.small import cubic_real_roots as _cubic_real_roots, eig2 as _eig2  # noqa: E402
-from linkage_lab.gmanifold import (_RETRY, _complement, _conic_points, _full, _line_pair_points,  # noqa: E402
-                                   _pencil_cubic, _polish, _sym)
+from linkage_lab._kernels.small import RETRY as _RETRY  # noqa: E402
+from linkage_lab._kernels.small import complement as _complement  # noqa: E402
+from linkage_lab._kernels.small import cubic_real_roots as _cubic_real_roots  # noqa: E402
+from linkage_lab._kernels.small import eig2 as _eig2  # noqa: E402
+from linkage_lab._kernels.small import line_pair_points as _line_pair_points  # noqa: E402
+from linkage_lab._kernels.small import pencil_cubic as _pencil_cubic  # noqa: E402
+from linkage_lab._kernels.small import polish_point as _polish  # noqa: E402
+from linkage_lab._kernels.small import sym_full as _full  # noqa: E402
+from linkage_lab._kernels.small import sym_of as _sym  # noqa: E402
+from linkage_lab.gmanifold import conic_points, intersect_pencils  # noqa: E402
+
+
+def _conic_points(D, Q, tol):
+    """The readable :func:`gmanifold.conic_points` (LAPACK's eigh) as a list of its real points."""
+    pts, ok = conic_points(D, Q, tol)
+    return [p for p, o in zip(pts, ok) if o]
 
 
 def _random_sym(rng):
@@ -191,7 +204,7 @@ def _lapack_route(monkeypatch, pencil):
     """intersect_pencil with every closed form refused: ggev for the pencil, eigh for each member."""
     with monkeypatch.context() as mp:
         mp.setattr(gmanifold, "cubic_real_roots", lambda *c: None)
-        mp.setattr(gmanifold, "_line_pair_points", lambda D, Q, tol: _RETRY)
+        mp.setattr(gmanifold, "line_pair_points", lambda D, Q, tol: _RETRY)
         return intersect_pencil(pencil)
 
 
@@ -243,7 +256,7 @@ def test_degenerate_pencils_fall_back_to_lapack(monkeypatch):
     everywhere = np.linalg.qr(np.column_stack([e[7], rng.normal(size=(8, 2))]))[0]
     ggev = []
     with monkeypatch.context() as mp:
-        mp.setattr(gmanifold, "_eigvals", lambda a, b: ggev.append(1) or gmanifold.scipy.linalg.eigvals(a, b))
+        mp.setattr(gmanifold, "ggev_eigvals", lambda a, b: ggev.append(1) or gmanifold.scipy.linalg.eigvals(a, b))
         for pencil in (touching, at_infinity, everywhere):
             before = len(ggev)
             got = intersect_pencil(pencil)
@@ -265,3 +278,25 @@ def test_polish_reaches_the_intersection_and_keeps_a_double_root():
     Q1, Q2 = np.array([[1.0, 0, 0], [0, 0, -0.5], [0, -0.5, 0]]), np.diag([0.0, 1.0, 0.0])
     x, f1, f2 = _polish((0.0, 0.0, 1.0), Q1, Q2)
     assert x == (0.0, 0.0, 1.0) and f1 == f2 == 0.0
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_fast_intersection_of_one_pencil_is_the_stacked_readable_one(seed):
+    """pencil_points (Python floats, closed forms) against intersect_pencils (numpy on a stack of pencils)."""
+    rng = np.random.default_rng(100 + seed)
+    pencils = []
+    for i in range(60):
+        if i % 2:  # random pencils: 0, 2 or 4 real points
+            pencils.append(np.linalg.qr(rng.normal(size=(8, 3)))[0])
+        else:  # noisy poses of a four-bar
+            fb = random_grashof_fourbar(rng)
+            P, zeta = fb.coupler_pose(np.sort(rng.uniform(0, 2 * np.pi, 6)), fb.circuits()[0].sign)
+            P = P + 0.01 * (rng.normal(size=6) + 1j * rng.normal(size=6))
+            pencils.append(fit_manifold(manifold_rows(to_quaternion(P.real, P.imag, zeta))).pencil)
+    q, valid = intersect_pencils(np.array(pencils))
+    counts = set()
+    for P, qi, vi in zip(pencils, q, valid):
+        fast = [np.array(p) for p in gmanifold.pencil_points(P)]
+        assert _same_q(fast, list(qi[vi]), tol=1e-10)
+        counts.add(len(fast))
+    assert {2, 4} <= counts  # pencils with two and with four real points (and some with none)

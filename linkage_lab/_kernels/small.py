@@ -1,18 +1,36 @@
-"""Closed forms of small eigenproblems for the pencil intersection (:func:`linkage_lab.gmanifold.pencil_points`).
+"""Closed forms of the small problems of the pencil intersection, and their LAPACK references.
 
-The readable forms are LAPACK's: ``np.roots`` / ``ggev`` for the pencil's cubic
-det(Q1 + μ Q2) = 0 and ``eigh`` for a symmetric 2x2 matrix. In plain floats these
-closed forms cost a fraction of a numpy call on such small inputs;
-:func:`cubic_real_roots` declines (returns None) where its closed form is not
-reliable, and its caller falls back to LAPACK. tests/test_kernels.py checks
-both against the LAPACK forms.
+:func:`linkage_lab.gmanifold.intersect_pencils` is the readable intersection of
+a pencil with the quadrics of Eq. 42 (numpy's ``eigvals``, ``eigh`` and
+``solve`` on stacks of 3x3 matrices); :func:`linkage_lab.gmanifold.pencil_points`,
+its fast form for one pencil, uses the closed forms here. On 3x3 and 2x2
+matrices numpy's and LAPACK's fixed cost per call (microseconds) is many times
+their arithmetic, so these are written out on Python floats:
+
+- :func:`cubic_real_roots`: the real roots of the pencil's cubic det(Q1 + μ Q2)
+  (reference: ``np.roots``; LAPACK's ``ggev`` through :func:`ggev_eigvals` where it declines);
+- :func:`eig2`: the symmetric 2x2 eigenproblem (reference: ``eigh``);
+- :func:`line_pair_points`: the real points of a degenerate conic (a line pair)
+  on another conic (reference: :func:`linkage_lab.gmanifold.conic_points`, which
+  decides where it returns :data:`RETRY`);
+- :func:`polish_point`: Gauss-Newton onto both conics (reference: the stacked
+  polish of :func:`~linkage_lab.gmanifold.intersect_pencils`).
+
+Each declines (``None`` or :data:`RETRY`) where its closed form is not reliable;
+tests/test_kernels.py and tests/test_gmanifold.py check each against its reference.
 """
 
 from __future__ import annotations
 
 import math
 
-__all__ = ["cubic_real_roots", "eig2"]
+import numpy as np
+import scipy.linalg
+import scipy.linalg.lapack
+
+__all__ = ["cubic_real_roots", "eig2", "RETRY", "sym_full", "sym_scaled", "sym_of", "cofactors", "pencil_cubic",
+           "trace_product", "complement", "form", "restrict", "on_basis", "line_pair_points", "polish_point",
+           "ggev_eigvals"]
 
 
 def cubic_real_roots(c0: float, c1: float, c2: float, c3: float, sep: float = 1e-5):
@@ -90,3 +108,217 @@ def eig2(p: float, r: float, s: float):
     theta = math.atan2(2 * r, p - s) / 2
     c, sn = math.cos(theta), math.sin(theta)
     return (mean - h, mean + h), ((-sn, c), (c, sn))
+
+
+# -- the pencil's intersection in plain floats (3x3 and 2x2 closed forms) -------------------------
+# The matrices here are 3x3 and 2x2: numpy's and LAPACK's fixed cost per call (microseconds) is many
+# times their arithmetic, so they are written out on Python floats. A symmetric 3x3 matrix is the
+# tuple of its upper triangle (s00, s01, s02, s11, s12, s22); a 3-vector is a tuple.
+RETRY = object()  # a closed form met a case it does not decide reliably: use the LAPACK route
+
+
+def sym_full(S: tuple) -> tuple:
+    """The 3x3 symmetric matrix (rows) of an upper triangle."""
+    a, b, c, d, e, f = S
+    return (a, b, c), (b, d, e), (c, e, f)
+
+
+def sym_scaled(S: tuple, f: float) -> tuple:
+    """The upper triangle S times f."""
+    return S[0] * f, S[1] * f, S[2] * f, S[3] * f, S[4] * f, S[5] * f
+
+
+def sym_of(M) -> tuple:
+    """Upper triangle of a 3x3 matrix (nested sequences) as the tuple (m00, m01, m02, m11, m12, m22)."""
+    (a, b, c), (_, d, e), (_, _, f) = M
+    return a, b, c, d, e, f
+
+
+def cofactors(S: tuple) -> tuple:
+    """Cofactor matrix of the symmetric S (symmetric again, in the same upper-triangle order)."""
+    a, b, c, d, e, f = S
+    return d * f - e * e, c * e - b * f, b * e - c * d, a * f - c * c, b * c - a * e, a * d - b * b
+
+
+def pencil_cubic(A: tuple, B: tuple) -> tuple[float, float, float, float]:
+    """Coefficients (c0, c1, c2, c3) of det(A + μB) = c0 + c1 μ + c2 μ² + c3 μ³ for symmetric 3x3 A, B.
+
+    c0 = det A and c3 = det B; c1 = tr(adj(A) B), c2 = tr(adj(B) A) (Jacobi's formula),
+    each trace a sum of products of cofactors with the other matrix's entries.
+    """
+    ca, cb = cofactors(A), cofactors(B)
+    return (A[0] * ca[0] + A[1] * ca[1] + A[2] * ca[2], trace_product(ca, B), trace_product(cb, A),
+            B[0] * cb[0] + B[1] * cb[1] + B[2] * cb[2])
+
+
+def trace_product(C: tuple, S: tuple) -> float:
+    """tr(C S) for symmetric 3x3 C, S (upper triangles): the off-diagonal products count twice."""
+    return C[0] * S[0] + C[3] * S[3] + C[5] * S[5] + 2 * (C[1] * S[1] + C[2] * S[2] + C[4] * S[4])
+
+
+def complement(v: tuple) -> tuple[tuple, tuple]:
+    """An orthonormal basis (b0, b1) of the plane orthogonal to the non-zero 3-vector v (cross products)."""
+    x, y, z = v
+    n = math.hypot(x, y, z)
+    x, y, z = x / n, y / n, z / n
+    ax, ay, az = abs(x), abs(y), abs(z)
+    # b0 = v × e_k for the axis e_k least aligned with v, then b1 = v × b0
+    if ax <= ay and ax <= az:
+        b0 = (0.0, z, -y)
+    elif ay <= az:
+        b0 = (-z, 0.0, x)
+    else:
+        b0 = (y, -x, 0.0)
+    m = math.hypot(*b0)
+    b0 = (b0[0] / m, b0[1] / m, b0[2] / m)
+    return b0, (y * b0[2] - z * b0[1], z * b0[0] - x * b0[2], x * b0[1] - y * b0[0])
+
+
+def form(S: tuple, u: tuple, v: tuple) -> float:
+    """uᵀ S v for the symmetric 3x3 S."""
+    a, b, c, d, e, f = S
+    return (u[0] * (a * v[0] + b * v[1] + c * v[2]) + u[1] * (b * v[0] + d * v[1] + e * v[2])
+            + u[2] * (c * v[0] + e * v[1] + f * v[2]))
+
+
+def restrict(S: tuple, basis: tuple) -> tuple[float, float, float]:
+    """The 2x2 matrix Bᵀ S B of S on the plane with orthonormal basis B = (b0, b1): (p, r, s)."""
+    a, b, c, d, e, f = S
+    (x0, x1, x2), (y0, y1, y2) = basis
+    s0, s1, s2 = a * x0 + b * x1 + c * x2, b * x0 + d * x1 + e * x2, c * x0 + e * x1 + f * x2  # S b0
+    t0, t1, t2 = a * y0 + b * y1 + c * y2, b * y0 + d * y1 + e * y2, c * y0 + e * y1 + f * y2  # S b1
+    return x0 * s0 + x1 * s1 + x2 * s2, x0 * t0 + x1 * t1 + x2 * t2, y0 * t0 + y1 * t1 + y2 * t2
+
+
+def on_basis(basis: tuple, g: tuple) -> tuple:
+    """The 3-vector g[0] b0 + g[1] b1."""
+    (b0, b1), (s, t) = basis, g
+    return (s * b0[0] + t * b1[0], s * b0[1] + t * b1[1], s * b0[2] + t * b1[2])
+
+
+def line_pair_points(D: tuple, Q: tuple, tol: float, gap: float = 1e-4):
+    """:func:`linkage_lab.gmanifold.conic_points` in closed form: real points of the degenerate conic D on Q.
+
+    The lines of D = λ0 v0 v0ᵀ + λ1 v1 v1ᵀ (rank 2) meet in its null vector p, the
+    largest column of adj(D) = λ0 λ1 p pᵀ; on the plane orthogonal to p, D is the
+    2x2 form of eigenvalues λ0, λ1: of opposite signs two real lines
+    l = √|λ0| v0 ± √|λ1| v1, of one sign two complex lines through the real point p.
+    The points of a line l are span(p, m) with m ⊥ l in that plane; there Q is a
+    2x2 form whose signature gives two points, a double point (tangency) or none.
+
+    Returns ``RETRY`` where LAPACK should decide: D near rank 1 (|λ1| < ``gap`` |λ0|,
+    the double-line case and its neighbourhood) or D not degenerate (μ inaccurate).
+    """
+    C = cofactors(D)
+    c0, c1, c2 = abs(C[0]), abs(C[3]), abs(C[5])
+    if c0 >= c1 and c0 >= c2:
+        p = C[0], C[1], C[2]
+    elif c1 >= c2:
+        p = C[1], C[3], C[4]
+    else:
+        p = C[2], C[4], C[5]
+    if max(c0, c1, c2) == 0:
+        return RETRY
+    n = math.hypot(*p)
+    p = (p[0] / n, p[1] / n, p[2] / n)
+    b0, b1 = complement(p)
+    (f0, f1), (g0, g1) = eig2(*restrict(D, (b0, b1)))
+    (w0, v0), (w1, v1) = ((f0, g0), (f1, g1)) if abs(f0) >= abs(f1) else ((f1, g1), (f0, g0))
+    if not abs(w1) > gap * abs(w0) or abs(form(D, p, p)) > 1e-8 * abs(w0):
+        return RETRY
+    qa, qb, qc, qd, qe, qf = Q
+    Qp = (qa * p[0] + qb * p[1] + qc * p[2], qb * p[0] + qd * p[1] + qe * p[2], qc * p[0] + qe * p[1] + qf * p[2])
+    pQp = p[0] * Qp[0] + p[1] * Qp[1] + p[2] * Qp[2]
+    if w0 * w1 > 0:  # two complex lines meeting in one real point
+        return [p] if abs(pQp) <= 1e-8 * max(map(abs, Q)) else []
+    a, b = math.sqrt(abs(w0)), math.sqrt(abs(w1))
+    points = []
+    for s in (b, -b):
+        l0, l1 = a * v0[0] + s * v1[0], a * v0[1] + s * v1[1]  # the line, in the plane's basis (b0, b1)
+        k = math.hypot(l0, l1)
+        m0, m1 = l1 / k, -l0 / k  # m ⊥ l in the plane: the line's points are span(p, m)
+        m = (m0 * b0[0] + m1 * b1[0], m0 * b0[1] + m1 * b1[1], m0 * b0[2] + m1 * b1[2])
+        Qm = (qa * m[0] + qb * m[1] + qc * m[2], qb * m[0] + qd * m[1] + qe * m[2], qc * m[0] + qe * m[1] + qf * m[2])
+        (h0, h1), (e0, e1) = eig2(pQp, m[0] * Qp[0] + m[1] * Qp[1] + m[2] * Qp[2],
+                                   m[0] * Qm[0] + m[1] * Qm[1] + m[2] * Qm[2])
+        hs = max(abs(h0), abs(h1))
+        if hs == 0:
+            continue
+        if abs(h0) <= tol * hs or abs(h1) <= tol * hs:  # tangent: one double point
+            points.append(on_basis((p, m), e0 if abs(h0) <= abs(h1) else e1))
+        elif h0 * h1 < 0:
+            x, y = math.sqrt(abs(h1)), math.sqrt(abs(h0))
+            points += [on_basis((p, m), (x * e0[0] + y * e1[0], x * e0[1] + y * e1[1])),
+                       on_basis((p, m), (x * e0[0] - y * e1[0], x * e0[1] - y * e1[1]))]
+    return points
+
+
+def polish_point(x, Q1, Q2, steps: int = 4) -> tuple[tuple, float, float]:
+    """Gauss-Newton on x^T Q1 x = x^T Q2 x = 0 with |x| = 1 (3-vectors, in plain floats).
+
+    ``Q1``, ``Q2``: 3x3 (arrays or nested sequences). Returns the unit x and its two
+    residuals f1 = x^T Q1 x, f2 = x^T Q2 x. The step solves J dx = (-f1, -f2, 0) with
+    J = [2 Q1 x; 2 Q2 x; x^T] by Cramer's rule, written with cross products (a = Q1 x,
+    b = Q2 x): dx = -(f1 b × x + f2 x × a) / (2 a · (b × x)). A step is taken only
+    while it lowers the residual (at a double root J is singular: the better point is
+    kept and the polish never steps away), and the polish stops once a step is below
+    1e-14 (converged: the next one would be at round-off).
+
+    Examples
+    --------
+    >>> Q1 = np.diag([1.0, -1.0, 0.0]); Q2 = np.diag([0.0, 1.0, -1.0])  # x0² = x1² = x2²
+    >>> x, f1, f2 = polish_point((0.6, 0.55, 0.5), Q1, Q2)
+    >>> [round(v * 3 ** 0.5, 12) for v in x], abs(f1) < 1e-15 and abs(f2) < 1e-15
+    ([1.0, 1.0, 1.0], True)
+    """
+    (A0, A1, A2) = Q1.tolist() if isinstance(Q1, np.ndarray) else Q1
+    (B0, B1, B2) = Q2.tolist() if isinstance(Q2, np.ndarray) else Q2
+
+    def residual(v0, v1, v2):
+        a0, a1, a2 = A0[0] * v0 + A0[1] * v1 + A0[2] * v2, A1[0] * v0 + A1[1] * v1 + A1[2] * v2, \
+            A2[0] * v0 + A2[1] * v1 + A2[2] * v2
+        b0, b1, b2 = B0[0] * v0 + B0[1] * v1 + B0[2] * v2, B1[0] * v0 + B1[1] * v1 + B1[2] * v2, \
+            B2[0] * v0 + B2[1] * v1 + B2[2] * v2
+        return a0, a1, a2, b0, b1, b2, a0 * v0 + a1 * v1 + a2 * v2, b0 * v0 + b1 * v1 + b2 * v2
+
+    v0, v1, v2 = x.tolist() if isinstance(x, np.ndarray) else x
+    n = math.hypot(v0, v1, v2)
+    v0, v1, v2 = v0 / n, v1 / n, v2 / n
+    a0, a1, a2, b0, b1, b2, f1, f2 = residual(v0, v1, v2)
+    best = math.hypot(f1, f2)
+    for _ in range(steps):
+        if best == 0.0:
+            break
+        c0, c1, c2 = b1 * v2 - b2 * v1, b2 * v0 - b0 * v2, b0 * v1 - b1 * v0  # b × x
+        e0, e1, e2 = v1 * a2 - v2 * a1, v2 * a0 - v0 * a2, v0 * a1 - v1 * a0  # x × a
+        det = a0 * c0 + a1 * c1 + a2 * c2
+        if det == 0.0:
+            break
+        h = -0.5 / det
+        d0, d1, d2 = h * (f1 * c0 + f2 * e0), h * (f1 * c1 + f2 * e1), h * (f1 * c2 + f2 * e2)
+        if d0 * d0 + d1 * d1 + d2 * d2 <= 1e-28:  # |dx| <= 1e-14: converged (the next step is at round-off)
+            break
+        y0, y1, y2 = v0 + d0, v1 + d1, v2 + d2
+        n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+        y0, y1, y2 = y0 / n, y1 / n, y2 / n
+        r = residual(y0, y1, y2)
+        g = math.hypot(r[6], r[7])
+        if not g < best:
+            break
+        v0, v1, v2, best = y0, y1, y2, g
+        a0, a1, a2, b0, b1, b2, f1, f2 = r
+    return (v0, v1, v2), f1, f2
+
+
+def ggev_eigvals(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``scipy.linalg.eigvals(a, b)`` through LAPACK's ggev directly (same values, less overhead)."""
+    alphar, alphai, beta, *_, info = scipy.linalg.lapack.dggev(a, b, compute_vl=0, compute_vr=0)
+    if info != 0:
+        return scipy.linalg.eigvals(a, b)
+    alpha = alphar + 1j * alphai if np.any(alphai != 0) else alphar
+    w = np.empty_like(alpha)
+    nonzero = beta != 0
+    w[nonzero] = alpha[nonzero] / beta[nonzero]
+    w[~nonzero & (alpha != 0)] = np.inf
+    w[~nonzero & (alpha == 0)] = np.nan
+    return w
