@@ -45,12 +45,12 @@ from .dyads import Dyad, q_rr, rr_from_q
 from .errors import ProblemError
 from .fourbar import crank_driven, trace_circuits
 from .metrics import circuit_errors_many
-from .orientation import eq16_rhs
-from .fourier import design_matrix, harmonic_set
+from .orientation import eq16_rhs, eq17_system, msp_from_unknowns
+from .fourier import fit_descriptors, harmonic_set, lstsq
 from .parameters import chord_parameters
 from .problem import COORD_MAX, REPEAT, SAME_POINT, validate_problem
 from .quality import assess_fourbar, is_degenerate, task_extent
-from .gmanifold import COLUMN_SCALE, intersect_pencils, manifold_rows
+from .gmanifold import fit_manifold, intersect_pencils, manifold_rows
 from .quaternion import to_quaternion
 from .results import has_defect, score
 
@@ -216,13 +216,6 @@ class BatchEvaluation:
     defects: list | None = None
 
 
-# -- stacked linear algebra ---------------------------------------------------------------
-def _lstsq(M: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Least-squares solutions of stacked full-column-rank systems M x = b, through QR."""
-    Q, R = np.linalg.qr(M)
-    return np.linalg.solve(R, np.einsum("...ji,...j->...i", Q.conj(), b)[..., None])[..., 0]
-
-
 # -- the solve -------------------------------------------------------------------------------
 def _check_shape(angles: np.ndarray) -> tuple[int, int]:
     pose = ~np.isnan(angles[0])
@@ -267,22 +260,14 @@ def _check_values(z: np.ndarray, angles: np.ndarray) -> None:
 
 
 def _orientation_set(zl: np.ndarray, angles: np.ndarray, pose: np.ndarray, omega: float):
-    """Task curve, MSP and Eq. 16 for a stack of problems in local coordinates: (zeta, modulus) (B, N)."""
-    N = zl.shape[1]
+    """Task curve, MSP and Eq. 16 for a stack of problems in local coordinates: (zeta, modulus, ok) (B, N)."""
     t, _ = chord_parameters(zl)
-    k = harmonic_set(N)
-    design = design_matrix(omega, t, k)  # (B, N, K)
-    T = _lstsq(design, zl)
-    P = np.einsum("bnk,bk->bn", design, T)
-    e = np.exp(1j * omega * t)
-    E = np.exp(1j * np.nan_to_num(angles[:, pose]))
-    M = np.stack([np.ones_like(e[:, pose]), e[:, pose], P[:, pose]], axis=-1)  # unknowns z1 z2, z1 z3, z1
-    w = _lstsq(M, E)
-    z1 = w[:, 2]
-    ok = np.abs(z1) >= 1e-12
-    z1s = np.where(ok, z1, 1.0)
-    z2, z3 = w[:, 0] / z1s, w[:, 1] / z1s
-    rhs = eq16_rhs(z1s[:, None], z2[:, None], z3[:, None], e, P)
+    T, design = fit_descriptors(zl, omega, t, harmonic_set(zl.shape[1]))
+    P = np.einsum("bnk,bk->bn", design, T)  # the task curve at the positions
+    e = np.exp(1j * omega * t)  # the crank's turn exp(jωt_i)
+    M, rhs, names = eq17_system(e[:, pose], P[:, pose], np.exp(1j * angles[:, pose]))
+    z1, z2, z3, ok = msp_from_unknowns(lstsq(M, rhs), names)
+    rhs = eq16_rhs(z1[:, None], z2[:, None], z3[:, None], e, P)
     zeta = np.where(pose, np.nan_to_num(angles), np.angle(rhs))
     return zeta, np.abs(rhs), ok
 
@@ -302,17 +287,10 @@ def _solve_chunk(z: np.ndarray, angles: np.ndarray, senses) -> dict:
             zeta, mod, ok = _orientation_set(zl, angles, pose, SENSE_OMEGA[sense])
             zetas.append(zeta); moduli.append(mod); oks.append(ok)
     zeta = np.stack(zetas, axis=1)  # (B, S, N)
-    S = zeta.shape[1]
-    A = manifold_rows(to_quaternion(np.broadcast_to(zl.real[:, None], zeta.shape),
-                                    np.broadcast_to(zl.imag[:, None], zeta.shape), zeta)) * COLUMN_SCALE
-    A = A / np.linalg.norm(A, axis=-1, keepdims=True)
-    if N < 8:
-        A = np.concatenate([A, np.zeros((B, S, 8 - N, 8))], axis=2)
-    _, s, Vt = np.linalg.svd(A)
-    pencil, _ = np.linalg.qr(np.swapaxes(Vt[..., -3:, :], -1, -2) * COLUMN_SCALE[:, None])
-    free = (s <= 1e-9 * np.maximum(s[..., :1], 1e-300)).sum(-1)
-    family = free > 3
-    q, ok = intersect_pencils(pencil)
+    fit = fit_manifold(manifold_rows(to_quaternion(np.broadcast_to(zl.real[:, None], zeta.shape),
+                                                   np.broadcast_to(zl.imag[:, None], zeta.shape), zeta)))
+    family = fit.free_directions > 3
+    q, ok = intersect_pencils(fit.pencil)
     ok &= ~family[..., None] & np.stack(oks, axis=1)[..., None]
     # RR dyads read off q (dyads.rr_from_q), then back in the problem's coordinates (as Frame.dyad_out)
     fixed, moving, length, rr, real = rr_from_q(q)
@@ -322,8 +300,8 @@ def _solve_chunk(z: np.ndarray, angles: np.ndarray, senses) -> dict:
     fixed, moving, length = fixed * sc + ce, moving * sc, length * sc
     qo = q_rr(fixed, moving, length)
     qo = qo / np.linalg.norm(qo, axis=-1, keepdims=True)
-    return {"orientations": zeta, "modulus": np.stack(moduli, axis=1), "singular_values": s, "valid": valid,
-            "q": qo, "fixed_pivot": fixed, "moving_pivot": moving, "length": length,
+    return {"orientations": zeta, "modulus": np.stack(moduli, axis=1), "singular_values": fit.singular_values,
+            "valid": valid, "q": qo, "fixed_pivot": fixed, "moving_pivot": moving, "length": length,
             "prismatic": prismatic, "family": family}
 
 

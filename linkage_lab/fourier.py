@@ -19,7 +19,8 @@ import scipy.linalg.lapack
 
 from .parameters import chord_parameters
 
-__all__ = ["P_MAX", "harmonic_set", "design_matrix", "lstsq", "TaskCurve", "fit_task_curve", "chord_parameters"]
+__all__ = ["P_MAX", "harmonic_set", "design_matrix", "lstsq", "fit_descriptors", "TaskCurve", "fit_task_curve",
+           "chord_parameters"]
 
 P_MAX = 5  # up to eleven descriptors, k in [-5, 5] (Sec. 3)
 
@@ -72,28 +73,35 @@ def _gelsy(M: np.ndarray, B: np.ndarray):
 
 
 def lstsq(M: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Least-squares solution x of M x ≈ b (complex, b one right-hand side), as ``np.linalg.lstsq``.
+    """Least-squares solutions x of M x ≈ b (complex, one right-hand side each), with leading batch axes.
 
-    LAPACK's gelsy (QR with column pivoting) directly, without numpy's wrapper: on
-    the small systems here the wrapper costs several times the arithmetic. Where
-    gelsy finds M rank deficient at a relative tolerance of 1e-10, or M is wider
-    than tall, ``np.linalg.lstsq`` (SVD, minimum norm) decides instead.
+    One system: LAPACK's gelsy (QR with column pivoting) directly, without numpy's
+    wrapper (on the small systems here the wrapper costs several times the
+    arithmetic); where gelsy finds M rank deficient at a relative tolerance of
+    1e-10, or M is wider than tall, ``np.linalg.lstsq`` (SVD, minimum norm)
+    decides instead. A stack of full-column-rank systems: numpy's QR on the
+    stack, x = R⁻¹ Qᴴ b.
 
     Parameters
     ----------
-    M : ndarray (m, n), complex
-    b : ndarray (m,), complex
+    M : ndarray (..., m, n), complex
+    b : ndarray (..., m), complex
 
     Returns
     -------
-    ndarray (n,), complex
+    ndarray (..., n), complex
 
     Examples
     --------
     >>> M = np.array([[1, 0], [0, 1j], [1, 1]])
     >>> lstsq(M, M @ np.array([2 - 1j, 0.5])).round(12).tolist()
     [(2-1j), (0.5+0j)]
+    >>> lstsq(np.stack([M, 2 * M]), np.stack([M @ [1, 2], M @ [1, 2]])).round(12).tolist()
+    [[(1+0j), (2+0j)], [(0.5+0j), (1+0j)]]
     """
+    if M.ndim > 2:
+        Q, R = np.linalg.qr(M)
+        return np.linalg.solve(R, np.einsum("...ji,...j->...i", Q.conj(), b)[..., None])[..., 0]
     if M.shape[0] >= M.shape[1]:
         x = _gelsy(M, b[:, None])
         if x is not None:
@@ -153,6 +161,58 @@ def _design(omega: float, t: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, np.
             _DESIGNS.pop(next(iter(_DESIGNS)))
         _DESIGNS[key] = hit
     return hit
+
+
+def fit_descriptors(z: np.ndarray, omega: float, t: np.ndarray, k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The descriptors T_k minimising Δ = sum_i |z_i - z(t_i)|² (Eq. 19), with leading batch axes.
+
+    Parameters
+    ----------
+    z : array of complex (..., N)
+        Positions.
+    omega : float
+        ±2π.
+    t : array (..., N)
+        Their parameters.
+    k : array of int (K,)
+        Frequency indices (:func:`harmonic_set`).
+
+    Returns
+    -------
+    T : ndarray of complex (..., K)
+    design : ndarray of complex (..., N, K)
+        exp(j k ω t_i) (:func:`design_matrix`): z(t_i) = design @ T.
+
+    Notes
+    -----
+    For one problem the design matrix and its pseudo-inverse are kept (both
+    senses of a problem, ω = ±2π, share them as complex conjugates, and so do
+    repeated fits of the same positions), so T costs one product; a stack is
+    solved by :func:`lstsq`.
+
+    Examples
+    --------
+    >>> t = np.arange(6) / 7
+    >>> z = 2 * np.exp(2j * np.pi * t) + 1
+    >>> T, design = fit_descriptors(z, 2 * np.pi, t, harmonic_set(6))
+    >>> np.abs(T).round(9).tolist()   # T_0 = 1, T_1 = 2
+    [0.0, 0.0, 1.0, 2.0, 0.0]
+    >>> fit_descriptors(np.stack([z, 2 * z]), 2 * np.pi, np.stack([t, t]), harmonic_set(6))[0][1, 3].round(9)
+    np.complex128(4+0j)
+    """
+    z = np.asarray(z, dtype=complex)
+    t = np.asarray(t, dtype=float)
+    if z.ndim > 1:
+        design = design_matrix(omega, t, k)
+        return lstsq(design, z), design
+    design, pinv = _design(omega, t, k)
+    if pinv is not None:
+        T = pinv @ z
+    elif np.isfinite(design).all():
+        T = lstsq(design, z)
+    else:
+        T = np.linalg.lstsq(design, z, rcond=None)[0]
+    return T, design
 
 
 @dataclass(frozen=True)
@@ -250,11 +310,5 @@ def fit_task_curve(z: np.ndarray, omega: float = 2 * np.pi, t: np.ndarray | None
         t_max = float(t[-1])
     k = harmonic_set(len(z)) if harmonics is None else np.asarray(harmonics)
     t, omega = np.asarray(t, float), float(omega)
-    design, pinv = _design(omega, t, k)
-    if pinv is not None:
-        T = pinv @ z
-    elif np.isfinite(design).all():
-        T = lstsq(design, z)
-    else:
-        T = np.linalg.lstsq(design, z, rcond=None)[0]
+    T, design = fit_descriptors(z, omega, t, k)
     return TaskCurve(harmonics=k, T=T, omega=omega, t=t, t_max=float(t_max), basis=design)

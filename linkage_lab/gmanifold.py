@@ -111,15 +111,15 @@ def quadric_residuals(q: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class ManifoldFit:
-    """Result of the constrained SVD of A.
+    """Result of the constrained SVD of A (of one fit, or of a stack of fits: leading batch axes).
 
     Attributes
     ----------
-    singular_values : ndarray
+    singular_values : ndarray (..., dimension)
         Singular values of A restricted to the MOC null space, descending.
-    pencil : ndarray (8, 3)
+    pencil : ndarray (..., 8, 3)
         q-space basis of the pencil: the right singular vectors of the three
-        smallest singular values, mapped back through the MOC null space.
+        smallest singular values, mapped back through the MOC null space (orthonormal).
     dimension : int
         Dimension of the q-space the fit lives in (8 minus the MOC rows).
 
@@ -139,28 +139,39 @@ class ManifoldFit:
     dimension: int
 
     @property
-    def free_directions(self) -> int:
-        """Number of (numerically) zero singular values: more than 3 leaves a family of dyads."""
-        s = self.singular_values.tolist()
-        floor = 1e-9 * max(s[0], 1e-300)
-        return sum(v <= floor for v in s)
+    def free_directions(self):
+        """Number of (numerically) zero singular values: more than 3 leaves a family of dyads.
+
+        An int for one fit, an int array (...) for a stack.
+        """
+        s = self.singular_values
+        if s.ndim == 1:  # one fit: eight plain floats
+            s = s.tolist()
+            floor = 1e-9 * max(s[0], 1e-300)
+            return sum(v <= floor for v in s)
+        return (s <= 1e-9 * np.maximum(s[..., :1], 1e-300)).sum(-1)
 
 
 def fit_manifold(A: np.ndarray, C: np.ndarray | None = None) -> ManifoldFit:
-    """Constrained least-squares fit: min |A q| over q = N y, |y| = 1, C N = 0.
+    """Constrained least-squares fit: min |A q| over q = N y, |y| = 1, C N = 0 (with leading batch axes).
+
+    The columns are scaled (column 6 doubled, see the module docstring) and
+    every row to unit length; the pencil is the three right singular vectors of
+    least singular value in the constraints' null space (Eqs. 39-41), made
+    orthonormal in q-space. Fewer rows than unknowns are padded with zero rows.
 
     Parameters
     ----------
-    A : ndarray (N, 8)
-        The rows of :func:`manifold_rows`.
+    A : ndarray (..., N, 8)
+        The rows of :func:`manifold_rows`, one fit or a stack of fits.
     C : ndarray (c, 8), optional
-        The MOC rows (:func:`linkage_lab.dyads.motion_constraint_rows`), held exactly.
+        The MOC rows (:func:`linkage_lab.dyads.motion_constraint_rows`), held
+        exactly, the same for every fit of a stack.
 
     Returns
     -------
     ManifoldFit
-        Singular values and the pencil: the three right singular vectors of least
-        singular value in the constraints' null space (Eqs. 39-41).
+        Singular values (..., dimension) and pencils (..., 8, 3).
 
     Examples
     --------
@@ -168,9 +179,11 @@ def fit_manifold(A: np.ndarray, C: np.ndarray | None = None) -> ManifoldFit:
     >>> fit = fit_manifold(rng.normal(size=(5, 8)))
     >>> fit.pencil.shape, fit.dimension
     ((8, 3), 8)
+    >>> fit_manifold(rng.normal(size=(4, 2, 6, 8))).pencil.shape   # a stack of fits
+    (4, 2, 8, 3)
     """
     A = np.asarray(A, dtype=float) * COLUMN_SCALE
-    A /= np.sqrt(np.einsum("ij,ij->i", A, A))[:, None]  # unit rows
+    A = A / np.sqrt(np.einsum("...ij,...ij->...i", A, A))[..., None]  # unit rows
     if C is None or len(C) == 0:
         N = None
         AN, dim = A, 8
@@ -178,13 +191,15 @@ def fit_manifold(A: np.ndarray, C: np.ndarray | None = None) -> ManifoldFit:
         C = np.asarray(C, dtype=float) / COLUMN_SCALE
         N = scipy.linalg.null_space(C)
         AN, dim = A @ N, N.shape[1]
-    if AN.shape[0] < dim:
-        AN = np.vstack([AN, np.zeros((dim - AN.shape[0], dim))])
-    # LAPACK's gesdd as numpy's svd calls it, without numpy's wrapper
-    _, s, Vt, info = scipy.linalg.lapack.dgesdd(AN, compute_uv=1, full_matrices=0)
-    if info != 0:
+    if AN.shape[-2] < dim:
+        AN = np.concatenate([AN, np.zeros(AN.shape[:-2] + (dim - AN.shape[-2], dim))], axis=-2)
+    if AN.ndim == 2:  # one fit: LAPACK's gesdd as numpy's svd calls it, without numpy's wrapper
+        _, s, Vt, info = scipy.linalg.lapack.dgesdd(AN, compute_uv=1, full_matrices=0)
+        if info != 0:
+            _, s, Vt = np.linalg.svd(AN, full_matrices=False)
+    else:
         _, s, Vt = np.linalg.svd(AN, full_matrices=False)
-    Y = Vt[-3:].T
+    Y = np.swapaxes(Vt[..., -3:, :], -1, -2)
     pencil = _orthonormal((Y if N is None else N @ Y) * COLUMN_SCALE[:, None])
     return ManifoldFit(singular_values=s, pencil=pencil, dimension=dim)
 
@@ -452,7 +467,10 @@ def intersect_pencil(pencil: np.ndarray, tol: float = 1e-9) -> list[np.ndarray]:
 
 
 def _orthonormal(M: np.ndarray) -> np.ndarray:
-    """The Q of a QR decomposition of M, as numpy's qr computes it (LAPACK's geqrf, then orgqr)."""
+    """The Q of a QR decomposition of M (..., 8, 3), as numpy's qr computes it (one M: LAPACK's geqrf, then
+    orgqr, without numpy's wrapper)."""
+    if M.ndim != 2:
+        return np.linalg.qr(M)[0]
     qr, tau, _, info = scipy.linalg.lapack.dgeqrf(M)
     if info == 0:
         Q, _, info = scipy.linalg.lapack.dorgqr(qr, tau)

@@ -31,7 +31,7 @@ from .errors import UnderconstrainedError
 from .fourier import TaskCurve, lstsq
 from .problem import MixedConstraints
 
-__all__ = ["MSP", "eq16_rhs", "solve_msp", "lm_batch", "ESCAPE", "path_msp"]
+__all__ = ["MSP", "eq16_rhs", "eq17_system", "msp_from_unknowns", "solve_msp", "lm_batch", "ESCAPE", "path_msp"]
 
 
 @dataclass(frozen=True)
@@ -117,8 +117,100 @@ def eq16_rhs(z1, z2, z3, e, P):
     return z1 * (z2 + z3 * e + P)
 
 
+def eq17_system(e, P, E, mic: MixedConstraints = MixedConstraints()):
+    """Eq. 17 at the poses, exp(jζ_i) = z1 z2 + z1 z3 e_i + z1 P_i, as a linear system M w = rhs, with leading batch axes.
+
+    The unknowns are w1 = z1 z2, w2 = z1 z3 and w3 = z1; each MIC substitutes
+    its z (a given z1 divides nothing: w1 = z1 z2 and w2 = z1 z3 stay linear).
+
+    Parameters
+    ----------
+    e : array of complex (..., m)
+        exp(jωt_i) at the poses.
+    P : array of complex (..., m)
+        The task curve at the poses.
+    E : array of complex (..., m)
+        exp(jζ_i), the poses' orientations.
+    mic : MixedConstraints
+        Known z1, z2 and/or z3.
+
+    Returns
+    -------
+    M : ndarray of complex (..., m, u)
+    rhs : ndarray of complex (..., m)
+    names : tuple of str
+        The unknowns of M's columns, out of "w1", "w2", "w3".
+
+    Examples
+    --------
+    >>> M, rhs, names = eq17_system(np.array([1j, -1 + 0j]), np.array([2 + 0j, 3j]), np.array([1 + 0j, 1j]))
+    >>> M.shape, names
+    ((2, 3), ('w1', 'w2', 'w3'))
+    """
+    z1, z2, z3 = mic.z1, mic.z2, mic.z3
+    columns, names = [], []
+    if z1 is not None:
+        rhs = E - z1 * P
+        if z2 is None:
+            columns.append(np.ones_like(e)); names.append("w1")
+        else:
+            rhs = rhs - z1 * z2
+        if z3 is None:
+            columns.append(e); names.append("w2")
+        else:
+            rhs = rhs - z1 * z3 * e
+    else:
+        rhs = E
+        c3 = P
+        if z2 is None:
+            columns.append(np.ones_like(e)); names.append("w1")
+        else:
+            c3 = c3 + z2
+        if z3 is None:
+            columns.append(e); names.append("w2")
+        else:
+            c3 = c3 + z3 * e
+        columns.append(c3); names.append("w3")
+    M = np.stack(columns, axis=-1) if columns else np.zeros(np.shape(e) + (0,), dtype=complex)
+    return M, rhs, tuple(names)
+
+
+def msp_from_unknowns(w, names, mic: MixedConstraints = MixedConstraints()):
+    """z1, z2, z3 from the solution w of :func:`eq17_system` (z1 = w3, z2 = w1 / z1, z3 = w2 / z1), with batch axes.
+
+    Parameters
+    ----------
+    w : array of complex (..., u)
+    names : tuple of str
+        Of :func:`eq17_system`.
+    mic : MixedConstraints
+        The MIC the system was built with.
+
+    Returns
+    -------
+    z1, z2, z3 : complex arrays (...)
+    ok : bool array (...)
+        |z1| >= 1e-12 (a finite coupler distance r = 1 / |z1|); z2, z3 are
+        divided by 1 where it is not.
+
+    Examples
+    --------
+    >>> z1, z2, z3, ok = msp_from_unknowns(np.array([1 + 0j, 2j, 0.5 + 0j]), ("w1", "w2", "w3"))
+    >>> complex(z1), complex(z2), complex(z3), bool(ok)
+    ((0.5+0j), (2+0j), 4j, True)
+    """
+    w = np.asarray(w)
+    sol = {name: w[..., i] for i, name in enumerate(names)}
+    z1 = sol["w3"] if mic.z1 is None else np.asarray(complex(mic.z1))
+    ok = np.abs(z1) >= 1e-12
+    safe = np.where(ok, z1, 1.0)
+    z2 = sol["w1"] / safe if mic.z2 is None else np.asarray(complex(mic.z2))
+    z3 = sol["w2"] / safe if mic.z3 is None else np.asarray(complex(mic.z3))
+    return z1, z2, z3, ok
+
+
 def solve_msp(curve: TaskCurve, pose_index, pose_angles, mic: MixedConstraints = MixedConstraints()) -> MSP:
-    """MSP from the poses by Eq. 17, with the MIC substituted.
+    """MSP from the poses by Eq. 17, with the MIC substituted (:func:`eq17_system`), for one problem.
 
     Parameters
     ----------
@@ -131,10 +223,15 @@ def solve_msp(curve: TaskCurve, pose_index, pose_angles, mic: MixedConstraints =
     mic : MixedConstraints
         Known z1, z2 and/or z3.
 
+    Returns
+    -------
+    MSP
+        Least-squares where the poses are more than the unknowns ("over-constrained").
+
     Raises
     ------
     UnderconstrainedError
-        When fewer poses are given than unknown MSP remain.
+        When fewer poses are given than unknown MSP remain, or z1 = 0.
 
     Examples
     --------
@@ -152,57 +249,25 @@ def solve_msp(curve: TaskCurve, pose_index, pose_angles, mic: MixedConstraints =
     E = np.exp(1j * np.asarray(pose_angles, dtype=float))
     e = curve.crank(pose_index)
     P = curve.basis[pose_index] @ curve.T if curve.basis is not None else curve(curve.t[pose_index])
-    z1, z2, z3 = mic.z1, mic.z2, mic.z3
-    columns, names = [], []
-    if z1 is not None:
-        rhs = E - z1 * P
-        if z2 is None:
-            columns.append(1); names.append("w1")
-        else:
-            rhs = rhs - z1 * z2
-        if z3 is None:
-            columns.append(e); names.append("w2")
-        else:
-            rhs = rhs - z1 * z3 * e
-    else:
-        rhs = E
-        c3 = P
-        if z2 is None:
-            columns.append(1); names.append("w1")
-        else:
-            c3 = c3 + z2
-        if z3 is None:
-            columns.append(e); names.append("w2")
-        else:
-            c3 = c3 + z3 * e
-        columns.append(c3); names.append("w3")
-    unknowns, m = len(columns), len(pose_index)
+    M, rhs, names = eq17_system(e, P, E, mic)
+    unknowns, m = len(names), len(pose_index)
     if m < unknowns:
         raise UnderconstrainedError(
             f"{m} pose(s) leave {unknowns} unknown mixed synthesis parameter(s) of Eq. 17: "
             f"add {unknowns - m} mixed constraint(s) (fixed pivot, crank or coupler)",
             m=m, n=len(curve.t) - m, needs={"mixed": unknowns - m})
-    w = {}
     if unknowns:
-        M = np.empty((m, unknowns), dtype=complex)
-        for j, column in enumerate(columns):
-            M[:, j] = column
         sol = lstsq(M, rhs)
-        w = dict(zip(names, sol.tolist()))
         r = M @ sol - rhs
         residual = math.sqrt(np.vdot(r, r).real / m)
     else:
-        residual = float(np.sqrt(np.mean(np.abs(E - z1 * (z2 + z3 * e + P)) ** 2)))
-    if z1 is None:
-        z1 = w["w3"]
-        if abs(z1) < 1e-12:
-            raise UnderconstrainedError("Eq. 17 gives z1 = 0 (coupler distance r infinite): the poses' orientations are "
-                                        "incompatible with the path; check the angles or add a coupler constraint",
-                                        m=m, n=len(curve.t) - m)
-    if z2 is None:
-        z2 = w["w1"] / z1
-    if z3 is None:
-        z3 = w["w2"] / z1
+        sol = np.zeros(0, dtype=complex)
+        residual = float(np.sqrt(np.mean(np.abs(E - mic.z1 * (mic.z2 + mic.z3 * e + P)) ** 2)))
+    z1, z2, z3, ok = msp_from_unknowns(sol, names, mic)
+    if mic.z1 is None and not ok:
+        raise UnderconstrainedError("Eq. 17 gives z1 = 0 (coupler distance r infinite): the poses' orientations are "
+                                    "incompatible with the path; check the angles or add a coupler constraint",
+                                    m=m, n=len(curve.t) - m)
     case = "over-constrained" if m > unknowns else "fully constrained"
     return MSP(complex(z1), complex(z2), complex(z3), case, residual)
 
