@@ -1,16 +1,29 @@
 """Many problems of one shape solved at once, through stacked arrays.
 
-:func:`solve_batch` runs the algebraic part of Algorithm 1 -- Fourier task
-curve, MSP (Eq. 17), orientations (Eq. 16), planar quaternions, the G-manifold
-fit and the pencil's intersection with the quadrics of Eq. 42, dyads -- on B
-problems with the same m poses at the same places and n path points, with
-numpy's batched linear algebra (``svd``, ``qr``, ``solve``, ``eigh``,
-``eigvals`` on stacks of matrices) and no Python loop over problems. It gives
-the same dyads as :func:`linkage_lab.synthesis.synthesize` problem by problem.
+:func:`solve_batch` drives the stages of Algorithm 1 that
+:func:`~linkage_lab.synthesis.synthesize` drives for one problem, each a
+function taking leading batch axes, on B problems with the same m poses at the
+same places and n path points, with no Python loop over problems:
 
-:meth:`BatchResult.evaluate` then pairs the dyads into four-bars and scores
-every circuit with the paper's errors, as ``synthesize`` does, in one stacked
-circuit computation for the whole batch.
+======================  ==========================================================
+parameters t_i          :func:`linkage_lab.parameters.chord_parameters`
+task curve (Eq. 19)     :func:`linkage_lab.fourier.fit_descriptors`
+MSP (Eq. 17)            :func:`linkage_lab.orientation.eq17_system`, :func:`~linkage_lab.fourier.lstsq`,
+                        :func:`~linkage_lab.orientation.msp_from_unknowns`
+orientations (Eq. 16)   :func:`linkage_lab.orientation.eq16_rhs`
+G-manifold (Eqs. 30-41) :func:`linkage_lab.gmanifold.manifold_rows`, :func:`~linkage_lab.gmanifold.fit_manifold`
+pencil (Eq. 42)         :func:`linkage_lab.gmanifold.intersect_pencils`
+dyads                   :func:`linkage_lab.dyads.rr_from_q`
+======================  ==========================================================
+
+It gives the same dyads as ``synthesize`` problem by problem (which, for one
+pencil, intersects it by the fast form :func:`~linkage_lab.gmanifold.pencil_points`).
+:meth:`BatchResult.evaluate` then pairs the dyads into four-bars
+(:func:`linkage_lab.pairing.pair_dyads`), scores every circuit with the paper's
+errors in one stacked computation for the whole batch
+(:func:`linkage_lab.metrics.score_circuits`) and ranks them
+(:func:`linkage_lab.results.score`, :func:`~linkage_lab.results.rank_key`), as
+``synthesize`` does.
 
 Shapes handled: no mixed or motion constraints, m + n >= 5 and either n = 0
 (poses only) or m >= 3 (the MSP of Eq. 17 needs no MIC). RR dyads only: a
@@ -37,22 +50,23 @@ Five exact poses of 100 random crank-rockers give back both of their dyads:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from .defects import linkage_defects_many
 from .dyads import Dyad, q_rr, rr_from_q
 from .errors import ProblemError
-from .fourbar import crank_driven, trace_circuits
-from .metrics import circuit_errors_many
-from .orientation import eq16_rhs, eq17_system, msp_from_unknowns
 from .fourier import fit_descriptors, harmonic_set, lstsq
+from .gmanifold import fit_manifold, intersect_pencils, manifold_rows
+from .metrics import score_circuits
+from .orientation import eq16_rhs, eq17_system, msp_from_unknowns
+from .pairing import pair_dyads
 from .parameters import chord_parameters
 from .problem import COORD_MAX, REPEAT, SAME_POINT, validate_problem
-from .quality import assess_fourbar, is_degenerate, task_extent
-from .gmanifold import fit_manifold, intersect_pencils, manifold_rows
+from .quality import assess_fourbar, task_extent
 from .quaternion import to_quaternion
-from .results import has_defect, score
+from .results import rank_key, score
 
 __all__ = ["SENSE_OMEGA", "CHUNK", "stack_problems", "BatchResult", "BatchEvaluation", "solve_batch"]
 
@@ -350,59 +364,54 @@ def solve_batch(z, angles, senses=("ccw", "cw"), chunk: int = CHUNK) -> BatchRes
 
 
 # -- pairing and scoring --------------------------------------------------------------------------
+class _Ranked(NamedTuple):
+    """A batch linkage as :func:`linkage_lab.results.rank_key` reads it."""
+
+    defects: object
+    score: float
+    quality: object
+
+
 def _evaluate(result: BatchResult, defects: bool = False) -> BatchEvaluation:
     B = result.size
-    extent = [task_extent(z) for z in result.z]
     m = int((~np.isnan(result.angles[0])).sum())
-    candidates = []  # (problem, a, b, fourbar)
-    for i in range(B):
-        dyads = result.dyads(i)
-        for a in range(len(dyads)):
-            for b in range(a + 1, len(dyads)):
-                (sa, da), (sb, db) = dyads[a], dyads[b]
-                if sa != sb and m == 0:
-                    continue
-                if abs(abs(da.q @ db.q) - 1) < 1e-6:
-                    continue
-                fb = crank_driven(da, db)  # as synthesize pairs them
-                ia, ib = (a, b) if fb.input is da else (b, a)
-                if is_degenerate(fb, extent[i]):  # dyads sharing a pivot: no linkage, as in synthesize()
-                    continue
-                candidates.append((i, ia, ib, fb))
-    traced = trace_circuits([c[3] for c in candidates])
-    rows = [(i, ia, ib, ci, c) for (i, ia, ib, _), circuits in zip(candidates, traced)
-            for ci, c in enumerate(circuits)]
-    owner = np.array([r[0] for r in rows], dtype=int)
-    # every circuit of every problem in one stacked computation, each against its own problem's positions
-    errs = circuit_errors_many([r[4] for r in rows], result.z[owner].reshape(len(rows), -1),
-                               result.angles[owner].reshape(len(rows), -1))
+    extent = [task_extent(z) for z in result.z]
     center = result.z.mean(axis=1)
     size = np.sqrt(np.mean(np.abs(result.z - center[:, None]) ** 2, axis=1))
     size = np.where(size > 0, size, 1.0)
+    pairs, owner = [], []  # ((input, output), four-bar) of every problem, and its problem
+    for i in range(B):
+        found = result.dyads(i)
+        dyads = [d for _, d in found]
+        q = np.array([d.q for d in dyads]).reshape(len(dyads), 8)  # unit
+        # as synthesize pairs them (linkage_lab.pairing): every dyad free ("both"), no constraints
+        mine = pair_dyads(dyads, [s for s, _ in found], ["both"] * len(dyads), q, m, extent[i]).pairs
+        pairs += mine
+        owner += [i] * len(mine)
+    # every circuit of every problem in one stacked computation, each against its own problem's positions
+    errors = score_circuits([fb for _, fb in pairs], result.z[owner], result.angles[owner])
+    rows = [(i, ia, ib, ci, fb, errs) for i, ((ia, ib), fb), errs in zip(owner, pairs, errors) for ci in range(len(errs))]
     found = [None] * len(rows)
-    if defects and rows:
-        # each linkage with the errors on every circuit of its four-bar, as synthesize() passes them
-        own, start = [], 0
-        for (_, _, _, fb), circuits in zip(candidates, traced):
-            own += [(fb, ci, errs[start:start + len(circuits)]) for ci in range(len(circuits))]
-            start += len(circuits)
-        found = linkage_defects_many(own, size[owner])
+    if defects and rows:  # each linkage with the errors on every circuit of its four-bar, as synthesize() passes them
+        found = linkage_defects_many([(fb, ci, errs) for _, _, _, ci, fb, errs in rows],
+                                     size[[r[0] for r in rows]])
     per_problem = [[] for _ in range(B)]
-    for (i, ia, ib, ci, c), e, d in zip(rows, errs, found):
+    for (i, ia, ib, ci, fb, errs), d in zip(rows, found):
+        e = errs[ci]
         error = score(e, size[i])
-        # with defects, ranked as synthesize() ranks by default: the design score (linkage_lab.quality)
-        key = error if d is None else assess_fourbar(c.linkage, error, d.transmission_angle, extent[i]).score
-        per_problem[i].append((ia, ib, ci, e, error, d, key))
+        # with defects, ranked as synthesize() ranks by default: defect-free first, then the design score
+        quality = None if d is None else assess_fourbar(fb, error, d.transmission_angle, extent[i])
+        per_problem[i].append(((ia, ib, ci, e, error), _Ranked(d, error, quality)))
     mean = np.full(B, np.nan)
     angle = np.full(B, np.nan)
     best = np.full(B, np.nan)
+    rank_by = "quality" if defects else "error"
     for i, items in enumerate(per_problem):
-        # defect-free first where defects were found, then by the design score: results.rank_key of these records
-        items.sort(key=lambda t: (has_defect(t[5]), t[6]))
+        items.sort(key=lambda t: rank_key(t[1], rank_by))
         if items:
-            mean[i] = items[0][3].mean_path_error
-            mx = items[0][3].max_angle_error
+            mean[i] = items[0][0][3].mean_path_error
+            mx = items[0][0][3].max_angle_error
             angle[i] = np.nan if mx is None else mx
-            best[i] = items[0][4]
-    return BatchEvaluation(mean, angle, best, [[t[:5] for t in items] for items in per_problem],
-                           [[t[5] for t in items] for items in per_problem] if defects else None)
+            best[i] = items[0][0][4]
+    return BatchEvaluation(mean, angle, best, [[t[0] for t in items] for items in per_problem],
+                           [[t[1].defects for t in items] for items in per_problem] if defects else None)

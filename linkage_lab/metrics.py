@@ -14,9 +14,9 @@ from functools import cached_property
 
 import numpy as np
 
-from .fourbar import Circuit, CircuitBatch, frac
+from .fourbar import Circuit, CircuitBatch, frac, trace_circuits
 
-__all__ = ["wrap_angle", "frozen_record", "CircuitErrors", "circuit_errors", "circuit_errors_many"]
+__all__ = ["wrap_angle", "frozen_record", "CircuitErrors", "circuit_errors", "circuit_errors_many", "score_circuits"]
 
 
 def frozen_record(cls, **fields):
@@ -275,3 +275,31 @@ def _matching_branch(circuit: Circuit, z: np.ndarray, angles: np.ndarray, count:
     return frac(out)
 
 
+def score_circuits(fourbars, z, angles) -> list[list[CircuitErrors]]:
+    """The errors of every circuit of every four-bar (Sec. 6), traced and scored in one stacked computation.
+
+    Parameters
+    ----------
+    fourbars : sequence of FourBar
+    z, angles : array (N,), or (fourbars, N): one problem for all, or each four-bar's own
+
+    Returns
+    -------
+    list of list of CircuitErrors
+        Per four-bar, the errors on each of its circuits (:func:`~linkage_lab.fourbar.trace_circuits`),
+        in circuit order.
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> errs = score_circuits([example1_mechanism()], [1 - 1j], [0.0])   # Table 2's configuration is on circuit 1
+    >>> [[round(e.mean_path_error, 6) for e in per_fourbar] for per_fourbar in errs]
+    [[6.017743, 0.0]]
+    """
+    traced = trace_circuits(list(fourbars))
+    z, angles = np.asarray(z, dtype=complex), np.asarray(angles, dtype=float)
+    if z.ndim > 1:  # each four-bar's positions, one row per circuit
+        owner = np.repeat(np.arange(len(traced)), [len(cs) for cs in traced])
+        z, angles = z[owner].reshape(len(owner), z.shape[-1]), angles[owner].reshape(len(owner), z.shape[-1])
+    errors = iter(circuit_errors_many([c for cs in traced for c in cs], z, angles))
+    return [[next(errors) for _ in circuits] for circuits in traced]

@@ -29,7 +29,6 @@ to unit RMS radius, so the answer does not depend on where the problem sits.
 from __future__ import annotations
 
 import cmath
-import itertools
 from dataclasses import replace
 
 import numpy as np
@@ -37,14 +36,15 @@ import numpy as np
 from .defects import linkage_defects_many
 from .dyads import Dyad, dyad_from_q, meets_constraint, motion_constraint_rows
 from .errors import ProblemError, UnderconstrainedError
-from .fourbar import FourBar, crank_driven, trace_circuits
+from .fourbar import FourBar
 from .fourier import fit_task_curve
 from .gmanifold import ManifoldFit, fit_manifold, manifold_rows, pencil_points
 from .input_link import given_mic, mic_dyads, reaching_orientations
-from .metrics import circuit_errors_many, frozen_record
+from .metrics import frozen_record, score_circuits
+from .pairing import pair_dyads
 from .orientation import path_msp, solve_msp
 from .problem import DYAD_TYPES, MixedConstraints, MotionConstraint, Position, Problem, validate_problem  # noqa: F401
-from .quality import SHORT_LINK, assess_fourbar, is_degenerate, linkage_size, task_extent
+from .quality import SHORT_LINK, assess_fourbar, task_extent
 from .quaternion import to_quaternion
 from .refine import refine_problem
 from .refine.ranking import ranked
@@ -436,46 +436,23 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
                     for d in _dyads_of_set(fits[role], local, notes,
                                            label + ("" if role == "both" else f", {role} dyads"), bound[role], types):
                         add(d, k, role)
-    # Dyads of one set were fitted to the same poses. With m >= 1 the given poses fix the
-    # moving frame for every set, so dyads of different senses may be paired as well.
-    pairs: list[tuple[tuple[int, int], FourBar]] = []
-    Q = np.array(local_q).reshape(len(local_q), 8)
-    gram = np.abs(Q @ Q.T).tolist()  # |q_a . q_b| of every two dyads
-    inputs = [a for a, r in enumerate(dyad_roles) if r in ("mic", "input")]
-    outputs = [b for b, r in enumerate(dyad_roles) if r == "output"]
-    both = [a for a, r in enumerate(dyad_roles) if r == "both"]
-    candidates = [(a, b, False) for a in inputs for b in outputs] + \
-        [(a, b, True) for a, b in itertools.combinations(both, 2)]
-    degenerate = oversized = 0
-    for a, b, free in candidates:
-        if dyad_sets[a] != dyad_sets[b] and (problem.m == 0 or dyad_roles[a] == "mic"):
-            continue  # a MIC dyad meets its own set's orientations only
-        if free and abs(gram[a][b] - 1) < 1e-6:
-            continue  # a repeated root: the same dyad twice (compared where the problem has unit size)
-        fb = crank_driven(dyads[a], dyads[b]) if free else (FourBar(dyads[a], dyads[b]) if dyads[a].type == "RR" else None)
-        if fb is None:
-            notes.append(f"dyads {a} and {b} are both prismatic: no crank-driven four-bar" if free else
-                         f"dyad {a} binds the input but is prismatic: no crank-driven four-bar with it")
-            continue
-        if is_degenerate(fb, extent):
-            degenerate += 1
-            continue
-        if problem.max_size is not None and linkage_size(fb) > problem.max_size * extent:
-            oversized += 1
-            continue
-        pairs.append(((a, b) if fb.input is dyads[a] else (b, a), fb))
-    if degenerate:
-        notes.append(f"dropped {plural(degenerate, 'pair')} of dyads that share a pivot or have a link shorter "
+    # Dyads of one set were fitted to the same poses; with m >= 1 the given poses fix the moving frame for
+    # every set, so dyads of different senses may be paired as well (linkage_lab.pairing). The repeated-root
+    # test compares the unit q where the problem has unit size.
+    found = pair_dyads(dyads, dyad_sets, dyad_roles, np.array(local_q), problem.m, extent, problem.max_size)
+    for a, b, free in found.prismatic:
+        notes.append(f"dyads {a} and {b} are both prismatic: no crank-driven four-bar" if free else
+                     f"dyad {a} binds the input but is prismatic: no crank-driven four-bar with it")
+    if found.degenerate:
+        notes.append(f"dropped {plural(found.degenerate, 'pair')} of dyads that share a pivot or have a link shorter "
                      f"than {SHORT_LINK:g} of the task's extent: no four-bar")
-    if oversized:
-        notes.append(f"dropped {plural(oversized, 'linkage')} larger than max_size = {problem.max_size:g} "
+    if found.oversized:
+        notes.append(f"dropped {plural(found.oversized, 'linkage')} larger than max_size = {problem.max_size:g} "
                      "times the task's extent")
     # every circuit of every pair is traced and scored in one stacked computation
-    traced = trace_circuits([fb for _, fb in pairs])
-    errors = iter(circuit_errors_many([c for cs in traced for c in cs], z, angles))
+    pairs = found.pairs
     scored = []  # (dyads, four-bar, circuit, errors on each of its circuits)
-    for ((ia, ib), fb), circuits in zip(pairs, traced):
-        errs = [next(errors) for _ in circuits]
+    for ((ia, ib), fb), errs in zip(pairs, score_circuits([fb for _, fb in pairs], z, angles)):
         scored += [((ia, ib), fb, ci, errs) for ci in range(len(errs))]
     defects = linkage_defects_many([(fb, ci, errs) for _, fb, ci, errs in scored], size)
     for ((ia, ib), fb, ci, errs), d in zip(scored, defects):
