@@ -389,6 +389,26 @@ def meets_constraint(dyad: Dyad, constraint: MotionConstraint, tol: float) -> bo
     A prismatic dyad makes some MOC rows vanish identically (its pivot lies at
     infinity): a fixed-pivot line lets through every RP dyad and PR dyads
     perpendicular to it. Such a dyad meets the row but not the constraint.
+
+    Parameters
+    ----------
+    dyad : Dyad
+    constraint : MotionConstraint
+    tol : float
+        Largest distance of the pivot from the constraint's point or line.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from linkage_lab.problem import MotionConstraint
+    >>> on_x_axis = MotionConstraint("fixed_pivot_on_line", through=((0.0, 0.0), (1.0, 0.0)))
+    >>> d = Dyad("RR", None, 2 + 0j, 1j, 1.0)
+    >>> meets_constraint(d, on_x_axis, 1e-9), meets_constraint(Dyad("PR", None, moving_pivot=0j,
+    ...                                                          line=(0.0, 1.0, 0.0)), on_x_axis, 1e-9)
+    (True, False)
     """
     kind = constraint.type
     if kind.startswith("fixed"):

@@ -55,7 +55,7 @@ class FourBar:
 
     input: Dyad
     output: Dyad
-    _cache: dict = field(default_factory=dict, compare=False, repr=False)
+    _cache: dict = field(default_factory=dict, init=False, compare=False, repr=False)
 
     def __post_init__(self):
         if self.input.type != "RR":

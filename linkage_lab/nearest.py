@@ -42,7 +42,16 @@ def nearest_samples(X: np.ndarray, Y: np.ndarray, z: np.ndarray, block: int = 24
 
     Returns
     -------
-    ndarray of int (curves, N), and with ``bounds`` the blocks searched
+    index : ndarray of int (curves, N)
+    blocks : (ndarray, ndarray) or None
+        With ``bounds`` only: the blocks searched.
+
+    Examples
+    --------
+    >>> s = np.exp(2j * np.pi * np.arange(48) / 48)[None]
+    >>> z = np.array([[1.1 + 0j, -1j]])
+    >>> nearest_samples(s.real, s.imag, z).tolist(), np.argmin(np.abs(s[0][:, None] - z[0]), axis=0).tolist()
+    ([[0, 36]], [0, 36])
     """
     C, count = X.shape
     N = z.shape[-1]
@@ -99,6 +108,39 @@ def other_passes(X: np.ndarray, Y: np.ndarray, z: np.ndarray, index: np.ndarray,
     chords c to its neighbours bounds the curve near it by d - max(c) / 2 (with a
     margin for the arc's bulge). Blocks next to the nearest sample's block are the
     same pass.
+
+    Parameters
+    ----------
+    X, Y : ndarray (curves, count)
+        The samples' coordinates.
+    z : ndarray of complex (curves, N)
+        The points.
+    index : ndarray of int (curves, N)
+        The nearest sample of each point (:func:`nearest_samples`).
+    reach : ndarray (curves, N)
+        The distance found from it.
+    blocks : (ndarray, ndarray) or None
+        The blocks :func:`nearest_samples` searched (``bounds=True``).
+    block : int
+        Samples per block, as there.
+
+    Returns
+    -------
+    ndarray of int (curves, N)
+        A sample index of another pass, or -1.
+
+    Examples
+    --------
+    A figure-eight passes its centre twice: from the nearest sample on one pass,
+    a sample of the other pass could come as near.
+
+    >>> t = 2 * np.pi * np.arange(96) / 96
+    >>> curve = (np.sin(t) + 0.5j * np.sin(2 * t))[None]
+    >>> z = np.array([[0.01 + 0j]])
+    >>> index, blocks = nearest_samples(curve.real, curve.imag, z, bounds=True)
+    >>> reach = np.abs(curve[0, index[0]] - z[0])[None]
+    >>> int(index[0, 0]), int(other_passes(curve.real, curve.imag, z, index, reach, blocks)[0, 0])
+    (48, 0)
     """
     C, count = X.shape
     N = z.shape[-1]

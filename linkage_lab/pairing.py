@@ -90,7 +90,8 @@ def pair_dyads(dyads, sets, roles, unit_q, m: int, extent: float, max_size: floa
     [((1, 0), 'crank-rocker')]
     """
     out = Pairs()
-    gram = np.abs(np.asarray(unit_q).reshape(len(dyads), 8) @ np.asarray(unit_q).reshape(len(dyads), 8).T).tolist()
+    Q = np.asarray(unit_q, dtype=float).reshape(len(dyads), 8)
+    gram = np.abs(Q @ Q.T).tolist()  # |q_a . q_b| of every two dyads
     inputs = [a for a, r in enumerate(roles) if r in ("mic", "input")]
     outputs = [b for b, r in enumerate(roles) if r == "output"]
     both = [a for a, r in enumerate(roles) if r == "both"]

@@ -66,6 +66,17 @@ def _cell_name(m: int, n: int) -> str:
 def table1_entry(m: int, n: int) -> str:
     """The entry of the paper's Table 1 for m poses and n path points.
 
+    Parameters
+    ----------
+    m, n : int
+        Poses and path points.
+
+    Returns
+    -------
+    str
+        "X" (unsolvable), "FD" (fully determined), "k MIC" / "k MOC" (that many
+        mixed or motion constraints needed); "*": at the four-position limit.
+
     Examples
     --------
     >>> [table1_entry(2, 4), table1_entry(1, 3), table1_entry(3, 0), table1_entry(0, 4), table1_entry(2, 1)]
@@ -86,6 +97,16 @@ def table1_entry(m: int, n: int) -> str:
 
 def classify(problem: Problem) -> Case:
     """Place the problem in Table 1, or refuse it with what would make it solvable.
+
+    Parameters
+    ----------
+    problem : Problem
+
+    Returns
+    -------
+    Case
+        Its cell, how constrained the MSP and the G-manifold fit are, and the
+        constraints given.
 
     Raises
     ------
@@ -168,6 +189,15 @@ def fitted_roles(problem: Problem) -> tuple[str, ...]:
     dyad is the MIC's (:mod:`linkage_lab.input_link`): only the output is fitted,
     with the constraints that bind it. Otherwise ("input", "output"): each dyad
     from the problem solved with the constraints that bind it.
+
+    Parameters
+    ----------
+    problem : Problem
+
+    Returns
+    -------
+    tuple of str
+        Out of "both", "input", "output".
 
     Examples
     --------

@@ -74,7 +74,7 @@ import scipy.linalg  # noqa: E402
 
 from linkage_lab import gmanifold  # noqa: E402
 from linkage_lab._kernels.small import RETRY as _RETRY  # noqa: E402
-from linkage_lab._kernels.small import complement as _complement  # noqa: E402
+from linkage_lab._kernels.small import _complement  # noqa: E402
 from linkage_lab._kernels.small import cubic_real_roots as _cubic_real_roots  # noqa: E402
 from linkage_lab._kernels.small import eig2 as _eig2  # noqa: E402
 from linkage_lab._kernels.small import line_pair_points as _line_pair_points  # noqa: E402

@@ -28,9 +28,8 @@ import numpy as np
 import scipy.linalg
 import scipy.linalg.lapack
 
-__all__ = ["cubic_real_roots", "eig2", "RETRY", "sym_full", "sym_scaled", "sym_of", "cofactors", "pencil_cubic",
-           "trace_product", "complement", "form", "restrict", "on_basis", "line_pair_points", "polish_point",
-           "ggev_eigvals"]
+__all__ = ["cubic_real_roots", "eig2", "RETRY", "sym_full", "sym_scaled", "sym_of", "pencil_cubic", "line_pair_points",
+           "polish_point", "ggev_eigvals"]
 
 
 def cubic_real_roots(c0: float, c1: float, c2: float, c3: float, sep: float = 1e-5):
@@ -40,6 +39,18 @@ def cubic_real_roots(c0: float, c1: float, c2: float, c3: float, sep: float = 1e
     form). Returns None where a closed form is unreliable: a root near infinity
     (|c3| small), or two roots closer than ``sep`` relative to their size (a
     double root, real or a complex pair nearly so), where the caller uses LAPACK.
+
+    Parameters
+    ----------
+    c0, c1, c2, c3 : float
+        The coefficients.
+    sep : float
+        Relative separation below which two roots count as double.
+
+    Returns
+    -------
+    list of float, or None
+        The real roots (one or three), or None where the closed form declines.
 
     Examples
     --------
@@ -98,6 +109,18 @@ def eig2(p: float, r: float, s: float):
     Closed form: f = (p+s)/2 ∓ hypot((p-s)/2, r), and the eigenvector of f1 at angle
     θ = atan2(2r, p-s)/2 (the eigenvector of f0 is it turned by 90°).
 
+    Parameters
+    ----------
+    p, r, s : float
+        The entries.
+
+    Returns
+    -------
+    (f0, f1) : tuple of float
+        The eigenvalues, ascending.
+    (g0, g1) : tuple of (float, float)
+        Their unit eigenvectors.
+
     Examples
     --------
     >>> f, g = eig2(2.0, 1.0, 2.0)
@@ -114,27 +137,71 @@ def eig2(p: float, r: float, s: float):
 # The matrices here are 3x3 and 2x2: numpy's and LAPACK's fixed cost per call (microseconds) is many
 # times their arithmetic, so they are written out on Python floats. A symmetric 3x3 matrix is the
 # tuple of its upper triangle (s00, s01, s02, s11, s12, s22); a 3-vector is a tuple.
-RETRY = object()  # a closed form met a case it does not decide reliably: use the LAPACK route
+RETRY = object()  #: a closed form met a case it does not decide reliably: use the LAPACK route
 
 
 def sym_full(S: tuple) -> tuple:
-    """The 3x3 symmetric matrix (rows) of an upper triangle."""
+    """The 3x3 symmetric matrix (rows) of an upper triangle.
+
+    Parameters
+    ----------
+    S : tuple of 6 float
+        (s00, s01, s02, s11, s12, s22).
+
+    Returns
+    -------
+    tuple of 3 tuples of 3 float
+
+    Examples
+    --------
+    >>> sym_full((1, 2, 3, 4, 5, 6))
+    ((1, 2, 3), (2, 4, 5), (3, 5, 6))
+    """
     a, b, c, d, e, f = S
     return (a, b, c), (b, d, e), (c, e, f)
 
 
 def sym_scaled(S: tuple, f: float) -> tuple:
-    """The upper triangle S times f."""
+    """The upper triangle S times f.
+
+    Parameters
+    ----------
+    S : tuple of 6 float
+    f : float
+
+    Returns
+    -------
+    tuple of 6 float
+
+    Examples
+    --------
+    >>> sym_scaled((1, 2, 3, 4, 5, 6), 0.5)
+    (0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
+    """
     return S[0] * f, S[1] * f, S[2] * f, S[3] * f, S[4] * f, S[5] * f
 
 
 def sym_of(M) -> tuple:
-    """Upper triangle of a 3x3 matrix (nested sequences) as the tuple (m00, m01, m02, m11, m12, m22)."""
+    """Upper triangle of a 3x3 matrix (nested sequences) as the tuple (m00, m01, m02, m11, m12, m22).
+
+    Parameters
+    ----------
+    M : sequence of 3 sequences of 3 float
+
+    Returns
+    -------
+    tuple of 6 float
+
+    Examples
+    --------
+    >>> sym_of(((1, 2, 3), (2, 4, 5), (3, 5, 6)))
+    (1, 2, 3, 4, 5, 6)
+    """
     (a, b, c), (_, d, e), (_, _, f) = M
     return a, b, c, d, e, f
 
 
-def cofactors(S: tuple) -> tuple:
+def _cofactors(S: tuple) -> tuple:
     """Cofactor matrix of the symmetric S (symmetric again, in the same upper-triangle order)."""
     a, b, c, d, e, f = S
     return d * f - e * e, c * e - b * f, b * e - c * d, a * f - c * c, b * c - a * e, a * d - b * b
@@ -145,18 +212,33 @@ def pencil_cubic(A: tuple, B: tuple) -> tuple[float, float, float, float]:
 
     c0 = det A and c3 = det B; c1 = tr(adj(A) B), c2 = tr(adj(B) A) (Jacobi's formula),
     each trace a sum of products of cofactors with the other matrix's entries.
+    Reference: ``np.linalg.det`` at four values of μ (tests/test_gmanifold.py).
+
+    Parameters
+    ----------
+    A, B : tuple of 6 float
+        Upper triangles.
+
+    Returns
+    -------
+    (c0, c1, c2, c3) : tuple of float
+
+    Examples
+    --------
+    >>> pencil_cubic((1, 0, 0, 2, 0, 3), (1, 0, 0, 1, 0, 1))  # (1 + μ)(2 + μ)(3 + μ)
+    (6, 11, 6, 1)
     """
-    ca, cb = cofactors(A), cofactors(B)
-    return (A[0] * ca[0] + A[1] * ca[1] + A[2] * ca[2], trace_product(ca, B), trace_product(cb, A),
+    ca, cb = _cofactors(A), _cofactors(B)
+    return (A[0] * ca[0] + A[1] * ca[1] + A[2] * ca[2], _trace_product(ca, B), _trace_product(cb, A),
             B[0] * cb[0] + B[1] * cb[1] + B[2] * cb[2])
 
 
-def trace_product(C: tuple, S: tuple) -> float:
+def _trace_product(C: tuple, S: tuple) -> float:
     """tr(C S) for symmetric 3x3 C, S (upper triangles): the off-diagonal products count twice."""
     return C[0] * S[0] + C[3] * S[3] + C[5] * S[5] + 2 * (C[1] * S[1] + C[2] * S[2] + C[4] * S[4])
 
 
-def complement(v: tuple) -> tuple[tuple, tuple]:
+def _complement(v: tuple) -> tuple[tuple, tuple]:
     """An orthonormal basis (b0, b1) of the plane orthogonal to the non-zero 3-vector v (cross products)."""
     x, y, z = v
     n = math.hypot(x, y, z)
@@ -174,14 +256,14 @@ def complement(v: tuple) -> tuple[tuple, tuple]:
     return b0, (y * b0[2] - z * b0[1], z * b0[0] - x * b0[2], x * b0[1] - y * b0[0])
 
 
-def form(S: tuple, u: tuple, v: tuple) -> float:
+def _form(S: tuple, u: tuple, v: tuple) -> float:
     """uᵀ S v for the symmetric 3x3 S."""
     a, b, c, d, e, f = S
     return (u[0] * (a * v[0] + b * v[1] + c * v[2]) + u[1] * (b * v[0] + d * v[1] + e * v[2])
             + u[2] * (c * v[0] + e * v[1] + f * v[2]))
 
 
-def restrict(S: tuple, basis: tuple) -> tuple[float, float, float]:
+def _restrict(S: tuple, basis: tuple) -> tuple[float, float, float]:
     """The 2x2 matrix Bᵀ S B of S on the plane with orthonormal basis B = (b0, b1): (p, r, s)."""
     a, b, c, d, e, f = S
     (x0, x1, x2), (y0, y1, y2) = basis
@@ -190,7 +272,7 @@ def restrict(S: tuple, basis: tuple) -> tuple[float, float, float]:
     return x0 * s0 + x1 * s1 + x2 * s2, x0 * t0 + x1 * t1 + x2 * t2, y0 * t0 + y1 * t1 + y2 * t2
 
 
-def on_basis(basis: tuple, g: tuple) -> tuple:
+def _on_basis(basis: tuple, g: tuple) -> tuple:
     """The 3-vector g[0] b0 + g[1] b1."""
     (b0, b1), (s, t) = basis, g
     return (s * b0[0] + t * b1[0], s * b0[1] + t * b1[1], s * b0[2] + t * b1[2])
@@ -208,8 +290,30 @@ def line_pair_points(D: tuple, Q: tuple, tol: float, gap: float = 1e-4):
 
     Returns ``RETRY`` where LAPACK should decide: D near rank 1 (|λ1| < ``gap`` |λ0|,
     the double-line case and its neighbourhood) or D not degenerate (μ inaccurate).
+
+    Parameters
+    ----------
+    D, Q : tuple of 6 float
+        Upper triangles of the line pair and of the conic.
+    tol : float
+        Relative tolerance of a tangency.
+    gap : float
+        |λ1| / |λ0| below which D counts as near a double line.
+
+    Returns
+    -------
+    list of 3-tuples, or RETRY
+        The real points (up to four), or :data:`RETRY`.
+
+    Examples
+    --------
+    The lines x = ±y meet the circle x² + y² = 2 z² in (±1, ±1, 1):
+
+    >>> pts = line_pair_points((1.0, 0.0, 0.0, -1.0, 0.0, 0.0), (1.0, 0.0, 0.0, 1.0, 0.0, -2.0), 1e-9)
+    >>> sorted(tuple(round(abs(c / p[2]), 12) for c in p) for p in pts)
+    [(1.0, 1.0, 1.0), (1.0, 1.0, 1.0), (1.0, 1.0, 1.0), (1.0, 1.0, 1.0)]
     """
-    C = cofactors(D)
+    C = _cofactors(D)
     c0, c1, c2 = abs(C[0]), abs(C[3]), abs(C[5])
     if c0 >= c1 and c0 >= c2:
         p = C[0], C[1], C[2]
@@ -221,10 +325,10 @@ def line_pair_points(D: tuple, Q: tuple, tol: float, gap: float = 1e-4):
         return RETRY
     n = math.hypot(*p)
     p = (p[0] / n, p[1] / n, p[2] / n)
-    b0, b1 = complement(p)
-    (f0, f1), (g0, g1) = eig2(*restrict(D, (b0, b1)))
+    b0, b1 = _complement(p)
+    (f0, f1), (g0, g1) = eig2(*_restrict(D, (b0, b1)))
     (w0, v0), (w1, v1) = ((f0, g0), (f1, g1)) if abs(f0) >= abs(f1) else ((f1, g1), (f0, g0))
-    if not abs(w1) > gap * abs(w0) or abs(form(D, p, p)) > 1e-8 * abs(w0):
+    if not abs(w1) > gap * abs(w0) or abs(_form(D, p, p)) > 1e-8 * abs(w0):
         return RETRY
     qa, qb, qc, qd, qe, qf = Q
     Qp = (qa * p[0] + qb * p[1] + qc * p[2], qb * p[0] + qd * p[1] + qe * p[2], qc * p[0] + qe * p[1] + qf * p[2])
@@ -245,11 +349,11 @@ def line_pair_points(D: tuple, Q: tuple, tol: float, gap: float = 1e-4):
         if hs == 0:
             continue
         if abs(h0) <= tol * hs or abs(h1) <= tol * hs:  # tangent: one double point
-            points.append(on_basis((p, m), e0 if abs(h0) <= abs(h1) else e1))
+            points.append(_on_basis((p, m), e0 if abs(h0) <= abs(h1) else e1))
         elif h0 * h1 < 0:
             x, y = math.sqrt(abs(h1)), math.sqrt(abs(h0))
-            points += [on_basis((p, m), (x * e0[0] + y * e1[0], x * e0[1] + y * e1[1])),
-                       on_basis((p, m), (x * e0[0] - y * e1[0], x * e0[1] - y * e1[1]))]
+            points += [_on_basis((p, m), (x * e0[0] + y * e1[0], x * e0[1] + y * e1[1])),
+                       _on_basis((p, m), (x * e0[0] - y * e1[0], x * e0[1] - y * e1[1]))]
     return points
 
 
@@ -263,6 +367,22 @@ def polish_point(x, Q1, Q2, steps: int = 4) -> tuple[tuple, float, float]:
     while it lowers the residual (at a double root J is singular: the better point is
     kept and the polish never steps away), and the polish stops once a step is below
     1e-14 (converged: the next one would be at round-off).
+
+    Parameters
+    ----------
+    x : 3 floats (or an array)
+        The start.
+    Q1, Q2 : 3x3 (arrays or nested sequences)
+        The conics.
+    steps : int
+        At most this many steps.
+
+    Returns
+    -------
+    x : tuple of 3 float
+        Unit.
+    f1, f2 : float
+        x^T Q1 x and x^T Q2 x there.
 
     Examples
     --------
@@ -311,7 +431,23 @@ def polish_point(x, Q1, Q2, steps: int = 4) -> tuple[tuple, float, float]:
 
 
 def ggev_eigvals(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``scipy.linalg.eigvals(a, b)`` through LAPACK's ggev directly (same values, less overhead)."""
+    """``scipy.linalg.eigvals(a, b)`` through LAPACK's ggev directly (same values, less overhead).
+
+    Parameters
+    ----------
+    a, b : ndarray (n, n)
+
+    Returns
+    -------
+    ndarray (n,)
+        The generalized eigenvalues w (a v = w b v): complex where any is, inf
+        where b is singular and a is not on that direction, NaN where both are.
+
+    Examples
+    --------
+    >>> ggev_eigvals(np.diag([2.0, 3.0]), np.eye(2)).tolist()
+    [2.0, 3.0]
+    """
     alphar, alphai, beta, *_, info = scipy.linalg.lapack.dggev(a, b, compute_vl=0, compute_vr=0)
     if info != 0:
         return scipy.linalg.eigvals(a, b)
