@@ -34,12 +34,23 @@ from .dyads import Dyad, q_rr_values
 from .orientation import MSP
 from .problem import MixedConstraints
 
+__all__ = ["MIC_KINDS", "given_mic", "rr_dyad", "msp_dyad", "held_dyad", "poses_first", "mic_dyads",
+           "reaching_orientations", "carried_mic"]
+
 #: The MIC an input dyad can carry, in the order of Eqs. 13-15's z2, z3, z1.
 MIC_KINDS = ("fixed_pivot", "crank", "coupler")
 
 
 def given_mic(mic: MixedConstraints) -> tuple[str, ...]:
     """The names of the MIC given, out of :data:`MIC_KINDS`.
+
+    Parameters
+    ----------
+    mic : MixedConstraints
+
+    Returns
+    -------
+    tuple of str
 
     Examples
     --------
@@ -50,7 +61,25 @@ def given_mic(mic: MixedConstraints) -> tuple[str, ...]:
 
 
 def rr_dyad(fixed_pivot: complex, moving_pivot: complex, length: float) -> Dyad:
-    """An RR dyad with its unit G-manifold coefficients (notes, sec. 1)."""
+    """An RR dyad with its unit G-manifold coefficients (notes, sec. 1).
+
+    Parameters
+    ----------
+    fixed_pivot : complex
+    moving_pivot : complex
+        In the moving frame.
+    length : float
+
+    Returns
+    -------
+    Dyad
+
+    Examples
+    --------
+    >>> d = rr_dyad(1j, 2 + 0j, 0.5)
+    >>> d.type, d.fixed_pivot, round(float(np.linalg.norm(d.q)), 12)
+    ('RR', 1j, 1.0)
+    """
     q = q_rr_values(complex(fixed_pivot), complex(moving_pivot), float(length))
     norm = math.hypot(*q)
     return Dyad("RR", np.array([v / norm for v in q]), complex(fixed_pivot), complex(moving_pivot), float(length))
@@ -60,6 +89,14 @@ def msp_dyad(msp: MSP) -> Dyad | None:
     """The input dyad of the MSP: fixed pivot -z2, moving pivot -1/z1 (moving frame), length |z3|.
 
     None where the MSP are no dyad (z1 = 0: the coupler point at infinity, or a crank of zero length).
+
+    Parameters
+    ----------
+    msp : MSP
+
+    Returns
+    -------
+    Dyad or None
 
     Examples
     --------
@@ -109,6 +146,10 @@ def held_dyad(mic: MixedConstraints, z: np.ndarray, zeta: np.ndarray, pose_mask=
     constraints : sequence of MotionConstraint
         Motion constraints that bind the input dyad: met exactly (they are linear in
         the unknowns, notes sec. 2), the fit made in what they leave free.
+
+    Returns
+    -------
+    Dyad or None
 
     Examples
     --------
@@ -202,6 +243,17 @@ def poses_first(M: np.ndarray, b: np.ndarray, pose: np.ndarray) -> np.ndarray:
     leave nothing free (rank equal to the unknowns), x is theirs alone when they
     are consistent, else every row's least squares.
 
+    Parameters
+    ----------
+    M : ndarray (rows, unknowns)
+    b : ndarray (rows,)
+    pose : ndarray of bool (rows,)
+        The rows met first.
+
+    Returns
+    -------
+    ndarray (unknowns,)
+
     Examples
     --------
     Two rows met exactly, the third (inconsistent) fitted in what they leave:
@@ -235,9 +287,37 @@ def mic_dyads(msp: MSP | None, mic: MixedConstraints, z: np.ndarray, zeta: np.nd
     with every position's condition alike and, given ``pose_mask``, with the poses' met first.
 
     Which is best depends on how far the MSP (their orientations at the path points) are off: the
-    synthesis scores them all. ``constraints``: the motion constraints that bind the input, held by
-    :func:`held_dyad` (the MSP's own dyad meets them or not). ``same``: two dyads whose unit coefficients
-    differ by less than this are one.
+    synthesis scores them all.
+
+    Parameters
+    ----------
+    msp : MSP or None
+    mic : MixedConstraints
+    z : ndarray of complex
+        Every position.
+    zeta : ndarray
+        Every position's orientation.
+    pose_mask : ndarray of bool, optional
+        Which positions are poses.
+    constraints : sequence of MotionConstraint
+        The motion constraints that bind the input, held by :func:`held_dyad`
+        (the MSP's own dyad meets them or not).
+    same : float
+        Two dyads whose unit coefficients differ by less than this are one.
+
+    Returns
+    -------
+    list of Dyad
+
+    Examples
+    --------
+    Three poses of a dyad about 1j: its MSP dyad and its fit agree.
+
+    >>> zeta = np.array([0.0, 0.7, 1.5])
+    >>> A = 1j + 0.5 * np.exp(1j * np.array([0.2, 1.1, 2.0]))
+    >>> z = A - np.exp(1j * zeta) * (0.3 - 0.4j)
+    >>> [round(d.length, 9) for d in mic_dyads(None, MixedConstraints(fixed_pivot=(0.0, 1.0)), z, zeta)]
+    [0.5]
     """
     out: list[Dyad] = []
     fits = [held_dyad(mic, z, zeta, None, constraints)] + (
@@ -257,6 +337,17 @@ def reaching_orientations(dyad: Dyad, z: np.ndarray, zeta: np.ndarray, pose_mask
     |w| cos(ζ + arg w) = (l² - |d|² - |a|²) / 2: two orientations, of which the
     one nearer to ``zeta`` (the MSP's, Eq. 16) is taken. Where the circle is out
     of reach the nearest orientation is taken. Poses keep their given angles.
+
+    Parameters
+    ----------
+    dyad : Dyad
+        An RR input dyad.
+    z : ndarray of complex
+        Every position.
+    zeta : ndarray
+        The orientations of Eq. 16 (the given angles at poses).
+    pose_mask : ndarray of bool
+        Which positions are poses.
 
     Returns
     -------
@@ -298,6 +389,16 @@ def carried_mic(dyad: Dyad, mic: MixedConstraints, tol: float) -> tuple[str, ...
     moving pivot at -1/z1 (moving frame) of the coupler MIC. (The crank's
     direction at position 1 depends on the configuration there, not on the
     dyad alone, and is not checked.)
+
+    Parameters
+    ----------
+    dyad : Dyad
+    mic : MixedConstraints
+    tol : float
+
+    Returns
+    -------
+    tuple of str
 
     Examples
     --------
