@@ -2,6 +2,7 @@
 
 import importlib.util
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -93,3 +94,11 @@ def test_readme_commands_exist():
     named = set(re.findall(r"linkage-lab (?:solve|export)[^\n`]*", TEXT))
     options = {o for line in named for o in re.findall(r"(--[a-z-]+)", line)}
     assert options and options <= known, options - known
+
+
+def test_the_course_list_names_every_chapter_in_order():
+    """The README's Course section lists every numbered notebook, in order, and no other."""
+    course = TEXT.split("## Course", 1)[1].split("\n## ", 1)[0]
+    listed = re.findall(r"^\d+\. `(\d\d-[\w-]+\.ipynb)`", course, flags=re.M)
+    chapters = sorted(p.name for p in (ROOT / "notebooks").glob("[0-9][0-9]-*.ipynb"))
+    assert listed == chapters
