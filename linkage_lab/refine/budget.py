@@ -65,38 +65,43 @@ POLISH_COUNT = 1
 
 @dataclass(frozen=True)
 class PoseBudget:
-    """The refinement's budget with poses (m > 0).
+    """The refinement's budget with poses (m > 0), used by :mod:`linkage_lab.refine.pose`.
 
     Poses fix the moving frame, so a few evaluations tell which start ends
-    best: every start is screened, one finalist is carried on. Together these
-    values keep Example 1 and noisy (5, 7) problems at about 100 times the
-    speed of generic least squares from random starts, at a lower score.
+    best: every start is screened, few are carried on. What these values
+    cost and gain on the paper's examples and seeded problems is in
+    ``benchmarks/README.md``.
 
     Attributes
     ----------
     candidates : int
-        Best algebraic candidates refined, besides the MSP starts: the
-        algebraic ranking is good with poses, so the best two hold the minimum.
+        Best algebraic candidates refined, besides the MSP starts: with poses
+        the algebraic ranking is good, so the minimum lies near the best two.
     msp_starts : int
-        MSP starts refined when no MIC is given: those nearest to the positions
-        at their start (the others start on the same motion, farther away).
+        MSP starts refined when no MIC is given: they all start on the same
+        motion, so the one nearest to the positions stands for the others.
     screen_nfev : int
-        Evaluations every start gets before the finalists are chosen: enough
-        for a damped Gauss-Newton step to show where a start is heading.
+        Evaluations every start gets before the finalists are chosen: a few
+        damped Gauss-Newton steps, enough for the cost of a start in a good
+        basin to fall by orders of magnitude where the others stall.
     finalists : int
-        Starts carried on to convergence after screening.
+        Starts carried on to convergence after screening: the screened order
+        is reliable with poses, so the first holds the minimum.
     fallback_finalists : int
-        The same in the fallback over every candidate and orientation set,
-        which runs when no defect-free linkage was found and needs more tries.
+        The same in the fallback over every candidate and orientation set: it
+        runs because the first finalist failed, so it spreads over more basins.
     race : float
         A start whose cost after screening exceeds the best's this many times
-        cannot catch up within the budget and is dropped.
+        is in a worse basin: within ``nfev`` it cannot catch up.
     nfev : int
-        Evaluations of one refinement, screening included: converging starts
-        converge within it; the rest crawl and would not improve the ranking.
+        Evaluations of one refinement, screening included: a start near a
+        minimum converges (quadratically) well within it, and one that has not
+        is crawling along a valley, where more steps do not change its rank.
     ftol : float
         Relative decrease of the cost at which the least squares stop: the
-        score is read to a few digits, so tighter spends evaluations at the minimum.
+        score is read to a few digits, so a tighter test only spends
+        evaluations at the minimum (:func:`~linkage_lab.refine.pose.finish`
+        tightens it for the answer).
     irls_rounds, irls_nfev, irls_ftol : int, int, float
         Reweighted rounds of the polish, evaluations and ftol of each: each
         round only approximates the mean distance, so a loose ftol suffices.
@@ -104,29 +109,30 @@ class PoseBudget:
         Re-solves at the crank angles before the first refinement: one, since
         the refinement itself moves the input angles to where they belong.
     rounds : int
-        Rounds of the alternation (solve at the refined crank angles, refine).
+        Rounds of the alternation (solve at the refined crank angles, refine):
+        each starts from parameters the last refinement corrected, and it stops
+        as soon as one does not improve, so the bound only caps a slow descent.
     polish_algebraic : bool
         Whether a defect-free algebraic best linkage is polished: it beat every
         refinement already, so the polish would refine a settled answer.
     spans : tuple of float
-        Where the positions are not met exactly yet: the fractions of a turn
-        over which the problem is solved again at open chord-length and at
-        uniform parameters (:func:`~linkage_lab.refine.pose.partial_turns`). Half a turn to
-        nearly a whole one, in tenths: the crank of a task met over part of a
-        turn travels that far, and a tenth of a turn is about the error of
-        chord length that the least squares recover from.
+        Where the positions are not met yet (:func:`~linkage_lab.refine.pose.met`):
+        the fractions of a turn over which the problem is solved again at open
+        chord-length and at uniform parameters
+        (:func:`~linkage_lab.refine.pose.partial_turns`). Half a turn to nearly
+        a whole one, in tenths: the crank of a task met over part of a turn
+        travels that far, and a tenth of a turn is about the error of chord
+        length that the least squares recover from.
     span_finalists, span_nfev : int, int
         Starts of each such solve carried on after screening, and their
-        evaluations. Screening says little here: on exact (3, 5) problems the
-        starts that end exact ranked 5th-19th of 30 after ``screen_nfev``, and
-        they take 50-200 evaluations to converge. On 80 such problems (two
-        seeds of 40) 4 finalists of 200 evaluations met 72, 8 met 73, and
-        100 finalists of 60 evaluations met 24 of 40 (chord length alone).
+        evaluations: after a solve at other parameters the start that ends
+        exact is often not first after screening, and it needs 50-200
+        evaluations to converge, so several run long.
     finish_nfev : int
         Evaluations of the best linkage's least squares run on to convergence
-        (ftol 1e-15) at the end: a refined best linkage stopped by the budget
-        may sit a few steps from an exact fit (path 1e-6, angle 1e-5), which
-        is no answer to a designer who gave exact positions.
+        (ftol 1e-15) at the end: a best linkage stopped by ``nfev`` may sit a
+        few steps from an exact fit, which is no answer to a designer who gave
+        exact positions; a converging fit needs far fewer.
     """
 
     candidates: int = 2
@@ -151,38 +157,44 @@ class PoseBudget:
 
 @dataclass(frozen=True)
 class PathBudget:
-    """The refinement's budget in pure path synthesis (m = 0).
+    """The refinement's budget in pure path synthesis (m = 0), used by :mod:`linkage_lab.refine.path`.
 
     With no pose the least squares crawl along flat valleys and a few
     evaluations say little of where a start ends, so every start runs to
-    convergence (``MAX_NFEV``, ftol 1e-13) in turn. These values keep a
-    (0, 12) problem at about 0.15 s and its error near 5e-5 diagonals.
+    convergence (``MAX_NFEV``, ftol 1e-13) in turn. What these values cost
+    and gain is in ``benchmarks/README.md`` (pure path rows).
 
     Attributes
     ----------
     candidates : int
-        Best algebraic candidates refined first.
+        Best algebraic candidates refined first: one more than with poses,
+        since with no pose the algebraic ranking is a weaker guide.
     msp_starts : int
         MSP starts refined first (of 3-6): the orientation sets' own input
-        links, which meet the points' task curve by construction.
+        links meet the points' task curve by construction, and the first two
+        cover the motions the others repeat.
     finalists : int
-        Starts carried on: all of them (no screening).
+        Starts carried on: all of them (a bound no problem's starts reach).
     reparametrize_rounds : int
         Re-solves at the crank angles before the first refinement: chord length
         is far from the crank's parameters on a path alone, so more than with poses.
     rounds : int
         Rounds of the alternation; ``alt_candidates`` refined in each, without
-        MSP starts unless ``alt_msp``.
+        MSP starts unless ``alt_msp``: each round refines every start in full,
+        and the fallbacks (``poor``, ``other_poor``) search wider where it fails.
     irls_rounds : int
-        Reweighted rounds of the polish.
+        Reweighted rounds of the polish: each one's least squares run to
+        convergence along the valley, so a few turn the fit to the mean distance.
     poor : float
-        A best score above this is poor: every candidate and orientation set
-        is refined too (about 2.7 error/diagonal per unit of score).
+        A best score above this is poor (about 3 % of the points' diagonal, a
+        miss seen on a drawing): every candidate and orientation set is refined too.
     other_poor : float
-        Above this (or with no good linkage) the problem is solved again at
-        other parameters t_i as well.
+        Above this (about 13 % of the diagonal, or with no good linkage) the
+        fit is in a wrong basin of these parameters: the problem is solved
+        again at other parameters t_i as well.
     other_solves : int
-        Solves at other parameters that are refined.
+        Solves at other parameters that are refined: the best two by their
+        algebraic best linkage, since each costs a full refinement.
     spans : tuple of float
         Fractions of a turn the crank may travel over the points in those other
         parameters: an open path is met over part of the crank's turn.

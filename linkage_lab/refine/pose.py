@@ -178,14 +178,12 @@ def alternate(problem: Problem, solve, best, rounds: int, candidates: int, exact
     A best linkage at a least-squares minimum that is defect-free ends it (solved
     again at its crank angles, it is refined back to itself; a defective one goes
     on: the solve may have defect-free candidates), and so does an algebraic best
-    linkage (no refinement beat it, and it came from the re-parametrized solve:
-    solving again at its crank angles gained 2 small steps in 10 on seeded
-    (3, 5), (5, 7) and noisy (5, 7) problems). Where
+    linkage (no refinement beat it, and its crank angles are nearly the
+    parameters it was solved at, so the solve would repeat itself). Where
     :func:`~linkage_lab.refine.reparametrize.reparametrize` solved at these
-    t_i already and declined the solve, that solve's starts race the refined
-    finalists (their cost after screening is the bar): on seeded (2, 4)
-    problems with a fixed pivot and noisy (5, 7) ones, the declined solve
-    gained only where one of its starts was below it.
+    t_i already and declined the solve, that solve is refined instead of
+    repeated, and its starts must be below the refined finalists' cost after
+    screening (``bar``): a start above it there does not overtake them later.
     """
     key = ranking(problem)
     for _ in range(rounds if problem.n else 0):
