@@ -49,3 +49,22 @@ def test_refined_linkages_keep_the_mic_of_a_known_mechanism(kind):
                 assert abs(d.moving_pivot - a) < 1e-9 * abs(a)
             refined += link.refined
     assert refined >= 3  # the refinement ran and returned linkages (the assertions above are about them)
+
+
+@pytest.mark.xfail(strict=True, reason="a crank MIC's direction is the MSP's at the task curve's t = 0; an algebraic "
+                   "linkage meets position 1 on the circuit that fits all positions best, in another assembly or at "
+                   "a crank angle its input cannot reach at the MIC's direction (POSE notes, session 5)")
+def test_every_linkage_carrying_a_crank_mic_has_its_direction_at_position_1():
+    """Exact (2, 4) problems (either crank sense) with the source's crank length and its direction at position 1:
+    every linkage said to carry the crank MIC, simulated at position 1 (its configuration nearest to it on its
+    circuit), has its crank there at the MIC's direction. Refined linkages do (the test above); today up to
+    1.8 rad off among the algebraic ones of 8 problems."""
+    worst = 0.0
+    for fb, p in random_problems(2, 4, 8, np.random.default_rng(31)):
+        direction = crank_direction_at_position_1(fb, 0, p.positions[0].z)
+        q = replace(p, mixed_constraints=MixedConstraints(crank=Crank(fb.input.length, 0.0, direction)))
+        for link in synthesize(q).linkages:
+            if "crank" in link.mic:
+                got = crank_direction_at_position_1(link.fourbar, link.circuit, p.positions[0].z)
+                worst = max(worst, abs(np.angle(np.exp(1j * (got - direction)))))
+    assert worst < 1e-6
