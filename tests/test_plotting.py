@@ -9,7 +9,7 @@ import pytest
 
 from linkage_lab import load_problem, plotting
 from linkage_lab import course
-from linkage_lab.mechanisms import example1_mechanism
+from linkage_lab.mechanisms import example1_mechanism, fourbar_from_points
 from linkage_lab.synthesis import synthesize
 
 
@@ -89,7 +89,7 @@ def test_draw_fourbar_one_curve_per_circuit_on_the_coupler_curve():
 
 
 def test_plot_discriminant_marks_where_assembly_fails():
-    rocker = course.fourbar_from_points((-3, 0), (-0.5, 2.5), (2, 1), (-1, 4), (1, -1))
+    rocker = fourbar_from_points((-3, 0), (-0.5, 2.5), (2, 1), (-1, 4), (1, -1))
     ax = plotting.plot_discriminant(rocker)
     assert ax.collections and ax.get_title() == rocker.grashof()
 
@@ -179,7 +179,7 @@ def test_mic_pivot_is_drawn_where_the_linkage_is_driven(examples_dir):
     ax = plotting.plot_result(result).axes[0]
     (star,) = by_gid(ax, "mic-pivot")
     assert points_of(star)[0] == 1 + 3j
-    assert plotting._in_view(star, ax.get_xlim(), ax.get_ylim())
+    assert plotting.in_view(star, ax.get_xlim(), ax.get_ylim())
     (motor,) = by_gid(ax, "input-pivot")
     assert points_of(motor)[0] == pytest.approx(1 + 3j, abs=1e-9)  # every linkage drives from the MIC pivot
     assert "MIC: input fixed pivot" in [t.get_text() for t in ax.get_legend().get_texts()]
@@ -230,7 +230,7 @@ def test_legend_lists_only_what_is_drawn():
     xlim, ylim = ax.get_xlim(), ax.get_ylim()
     for line in ax.lines:  # every entry is an artist at least partly in view (or a proxy)
         if line.get_label() in labels and len(line.get_xydata()):
-            assert plotting._in_view(line, xlim, ylim), line.get_label()
+            assert plotting.in_view(line, xlim, ylim), line.get_label()
 
 
 def test_position_labels_do_not_collide(examples_dir):
