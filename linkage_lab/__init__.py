@@ -10,8 +10,16 @@ exceptions are imported eagerly.
 
 Examples
 --------
+Example 2 of the paper (3 poses, 5 path points) solved: the best linkage, its
+mean path error (in the positions' units) and its largest angle error (rad):
+
 >>> import linkage_lab
->>> result = linkage_lab.synthesize(linkage_lab.load_problem("data/examples/example2.json"))  # doctest: +SKIP
+>>> problem = linkage_lab.load_problem("data/examples/example2.json")
+>>> problem.m, problem.n
+(3, 5)
+>>> best = linkage_lab.synthesize(problem).best
+>>> best.grashof, round(best.mean_path_error, 3), round(best.max_angle_error, 3)
+('crank-rocker', 0.019, 0.013)
 """
 
 import importlib
@@ -20,15 +28,16 @@ from .errors import LinkageLabError, ProblemError, UnderconstrainedError
 
 __version__ = "0.1.0"
 
-#: Public name -> the module that defines it.
-_HOME = {"Problem": "problem", "Position": "problem",
+#: Public name -> the module that defines it: the records of a task and of its answer, and the entry points.
+_HOME = {"Problem": "problem", "Position": "records", "MixedConstraints": "records", "MotionConstraint": "records",
+         "Crank": "records", "Coupler": "records",
          "load_problem": "io", "save_problem": "io", "load_result": "io", "save_result": "io",
-         "Linkage": "results", "SynthesisResult": "results",
-         "synthesize": "synthesis", "classify": "synthesis"}
+         "Linkage": "results", "SynthesisResult": "results", "Refinement": "results",
+         "synthesize": "synthesis", "classify": "synthesis", "refine_result": "refine",
+         "solve_batch": "batch", "BatchResult": "batch",
+         "FourBar": "fourbar", "Dyad": "dyads", "format_report": "report"}
 
-__all__ = ["LinkageLabError", "ProblemError", "UnderconstrainedError", "Problem", "Position",
-           "load_problem", "save_problem", "load_result", "save_result", "synthesize", "classify",
-           "SynthesisResult", "Linkage", "__version__"]
+__all__ = ["LinkageLabError", "ProblemError", "UnderconstrainedError", *_HOME, "__version__"]
 
 
 def __getattr__(name: str):

@@ -41,6 +41,9 @@ from .errors import ProblemError
 from .gmanifold import fit_manifold, intersect_pencil, manifold_rows
 from .quaternion import to_quaternion
 
+__all__ = ["poles", "center_point", "circle_point", "center_point_curve", "circle_point_curve",
+           "burmester_points", "cognates"]
+
 # Two poses closer than this, relative to the task's extent, are one pose: their displacement
 # (and every dyad condition it gives) is lost in the rounding of the numbers that define them.
 _SAME_POSE = 1e-9

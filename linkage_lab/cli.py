@@ -20,6 +20,9 @@ import sys
 from .allocator import keep_heap_slack
 from .errors import LinkageLabError
 
+__all__ = ["EPILOG", "EXIT_SOLVED", "EXIT_INVALID", "EXIT_NO_LINKAGE", "CommandError", "check_writable",
+           "image_format", "animation_writer", "angle_warnings", "main"]
+
 EXIT_SOLVED, EXIT_INVALID, EXIT_NO_LINKAGE = 0, 2, 3
 
 EPILOG = """\

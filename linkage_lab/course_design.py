@@ -22,6 +22,8 @@ import numpy as np
 
 from .metrics import circuit_errors
 
+__all__ = ["source_comparison", "zoom_to_task"]
+
 
 def _wrap(angle):
     """Angles folded into (-pi, pi]."""

@@ -27,6 +27,9 @@ from pathlib import Path
 
 from .errors import LinkageLabError, ProblemError
 
+__all__ = ["SCHEMA_VERSION", "KINDS", "nbgrader_metadata", "mark", "exercise_cells", "student_version",
+           "stubbed_version", "write_student_versions", "main"]
+
 SCHEMA_VERSION = 3
 
 #: nbgrader's cell roles: (solution, grade, locked) and whether the role carries points.

@@ -24,6 +24,10 @@ import numpy as np
 
 from .errors import ProblemError
 
+__all__ = ["WIDTH_OF_SHORTEST", "HOLE_OF_WIDTH", "MM_PER_UNIT", "DXF_UNITS", "Part", "Parts", "convex_hull",
+           "rounded_outline", "linkage_parts", "part_radius", "sheet_size", "svg_document", "write_svg",
+           "require_ezdxf", "dxf_document", "write_dxf"]
+
 # Defaults, relative to the shortest distance between two joints of one part: a link a fifth
 # of that wide keeps each bar at least five times as long as it is wide, and holes half the
 # width across leave a ring of a quarter width around every pin.

@@ -13,6 +13,9 @@ from .dyads import Dyad
 from .fourbar import FourBar
 from .problem import Position, Problem
 
+__all__ = ["fourbar_from_points", "example1_mechanism", "example1_circuit", "random_grashof_fourbar",
+           "sample_problem", "random_problems"]
+
 
 def fourbar_from_points(input_fixed, input_moving, output_fixed, output_moving, coupler_point,
                         coupler_angle: float = 0.0) -> FourBar:

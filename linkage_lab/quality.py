@@ -33,6 +33,9 @@ from scipy.spatial import ConvexHull, QhullError
 
 from .fourbar import FourBar
 
+__all__ = ["W_TRANSMISSION", "W_SIZE", "SHORT_LINK", "Quality", "task_extent", "linkage_size", "shortest_link",
+           "worst_transmission", "quality_score", "is_degenerate", "assess_fourbar"]
+
 #: Weight of the transmission term: a linkage that passes a dead centre of its output (1 - sin μ_min = 1) is
 #: worth 5 % of the positions' RMS radius in mean path error, or 0.05 rad (2.9°) of angle error. Less, and a
 #: linkage at 5° ranks above a well transmitting one of 1 % more error; more, and a 1° gain of μ outweighs an

@@ -20,6 +20,8 @@ import numpy as np
 from .io import result_to_dict
 from .io import point_xy as _xy
 
+__all__ = ["TABLE1_LEGEND", "RANKING_LEGEND", "format_report"]
+
 
 def _fmt_xy(p, digits=3) -> str:
     return "-" if p is None else f"{p[0]:.{digits}f}, {p[1]:.{digits}f}"

@@ -1,7 +1,14 @@
-"""The package's layering: no module imports another that imports it back, directly or through others."""
+"""The package's structure: layering, size, ``__all__`` and the numpydoc form of its public names.
+
+No module imports another that imports it back, directly or through others (inside functions too);
+no module is over 600 lines; every module declares ``__all__``; every public name carries numpydoc
+sections (read by numpydoc's own parser).
+"""
 
 import ast
 from pathlib import Path
+
+import pytest
 
 import linkage_lab
 
@@ -151,3 +158,283 @@ def test_no_private_name_is_imported_across_modules():
     # synthesis.py (design intent's) still imports metrics._frozen, now metrics.frozen_record
     pending = {("linkage_lab.synthesis", "metrics", "_frozen")}
     assert set(private_imports()) <= pending
+
+
+# -- size, __all__ and the numpydoc form of every public name -----------------------------------------
+# Each allowlist below names what is still pending and who owns it: the tests pass with it, fail on any
+# new offender, and fail too when a listed entry is fixed, so that the list only shrinks.
+
+MAX_LINES = 600
+
+#: Modules over MAX_LINES lines today (module -> owner).
+LONG_MODULES: dict[str, str] = {}
+
+OWNERS = {
+    "PIPELINE": ("synthesis", "batch", "fourier", "parameters", "gmanifold", "dyads", "closure", "circuits",
+                 "fourbar", "metrics", "nearest", "quaternion", "input_link", "orientation", "_kernels"),
+    "POSE": ("refine",),
+    "PATH": ("defects",),
+    "STUDIO": ("studio",),
+}
+
+
+def owner(module: str) -> str:
+    """Who owns a module of the package (the session plan's table); DOCS for the rest."""
+    parts = module.split(".")[1:2]
+    return next((who for who, mods in OWNERS.items() if parts and parts[0] in mods), "DOCS")
+
+
+def module_lines() -> dict[str, int]:
+    return {name: len(f.read_text(encoding="utf-8").splitlines()) for name, f in module_names().items()}
+
+
+def test_the_line_counter_counts_lines(tmp_path):
+    f = tmp_path / "m.py"
+    f.write_text("a = 1\n\nb = 2\n", encoding="utf-8")
+    assert len(f.read_text(encoding="utf-8").splitlines()) == 3
+    assert module_lines()["linkage_lab.errors"] == len((ROOT / "errors.py").read_text().splitlines())
+
+
+def test_no_module_over_600_lines():
+    long = {name: n for name, n in module_lines().items() if n > MAX_LINES}
+    new = {name: f"{n} lines ({owner(name)})" for name, n in long.items() if name not in LONG_MODULES}
+    assert not new, f"split these by concept into modules of at most {MAX_LINES} lines: {new}"
+    fixed = set(LONG_MODULES) - set(long)
+    assert not fixed, f"now at most {MAX_LINES} lines: drop them from LONG_MODULES: {sorted(fixed)}"
+
+
+def modules():
+    """Every module of the package, imported (the command line's ``__main__`` runs on import: left out)."""
+    import importlib
+
+    return {name: importlib.import_module(name) for name in sorted(module_names()) if not name.endswith("__main__")}
+
+
+def defined_here(module) -> dict[str, object]:
+    """The functions and classes a module defines at top level under a public name."""
+    import inspect
+
+    return {n: o for n, o in vars(module).items() if not n.startswith("_") and (inspect.isfunction(o) or inspect.isclass(o))
+            and o.__module__ == module.__name__}
+
+
+#: Modules without ``__all__`` today (module -> owner).
+NO_ALL = {"linkage_lab.input_link": "PIPELINE", "linkage_lab.studio.app": "STUDIO",
+          "linkage_lab.studio.canvas": "STUDIO", "linkage_lab.studio.model": "STUDIO",
+          "linkage_lab.studio.panel": "STUDIO"}
+
+#: Public functions and classes left out of their module's ``__all__`` today: (module, name) -> owner.
+NOT_EXPORTED = {("linkage_lab.refine.ranking", n): "POSE" for n in (
+    "error_key", "ranked", "sane_first", "resorted", "as_linkage", "defect_free", "good", "settled", "add_dyads")}
+
+
+def test_every_module_declares_all():
+    mods = modules()
+    missing = {name: owner(name) for name, m in mods.items() if not hasattr(m, "__all__") and name not in NO_ALL}
+    assert not missing, f"declare __all__ in: {missing}"
+    fixed = sorted(name for name in NO_ALL if hasattr(mods[name], "__all__"))
+    assert not fixed, f"these declare __all__ now: drop them from NO_ALL: {fixed}"
+
+
+def test_all_lists_names_that_exist_and_every_public_definition():
+    absent, left_out = [], []
+    for name, m in modules().items():
+        if not hasattr(m, "__all__"):
+            continue
+        absent += [f"{name}.{n}" for n in m.__all__ if not hasattr(m, n)]
+        left_out += [(name, n) for n in defined_here(m) if n not in m.__all__]
+    assert not absent, f"__all__ names that do not exist: {absent}"
+    new = {f"{m}.{n}": owner(m) for m, n in left_out if (m, n) not in NOT_EXPORTED}
+    assert not new, f"public but not in __all__ (export them, or give them a leading underscore): {new}"
+    fixed = sorted(set(NOT_EXPORTED) - set(left_out))
+    assert not fixed, f"exported or private now: drop them from NOT_EXPORTED: {fixed}"
+
+
+def test_the_package_exports_its_records_and_entry_points():
+    import subprocess
+    import sys
+
+    main = {"synthesize", "classify", "solve_batch", "BatchResult", "refine_result", "load_problem", "save_problem",
+            "load_result", "save_result", "format_report", "Problem", "Position", "MixedConstraints",
+            "MotionConstraint", "Crank", "Coupler", "SynthesisResult", "Linkage", "Refinement", "FourBar", "Dyad",
+            "LinkageLabError", "ProblemError", "UnderconstrainedError"}
+    assert main <= set(linkage_lab.__all__) <= set(dir(linkage_lab))
+    from linkage_lab.batch import solve_batch
+    from linkage_lab.records import Position
+    from linkage_lab.synthesis import synthesize
+
+    assert (linkage_lab.synthesize, linkage_lab.solve_batch, linkage_lab.Position) == (synthesize, solve_batch, Position)
+    # still lazy: a fresh interpreter that imports the package loads none of the method's modules
+    code = "import sys, linkage_lab; print(sorted(m for m in sys.modules if m.startswith('linkage_lab.')))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "['linkage_lab.errors']"
+
+
+def numpydoc_gaps(obj) -> list[str]:
+    """What a public function's or class's docstring lacks, read by numpydoc's own parser.
+
+    A summary; a Parameters section naming every parameter of the signature (for a class, of its
+    constructor: Parameters or Attributes); a Returns (or Yields) section where a function returns
+    something; an Examples section with at least one ``>>>`` line (pytest runs it as a doctest).
+    """
+    import inspect
+
+    from numpydoc.docscrape import get_doc_object
+    from numpydoc.validate import Validator
+
+    try:
+        doc = get_doc_object(obj)
+        v = Validator(doc)
+        gaps = [] if v.summary else ["summary"]
+        documented = {p.strip().lstrip("*") for name in v.doc_all_parameters for p in name.split(",")}
+        if inspect.isclass(obj):
+            documented |= {a.name.strip() for a in doc["Attributes"]}
+        signature = [p.lstrip("*") for p in v.signature_parameters]
+        missing = [p for p in signature if p not in documented]
+        if missing:
+            gaps.append("Parameters: " + ", ".join(missing))
+        if not inspect.isclass(obj) and v.method_returns_something and not (v.returns or v.yields):
+            gaps.append("Returns")
+        if ">>>" not in "\n".join(v.examples):
+            gaps.append("Examples")
+    except (ValueError, TypeError) as exc:  # the parser refuses a malformed docstring
+        gaps = [f"unparsable: {str(exc).splitlines()[0]}"]
+    return gaps
+
+
+def test_numpydoc_gaps_reads_the_sections():
+    pytest.importorskip("numpydoc")
+    from dataclasses import dataclass
+
+    def documented(a, b=1):
+        """Sum.
+
+        Parameters
+        ----------
+        a, b : float
+
+        Returns
+        -------
+        float
+
+        Examples
+        --------
+        >>> documented(1)
+        2
+        """
+        return a + b
+
+    def bare(a):
+        """Sum."""
+        return a
+
+    @dataclass
+    class Record:
+        """A record.
+
+        Attributes
+        ----------
+        x : float
+
+        Examples
+        --------
+        >>> Record(1.0).x
+        1.0
+        """
+
+        x: float
+        y: float = 0.0
+
+    def twice(a):
+        """Twice.
+
+        Returns
+        -------
+        float
+
+        Returns
+        -------
+        float
+        """
+        return 2 * a
+
+    assert numpydoc_gaps(documented) == []
+    assert numpydoc_gaps(bare) == ["Parameters: a", "Returns", "Examples"]
+    assert numpydoc_gaps(Record) == ["Parameters: y"]
+    assert numpydoc_gaps(twice)[0].startswith("unparsable: The section Returns appears twice")
+
+
+#: Public names whose docstrings still lack numpydoc sections: module -> (owner, names).
+PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
+    "linkage_lab.classical": ("DOCS", {"circle_point_curve"}),
+    "linkage_lab.cli": ("DOCS", {"CommandError", "angle_warnings", "animation_writer", "check_writable",
+        "image_format", "main"}),
+    "linkage_lab.course.exercises": ("DOCS", {"best_crank_linkage", "check_answer", "fmt"}),
+    "linkage_lab.course.harmonics": ("DOCS", {"coupler_spectrum", "harmonic_fit", "harmonic_relations",
+        "harmonics_widget", "plot_descriptor_families", "relation_check", "relation_widget"}),
+    "linkage_lab.course.kinematics": ("DOCS", {"design_msp", "example1_index", "paper_default",
+        "plot_design_parameters", "toggle_positions", "transmission_extremes"}),
+    "linkage_lab.course.motion": ("DOCS", {"motion_widget", "pencil_quartic", "perturbed_motion"}),
+    "linkage_lab.course.paper": ("DOCS", {"all_poses_problem", "compare_with_paper", "paper_linkage",
+        "positions_table"}),
+    "linkage_lab.course.parametrization": ("DOCS", {"chord_and_crank_time", "parametrization_check",
+        "parametrization_widget", "plot_chord_and_crank_time", "plot_parametrization"}),
+    "linkage_lab.course.table1": ("DOCS", {"exact_constraints", "table1_cell", "table1_grid", "table1_widget"}),
+    "linkage_lab.course.widgets": ("DOCS", {"live", "require_ipywidgets"}),
+    "linkage_lab.course_tools": ("DOCS", {"exercise_cells", "main", "mark", "stubbed_version", "student_version",
+        "write_student_versions"}),
+    "linkage_lab.errors": ("DOCS", {"UnderconstrainedError"}),
+    "linkage_lab.export": ("DOCS", {"Part", "Parts", "convex_hull", "dxf_document", "linkage_parts", "part_radius",
+        "require_ezdxf", "rounded_outline", "sheet_size", "svg_document", "write_dxf", "write_svg"}),
+    "linkage_lab.mechanisms": ("DOCS", {"example1_mechanism", "fourbar_from_points", "random_grashof_fourbar",
+        "random_problems", "sample_problem"}),
+    "linkage_lab.plotting.chapters": ("DOCS", {"animate_linkage", "plot_discriminant", "plot_fourbar_parameters",
+        "plot_harmonic_fit", "plot_motion_fit", "plot_relation_check", "plot_singular_values", "plot_spectrum",
+        "plot_table1", "use_course_style"}),
+    "linkage_lab.plotting.drawing": ("DOCS", {"draw_circuits", "draw_curve", "draw_dyads", "draw_fourbar",
+        "draw_frame", "draw_line", "draw_linkage", "draw_positions", "equal_axes", "frame_size", "pyplot", "zoom"}),
+    "linkage_lab.plotting.result": ("DOCS", {"motion_parameters", "plot_paper_comparison", "plot_pipeline",
+        "plot_result", "save_animation", "save_result_plot"}),
+    "linkage_lab.plotting.view": ("DOCS", {"edge_point", "in_view", "mark_far_points", "place_labels"}),
+    "linkage_lab.problem": ("DOCS", {"Problem"}),
+    "linkage_lab.quality": ("DOCS", {"Quality", "assess_fourbar", "is_degenerate", "linkage_size", "shortest_link",
+        "task_extent", "worst_transmission"}),
+    "linkage_lab.records": ("DOCS", {"Coupler", "Crank", "Position"}),
+    "linkage_lab.report": ("DOCS", {"format_report"}),
+    "linkage_lab.results": ("DOCS", {"Case", "assess"}),
+    "linkage_lab._kernels.small": ("PIPELINE", {"cubic_real_roots", "eig2"}),
+    "linkage_lab.batch": ("PIPELINE", {"BatchEvaluation", "BatchResult"}),
+    "linkage_lab.dyads": ("PIPELINE", {"meets_constraint"}),
+    "linkage_lab.fourbar": ("PIPELINE", {"FourBar"}),
+    "linkage_lab.gmanifold": ("PIPELINE", {"intersect_pencil"}),
+    "linkage_lab.metrics": ("PIPELINE", {"CircuitErrors"}),
+    "linkage_lab.nearest": ("PIPELINE", {"nearest_samples", "other_passes"}),
+    "linkage_lab.orientation": ("PIPELINE", {"MSP", "solve_msp"}),
+    "linkage_lab.synthesis": ("PIPELINE", {"classify", "fitted_roles", "table1_entry"}),
+    "linkage_lab.refine.budget": ("POSE", {"PathBudget", "Penalty", "PoseBudget"}),
+    "linkage_lab.refine.driver": ("POSE", {"finish", "other_parameters", "partial_turns", "polish",
+        "refine_problem", "refine_result", "said_against"}),
+    "linkage_lab.refine.fit": ("POSE", {"Fit", "Start", "fit_results", "msp_starts", "run_stacked"}),
+    "linkage_lab.refine.lm": ("POSE", {"levenberg_marquardt", "lm_stack"}),
+    "linkage_lab.refine.model": ("POSE", {"Model", "Residuals", "Stack", "unit_q"}),
+    "linkage_lab.refine.ranking": ("POSE", {"diagonal", "extent", "ranking", "sane"}),
+    "linkage_lab.refine.reparametrize": ("POSE", {"crank_parameters", "reparametrize"}),
+}
+
+
+def test_every_public_name_carries_numpydoc_sections():
+    pytest.importorskip("numpydoc")
+    gaps = {}
+    for name, m in modules().items():
+        for n in getattr(m, "__all__", ()):
+            obj = getattr(m, n, None)
+            if obj is None or getattr(obj, "__module__", None) != name or not callable(obj):
+                continue  # constants, and names documented where they are defined
+            g = numpydoc_gaps(obj)
+            if g:
+                gaps[(name, n)] = g
+    pending = {(m, n) for m, (_, names) in PENDING_DOCS.items() for n in names}
+    new = {f"{m}.{n} ({owner(m)})": g for (m, n), g in gaps.items() if (m, n) not in pending}
+    assert not new, f"numpydoc sections missing: {new}"
+    fixed = sorted(f"{m}.{n}" for m, n in pending - set(gaps))
+    assert not fixed, f"documented now: drop them from PENDING_DOCS: {fixed}"
