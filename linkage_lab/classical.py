@@ -380,7 +380,20 @@ def circle_point_curve(poses, reach: float = 10.0, spacing: float = 0.01) -> np.
     the synthesis reports dyads): the centre-point curve of the inverted motion.
     Pair a point with its fixed pivot by :func:`center_point`.
 
-    Parameters and Returns as :func:`center_point_curve`.
+    Parameters
+    ----------
+    poses : array_like (4, 3) or Problem
+        Four poses (x, y, angle).
+    reach : float
+        Points within ``reach`` task extents of the pose origins' centroid are returned.
+    spacing : float
+        Neighbouring points lie at most ``spacing * sqrt(2)`` task extents apart (as
+        :func:`center_point_curve`).
+
+    Returns
+    -------
+    ndarray (N, 2)
+        Points on the curve, not in order along it.
 
     Examples
     --------

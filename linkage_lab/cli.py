@@ -41,7 +41,15 @@ to fix), 3 solved but no linkage found (the notes say why).
 
 
 class CommandError(Exception):
-    """A command line that cannot be carried out; its message is the one line printed."""
+    """A command line that cannot be carried out; its message is the one line printed.
+
+    Examples
+    --------
+    >>> image_format("figure")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    linkage_lab.cli.CommandError: --plot figure has no extension: add one to name the format (...png...)
+    """
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -118,10 +126,24 @@ def _positive_float(text: str) -> float:
 def check_writable(path: str, option: str) -> None:
     """Refuse an output path whose folder is missing or not writable (before solving).
 
+    Parameters
+    ----------
+    path : str
+        The output file.
+    option : str
+        The option that gave it (``--plot``, ``--out``, ...), named in the message.
+
     Raises
     ------
     CommandError
         Naming the option, the path and the fix.
+
+    Examples
+    --------
+    >>> check_writable("no-such-folder/result.json", "--out")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    linkage_lab.cli.CommandError: --out no-such-folder/result.json cannot be written: folder .../no-such-folder does not exist; ...
     """
     folder = os.path.dirname(os.path.abspath(path))
     if os.path.isdir(path):
@@ -139,10 +161,25 @@ def check_writable(path: str, option: str) -> None:
 def image_format(path: str) -> str:
     """The image format of ``path`` by its extension, one that matplotlib writes.
 
+    Parameters
+    ----------
+    path : str
+        The ``--plot`` file.
+
+    Returns
+    -------
+    str
+        The format, lower case.
+
     Raises
     ------
     CommandError
         Without an extension or with one matplotlib cannot write; lists those it can.
+
+    Examples
+    --------
+    >>> image_format("example2.PNG"), image_format("example2.svg")
+    ('png', 'svg')
     """
     from matplotlib.backend_bases import FigureCanvasBase
 
@@ -159,10 +196,29 @@ def image_format(path: str) -> str:
 def animation_writer(path: str) -> str:
     """The matplotlib animation writer for ``path``: "pillow" for .gif, "ffmpeg" for .mp4.
 
+    Parameters
+    ----------
+    path : str
+        The ``--animate`` file.
+
+    Returns
+    -------
+    str
+        The writer's name.
+
     Raises
     ------
     CommandError
         For another extension, or .mp4 without ffmpeg on the PATH.
+
+    Examples
+    --------
+    >>> animation_writer("motion.gif")
+    'pillow'
+    >>> animation_writer("motion.avi")
+    Traceback (most recent call last):
+    ...
+    linkage_lab.cli.CommandError: --animate motion.avi: give a .gif (or .mp4, with ffmpeg) file
     """
     ext = os.path.splitext(path)[1].lower()
     if ext == ".gif":
@@ -179,6 +235,15 @@ def animation_writer(path: str) -> str:
 # -- warnings about likely mistakes -----------------------------------------------------
 def angle_warnings(problem) -> list[str]:
     """Angles outside [-2π, 2π]: most likely degrees given where radians are meant.
+
+    Parameters
+    ----------
+    problem : Problem
+
+    Returns
+    -------
+    list of str
+        One warning a suspicious angle (pose angles, the crank and coupler MIC's angles).
 
     Examples
     --------
@@ -287,7 +352,32 @@ def _say(text: str) -> None:
 
 
 def main(argv=None) -> int:
-    """Entry point; returns the exit code (0 solved, 2 refused or invalid input, 3 no linkage found)."""
+    """Entry point; returns the exit code (0 solved, 2 refused or invalid input, 3 no linkage found).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (``sys.argv[1:]`` when None).
+
+    Returns
+    -------
+    int
+        The exit code.
+
+    Examples
+    --------
+    Example 2 solved, the report's first line; a missing file is refused in one line
+    on standard error, with exit code 2:
+
+    >>> import contextlib, io
+    >>> out = io.StringIO()
+    >>> with contextlib.redirect_stdout(out):
+    ...     code = main(["solve", "data/examples/example2.json"])
+    >>> code, out.getvalue().splitlines()[0]
+    (0, 'Example 2: 3 poses, 5 path points; Table 1 cell (3, 5): FD')
+    >>> main(["solve", "no-such-problem.json"])
+    2
+    """
     args = _parser().parse_args(argv)
     keep_heap_slack()  # a program's allocator setting, not the library's (linkage_lab.allocator)
     try:

@@ -62,6 +62,8 @@ class UnderconstrainedError(LinkageLabError):
 
     Attributes
     ----------
+    message : str
+        The refusal, naming what to add (``str(err)``).
     m, n : int
         Number of poses and of path points.
     needs : dict

@@ -21,11 +21,30 @@ def fourbar_from_points(input_fixed, input_moving, output_fixed, output_moving, 
                         coupler_angle: float = 0.0) -> FourBar:
     """A four-bar given by its pivots and coupler point in one configuration (fixed frame).
 
+    Parameters
+    ----------
+    input_fixed, input_moving, output_fixed, output_moving : (float, float)
+        The input dyad's fixed and moving pivot, then the output dyad's.
+    coupler_point : (float, float)
+        The coupler point P in that configuration: the origin of the moving frame.
+    coupler_angle : float
+        The moving frame's angle there, radians.
+
+    Returns
+    -------
+    FourBar
+        RR-RR, its moving pivots stored in the moving frame.
+
     Examples
     --------
-    >>> fb = example1_mechanism()
+    Table 2's configuration of Example 1's mechanism: link lengths, and the
+    moving pivots seen from the coupler point (1, -1):
+
+    >>> fb = fourbar_from_points((-3, 0), (-2, 1), (2, 1), (-1, 4), (1, -1))
     >>> {k: round(float(v), 4) for k, v in fb.link_lengths().items()}
     {'ground': 5.099, 'input': 1.4142, 'coupler': 3.1623, 'output': 4.2426}
+    >>> complex(fb.input.moving_pivot), complex(fb.output.moving_pivot)
+    ((-3+2j), (-2+5j))
     """
     P, rot = complex(*coupler_point), np.exp(-1j * coupler_angle)
     f1, m1, f2, m2 = (complex(*p) for p in (input_fixed, input_moving, output_fixed, output_moving))
@@ -34,7 +53,20 @@ def fourbar_from_points(input_fixed, input_moving, output_fixed, output_moving, 
 
 
 def example1_mechanism() -> FourBar:
-    """The paper's Example 1 source mechanism (Table 2), coupler angle 0 at its coupler point."""
+    """The paper's Example 1 source mechanism (Table 2), coupler angle 0 at its coupler point.
+
+    Returns
+    -------
+    FourBar
+        Fixed pivots (-3, 0) and (2, 1), moving pivots (-2, 1) and (-1, 4) with the
+        coupler point at (1, -1).
+
+    Examples
+    --------
+    >>> fb = example1_mechanism()
+    >>> fb.grashof(), fb.input.fixed_pivot, round(fb.input.length, 4)
+    ('crank-rocker', (-3+0j), 1.4142)
+    """
     return fourbar_from_points((-3.0, 0.0), (-2.0, 1.0), (2.0, 1.0), (-1.0, 4.0), (1.0, -1.0), 0.0)
 
 
@@ -67,10 +99,23 @@ def example1_circuit():
 def random_grashof_fourbar(rng: np.random.Generator, max_tries: int = 1000) -> FourBar:
     """A random crank-rocker of size about 1-3 with a random coupler point and frame.
 
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+    max_tries : int
+        Draws of four lengths before giving up (about one in three is a crank-rocker).
+
+    Returns
+    -------
+    FourBar
+        A crank-rocker with two circuits: the input (the shortest link) turns fully.
+
     Examples
     --------
-    >>> random_grashof_fourbar(np.random.default_rng(0)).grashof()
-    'crank-rocker'
+    >>> fb = random_grashof_fourbar(np.random.default_rng(0))
+    >>> lengths = fb.link_lengths()
+    >>> fb.grashof(), min(lengths, key=lengths.get), fb.input_turns_fully()
+    ('crank-rocker', 'input', True)
     """
     for _ in range(max_tries):
         ground, crank, coupler, rocker = rng.uniform(0.3, 1.0), *rng.uniform(1.0, 3.0, 3)
@@ -100,12 +145,39 @@ def sample_problem(fourbar: FourBar, m: int, n: int, rng: np.random.Generator, s
     of them, at random unless ``pose_indices`` says which, carry their
     coupler angle.
 
+    Parameters
+    ----------
+    fourbar : FourBar
+    m, n : int
+        Number of poses and of path points.
+    rng : numpy.random.Generator
+    sense : int
+        +1: the crank turns counter-clockwise along the positions; -1 clockwise.
+    span : float
+        The part of a full turn between the first and the last position.
+    circuit : int
+        Index in ``fourbar.circuits()``.
+    pose_indices : iterable of int, optional
+        Which positions (in motion order) are poses.
+    name : str
+        The problem's name.
+
+    Returns
+    -------
+    Problem
+
     Examples
     --------
+    Every position lies on the four-bar's coupler curve (sampled densely here):
+
     >>> rng = np.random.default_rng(1)
-    >>> p = sample_problem(random_grashof_fourbar(rng), 2, 4, rng)
+    >>> fb = random_grashof_fourbar(rng)
+    >>> p = sample_problem(fb, 2, 4, rng)
     >>> p.m, p.n
     (2, 4)
+    >>> _, curve, _ = fb.circuits()[0].sample(20000)
+    >>> bool(max(np.abs(curve - q.z).min() for q in p.positions) < 1e-4)
+    True
     """
     count = m + n
     if count == 0:
@@ -133,6 +205,31 @@ def random_problems(m: int, n: int, count: int, rng: np.random.Generator, *, alt
     gives the true input fixed pivot as the fixed-pivot MIC. ``span`` is the
     part of a turn the crank travels over the positions: 0.8 by default, or
     (low, high) for a span drawn uniformly from that range for each problem.
+
+    Parameters
+    ----------
+    m, n : int
+        Poses and path points of each problem.
+    count : int
+        How many problems.
+    rng : numpy.random.Generator
+    alternate_sense : bool
+        Every second problem's crank turns clockwise.
+    pose_indices : iterable of int, optional
+        Which positions are poses (random by default).
+    noise : float
+        Standard deviation of the noise on every coordinate.
+    fixed_pivot_mic : bool
+        Give the true input fixed pivot as the fixed-pivot MIC.
+    span : float or (float, float), optional
+        The crank's travel over the positions, a fraction of a turn.
+
+    Yields
+    ------
+    fourbar : FourBar
+        The source four-bar.
+    problem : Problem
+        Positions sampled from it.
 
     Examples
     --------

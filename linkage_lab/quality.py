@@ -68,6 +68,14 @@ class Quality:
         Largest link (or coupler-point offset) over the task's extent.
     transmission_term, size_term : float
         Their contributions W (1 - sin μ_min) and W log(max(1, size_ratio)).
+
+    Examples
+    --------
+    The score is the error plus the two terms:
+
+    >>> q = quality_score(0.01, math.radians(45), 2.0)
+    >>> bool(q.score == q.error + q.transmission_term + q.size_term), round(q.size_term, 4)
+    (True, 0.0173)
     """
 
     score: float
@@ -87,6 +95,16 @@ def task_extent(z) -> float:
     The diameter is found among the vertices of the convex hull, by rotating
     calipers (the farthest vertex from each edge, moving once around); collinear
     positions (no hull) span their range along the line.
+
+    Parameters
+    ----------
+    z : array_like of complex
+        The positions.
+
+    Returns
+    -------
+    float
+        The extent (0 for fewer than two distinct positions).
 
     Examples
     --------
@@ -143,6 +161,15 @@ def linkage_size(fourbar: FourBar) -> float:
     stands for the ground link. RP output: the ground is the input fixed pivot's
     distance from the output's fixed point.
 
+    Parameters
+    ----------
+    fourbar : FourBar
+
+    Returns
+    -------
+    float
+        The largest dimension, in the problem's units.
+
     Examples
     --------
     >>> from linkage_lab.mechanisms import example1_mechanism
@@ -169,6 +196,15 @@ def shortest_link(fourbar: FourBar) -> float:
     RR-RR: ground, input, coupler and output lengths. PR output: input and
     coupler (the slider's pin off the crank pin). RP output: input and ground.
 
+    Parameters
+    ----------
+    fourbar : FourBar
+
+    Returns
+    -------
+    float
+        The shortest link's length.
+
     Examples
     --------
     >>> from linkage_lab.mechanisms import example1_mechanism
@@ -188,6 +224,16 @@ def shortest_link(fourbar: FourBar) -> float:
 
 def worst_transmission(transmission_angle) -> float | None:
     """min(μ, π - μ) over a range (μ_lo, μ_hi) of transmission angles; None if the range is.
+
+    Parameters
+    ----------
+    transmission_angle : (float, float) or None
+        The smallest and largest transmission angle μ over the motion, radians.
+
+    Returns
+    -------
+    float or None
+        The worst angle from a dead centre, radians.
 
     Examples
     --------
@@ -236,12 +282,57 @@ def quality_score(error: float, transmission_min: float | None, size_ratio: floa
 
 
 def is_degenerate(fourbar: FourBar, extent: float) -> bool:
-    """Whether a four-bar is no linkage: two dyads sharing a pivot, or a link shorter than ``SHORT_LINK`` extents."""
+    """Whether a four-bar is no linkage: two dyads sharing a pivot, or a link shorter than ``SHORT_LINK`` extents.
+
+    Parameters
+    ----------
+    fourbar : FourBar
+    extent : float
+        The task's extent (:func:`task_extent`): a link's length is judged against it.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    Two dyads on one fixed pivot make no four-bar; Example 1's mechanism is one:
+
+    >>> from linkage_lab.mechanisms import example1_mechanism, fourbar_from_points
+    >>> shared = fourbar_from_points((0, 0), (1, 0), (0, 0), (2, 2), (1, 1))
+    >>> is_degenerate(shared, 3.0), is_degenerate(example1_mechanism(), 3.0)
+    (True, False)
+    """
     return shortest_link(fourbar) < SHORT_LINK * extent
 
 
 def assess_fourbar(fourbar: FourBar, error: float, transmission_angle, extent: float) -> Quality:
     """:func:`quality_score` of a four-bar with error score ``error`` and transmission-angle range
-    ``transmission_angle`` ((min, max) over the motion, or None) on a task of ``extent``."""
+    ``transmission_angle`` ((min, max) over the motion, or None) on a task of ``extent``.
+
+    Parameters
+    ----------
+    fourbar : FourBar
+    error : float
+        Its error score (:func:`linkage_lab.results.score`).
+    transmission_angle : (float, float) or None
+        Smallest and largest transmission angle over the motion, radians.
+    extent : float
+        The task's extent (:func:`task_extent`); 0 makes the size ratio infinite.
+
+    Returns
+    -------
+    Quality
+
+    Examples
+    --------
+    Example 1's mechanism (transmission angle 57.5° to 122.5°, largest dimension 5.385)
+    on a task 4 across:
+
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> q = assess_fourbar(example1_mechanism(), 0.01, (math.radians(57.5), math.radians(122.5)), 4.0)
+    >>> round(math.degrees(q.transmission_min), 1), round(q.size_ratio, 4), round(q.score, 4)
+    (57.5, 1.3463, 0.0253)
+    """
     ratio = linkage_size(fourbar) / extent if extent > 0 else math.inf  # one position: no extent to compare with
     return quality_score(error, worst_transmission(transmission_angle), ratio)

@@ -81,6 +81,23 @@ def format_report(result, max_linkages: int = 10, chosen: int = 0) -> str:
         Rows of the ranking shown (the chosen one is always shown).
     chosen : int
         Index of the linkage described in full (0: the best), as ``--rank chosen + 1``.
+
+    Returns
+    -------
+    str
+        The report, as ``linkage-lab solve`` prints it.
+
+    Examples
+    --------
+    Example 2 of the paper: its Table 1 cell, and the best linkage's input
+    fixed pivot, near the paper's (0.771, 3.424) of Table 6:
+
+    >>> from linkage_lab import load_problem, synthesize
+    >>> lines = format_report(synthesize(load_problem("data/examples/example2.json"))).splitlines()
+    >>> print(lines[0])
+    Example 2: 3 poses, 5 path points; Table 1 cell (3, 5): FD
+    >>> print(next(line for line in lines if line.lstrip().startswith("fixed pivots")))
+      fixed pivots   0.809, 3.480 (input) | -4.019, -2.994
     """
     data = result.to_dict()
     p = result.problem

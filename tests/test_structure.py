@@ -288,7 +288,7 @@ def numpydoc_gaps(obj) -> list[str]:
         gaps = [] if v.summary else ["summary"]
         documented = {p.strip().lstrip("*") for name in v.doc_all_parameters for p in name.split(",")}
         if inspect.isclass(obj):
-            documented |= {a.name.strip() for a in doc["Attributes"]}
+            documented |= {p.strip() for a in doc["Attributes"] for p in a.name.split(",")}
         signature = [p.lstrip("*") for p in v.signature_parameters]
         missing = [p for p in signature if p not in documented]
         if missing:
@@ -334,7 +334,7 @@ def test_numpydoc_gaps_reads_the_sections():
 
         Attributes
         ----------
-        x : float
+        x, z : float
 
         Examples
         --------
@@ -366,9 +366,6 @@ def test_numpydoc_gaps_reads_the_sections():
 
 #: Public names whose docstrings still lack numpydoc sections: module -> (owner, names).
 PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
-    "linkage_lab.classical": ("DOCS", {"circle_point_curve"}),
-    "linkage_lab.cli": ("DOCS", {"CommandError", "angle_warnings", "animation_writer", "check_writable",
-        "image_format", "main"}),
     "linkage_lab.course.exercises": ("DOCS", {"best_crank_linkage", "check_answer", "fmt"}),
     "linkage_lab.course.harmonics": ("DOCS", {"coupler_spectrum", "harmonic_fit", "harmonic_relations",
         "harmonics_widget", "plot_descriptor_families", "relation_check", "relation_widget"}),
@@ -383,11 +380,8 @@ PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
     "linkage_lab.course.widgets": ("DOCS", {"live", "require_ipywidgets"}),
     "linkage_lab.course_tools": ("DOCS", {"exercise_cells", "main", "mark", "stubbed_version", "student_version",
         "write_student_versions"}),
-    "linkage_lab.errors": ("DOCS", {"UnderconstrainedError"}),
     "linkage_lab.export": ("DOCS", {"Part", "Parts", "convex_hull", "dxf_document", "linkage_parts", "part_radius",
         "require_ezdxf", "rounded_outline", "sheet_size", "svg_document", "write_dxf", "write_svg"}),
-    "linkage_lab.mechanisms": ("DOCS", {"example1_mechanism", "fourbar_from_points", "random_grashof_fourbar",
-        "random_problems", "sample_problem"}),
     "linkage_lab.plotting.chapters": ("DOCS", {"animate_linkage", "plot_discriminant", "plot_fourbar_parameters",
         "plot_harmonic_fit", "plot_motion_fit", "plot_relation_check", "plot_singular_values", "plot_spectrum",
         "plot_table1", "use_course_style"}),
@@ -396,20 +390,13 @@ PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
     "linkage_lab.plotting.result": ("DOCS", {"motion_parameters", "plot_paper_comparison", "plot_pipeline",
         "plot_result", "save_animation", "save_result_plot"}),
     "linkage_lab.plotting.view": ("DOCS", {"edge_point", "in_view", "mark_far_points", "place_labels"}),
-    "linkage_lab.problem": ("DOCS", {"Problem"}),
-    "linkage_lab.quality": ("DOCS", {"Quality", "assess_fourbar", "is_degenerate", "linkage_size", "shortest_link",
-        "task_extent", "worst_transmission"}),
-    "linkage_lab.records": ("DOCS", {"Coupler", "Crank", "Position"}),
-    "linkage_lab.report": ("DOCS", {"format_report"}),
-    "linkage_lab.results": ("DOCS", {"Case", "assess"}),
+    "linkage_lab.results": ("DOCS", {"assess"}),
     "linkage_lab._kernels.small": ("PIPELINE", {"cubic_real_roots", "eig2"}),
-    "linkage_lab.batch": ("PIPELINE", {"BatchEvaluation", "BatchResult"}),
     "linkage_lab.dyads": ("PIPELINE", {"meets_constraint"}),
     "linkage_lab.fourbar": ("PIPELINE", {"FourBar"}),
     "linkage_lab.gmanifold": ("PIPELINE", {"intersect_pencil"}),
-    "linkage_lab.metrics": ("PIPELINE", {"CircuitErrors"}),
     "linkage_lab.nearest": ("PIPELINE", {"nearest_samples", "other_passes"}),
-    "linkage_lab.orientation": ("PIPELINE", {"MSP", "solve_msp"}),
+    "linkage_lab.orientation": ("PIPELINE", {"solve_msp"}),
     "linkage_lab.synthesis": ("PIPELINE", {"classify", "fitted_roles", "table1_entry"}),
     "linkage_lab.refine.budget": ("POSE", {"PathBudget", "Penalty", "PoseBudget"}),
     "linkage_lab.refine.driver": ("POSE", {"finish", "other_parameters", "partial_turns", "polish",
