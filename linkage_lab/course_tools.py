@@ -89,7 +89,22 @@ def nbgrader_metadata(kind: str, grade_id: str, points: float | None = None) -> 
 def mark(cell, kind: str, grade_id: str, points: float | None = None):
     """Mark one notebook cell (an nbformat node or a plain ``json`` dict) as an exercise cell.
 
-    Returns the cell, its ``metadata["nbgrader"]`` set by :func:`nbgrader_metadata`.
+    Parameters
+    ----------
+    cell : nbformat.NotebookNode or dict
+        The cell, changed in place.
+    kind, grade_id, points
+        As :func:`nbgrader_metadata`.
+
+    Returns
+    -------
+    cell
+        The same cell, its ``metadata["nbgrader"]`` set by :func:`nbgrader_metadata`.
+
+    Raises
+    ------
+    ProblemError
+        A ``tests`` cell that is markdown, or what :func:`nbgrader_metadata` refuses.
 
     Examples
     --------
@@ -106,6 +121,16 @@ def mark(cell, kind: str, grade_id: str, points: float | None = None):
 
 def exercise_cells(nb) -> dict[str, list[int]]:
     """Indices of a notebook's answer, tests and manual cells.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode or dict
+        A notebook (its ``"cells"``).
+
+    Returns
+    -------
+    dict of str to list of int
+        ``answer``, ``tests`` and ``manual`` cells' indices.
 
     Examples
     --------
@@ -163,6 +188,22 @@ def student_version(nb):
     Returns
     -------
     nbformat.NotebookNode
+
+    Examples
+    --------
+    An answer cell loses its solution to nbgrader's stub; the test cell stays, locked:
+
+    >>> import nbformat
+    >>> cells = [nbformat.v4.new_code_cell("### BEGIN SOLUTION\\nr = 1 / abs(0.3 - 0.4j)\\n### END SOLUTION"),
+    ...          nbformat.v4.new_code_cell("assert abs(r - 2.0) < 1e-9")]
+    >>> nb = nbformat.v4.new_notebook(cells=[mark(cells[0], "answer", "e1-answer"),
+    ...                                      mark(cells[1], "tests", "e1-tests", points=1)])
+    >>> student = student_version(nb)
+    >>> print(student.cells[0].source)
+    # YOUR CODE HERE
+    raise NotImplementedError()
+    >>> student.cells[1].source, student.cells[1].metadata.nbgrader.locked
+    ('assert abs(r - 2.0) < 1e-9', True)
     """
     pp = _nbgrader()
     return _run(nb, [pp.LockCells(), pp.ClearSolutions(), pp.ClearOutput(), pp.CheckCellMetadata(),
@@ -176,6 +217,26 @@ def stubbed_version(nb):
     Answers replaced by nbgrader's stubs (ClearSolutions), outputs cleared, hidden tests
     kept: the autograder restores the test cells from the instructor's version, so this
     is what each test cell must fail on.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode or dict
+        The instructor's notebook (not modified).
+
+    Returns
+    -------
+    nbformat.NotebookNode
+
+    Examples
+    --------
+    >>> import nbformat
+    >>> cells = [nbformat.v4.new_code_cell("### BEGIN SOLUTION\\nr = 1 / abs(0.3 - 0.4j)\\n### END SOLUTION"),
+    ...          nbformat.v4.new_code_cell("assert abs(r - 2.0) < 1e-9")]
+    >>> nb = nbformat.v4.new_notebook(cells=[mark(cells[0], "answer", "e1-answer"),
+    ...                                      mark(cells[1], "tests", "e1-tests", points=1)])
+    >>> stub = stubbed_version(nb)
+    >>> stub.cells[0].source.splitlines()[-1], stub.cells[1].source
+    ('raise NotImplementedError()', 'assert abs(r - 2.0) < 1e-9')
     """
     pp = _nbgrader()
     return _run(nb, [pp.ClearSolutions(), pp.ClearOutput(), pp.CheckCellMetadata()])
@@ -184,8 +245,39 @@ def stubbed_version(nb):
 def write_student_versions(source: str | Path, dest: str | Path, pattern: str = "[0-9][0-9]-*.ipynb") -> list[Path]:
     """Write the students' version of every chapter in ``source`` into ``dest``.
 
-    Returns the written paths. Raises :class:`ProblemError` naming the notebook when
-    its exercise metadata or solution regions are malformed.
+    Parameters
+    ----------
+    source : str or Path
+        The folder of the instructor's notebooks.
+    dest : str or Path
+        Where the students' versions go (created).
+    pattern : str
+        Which notebooks are chapters (a glob).
+
+    Returns
+    -------
+    list of Path
+        The written notebooks.
+
+    Raises
+    ------
+    ProblemError
+        Naming the notebook whose exercise metadata or solution regions are malformed,
+        or a ``source`` with no chapter.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import nbformat
+    >>> cells = [nbformat.v4.new_code_cell("### BEGIN SOLUTION\\nr = 1 / abs(0.3 - 0.4j)\\n### END SOLUTION"),
+    ...          nbformat.v4.new_code_cell("assert abs(r - 2.0) < 1e-9")]
+    >>> nb = nbformat.v4.new_notebook(cells=[mark(cells[0], "answer", "e1-answer"),
+    ...                                      mark(cells[1], "tests", "e1-tests", points=1)])
+    >>> source = Path(tempfile.mkdtemp())
+    >>> nbformat.write(nb, source / "01-demo.ipynb")
+    >>> [p.name for p in write_student_versions(source, source / "student")]
+    ['01-demo.ipynb']
     """
     import nbformat
 
@@ -212,7 +304,25 @@ def write_student_versions(source: str | Path, dest: str | Path, pattern: str = 
 
 
 def main(argv=None) -> int:
-    """``python -m linkage_lab.course_tools student SOURCE DEST``; returns the exit code."""
+    """``python -m linkage_lab.course_tools student SOURCE DEST``; returns the exit code.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments (``sys.argv[1:]`` when None).
+
+    Returns
+    -------
+    int
+        0 when written, 2 when refused (the reason on standard error).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> empty = tempfile.mkdtemp()
+    >>> main(["student", empty, empty + "/student"])
+    2
+    """
     parser = argparse.ArgumentParser(prog="python -m linkage_lab.course_tools",
                                      description="Write the students' version of the course (nbgrader).")
     sub = parser.add_subparsers(dest="command", required=True)

@@ -52,6 +52,25 @@ class Part:
     outline : list of (complex, float)
         The closed outline as vertices with the DXF bulge of the segment that
         leaves each (0: straight; tan(θ/4) for a counter-clockwise arc of angle θ).
+
+    Examples
+    --------
+    The coupler of Example 2's best linkage: three holes, at its two moving
+    pivots and its coupler point, as far apart as the linkage has them:
+
+    >>> from linkage_lab import load_problem, synthesize
+    >>> data = synthesize(load_problem("data/examples/example2.json")).to_dict()
+    >>> coupler = linkage_parts(data).links[1]
+    >>> coupler.name, coupler.joint_names
+    ('coupler', ('A', 'B', 'P'))
+    >>> A, B, P = coupler.joints
+    >>> best = data["linkages"][0]
+    >>> a, b = (complex(*q) for q in best["moving_pivots"])
+    >>> p = complex(*best["coupler_point"])
+    >>> bool(np.allclose([abs(P - A), abs(P - B), abs(B - A)], [abs(p - a), abs(p - b), abs(b - a)]))
+    True
+    >>> round(abs(P - A), 3), round(abs(P - B), 3)
+    (2.569, 6.093)
     """
 
     name: str
@@ -62,7 +81,30 @@ class Part:
 
 @dataclass(frozen=True)
 class Parts:
-    """The parts of one linkage: ``base`` and ``links``, with the width and hole diameter used."""
+    """The parts of one linkage: ``base`` and ``links``, with the width and hole diameter used.
+
+    Attributes
+    ----------
+    base : Part
+        The base plate, holes at the fixed pivots.
+    links : tuple of Part
+        Input crank, coupler, output link.
+    width, hole : float
+        Link width and pin-hole diameter, in the problem's unit.
+    notes : tuple of str
+        What the layout changed (a coupler point inside a pivot's hole gets none).
+
+    Examples
+    --------
+    By default a link is a fifth of the shortest joint distance wide (Example 2's
+    input crank, 4.711 long) and a hole half a link wide:
+
+    >>> from linkage_lab import load_problem, synthesize
+    >>> parts = linkage_parts(synthesize(load_problem("data/examples/example2.json")).to_dict())
+    >>> crank = parts.links[0]
+    >>> round(abs(crank.joints[1] - crank.joints[0]), 3), round(parts.width, 4), round(parts.hole, 4)
+    (4.711, 0.9422, 0.4711)
+    """
 
     base: Part
     links: tuple[Part, ...]
@@ -77,6 +119,15 @@ class Parts:
 
 def convex_hull(points) -> list[complex]:
     """Vertices of the convex hull, counter-clockwise (Andrew's monotone chain); collinear ones dropped.
+
+    Parameters
+    ----------
+    points : iterable of complex
+
+    Returns
+    -------
+    list of complex
+        The hull's vertices, from the lowest-leftmost; fewer than three points as given (sorted).
 
     Examples
     --------
@@ -108,6 +159,18 @@ def rounded_outline(joints, radius: float) -> tuple[tuple[complex, float], ...]:
 
     Along each hull edge a straight segment offset outwards by ``radius``; round
     each hull vertex an arc of ``radius`` through the turn between the edges.
+
+    Parameters
+    ----------
+    joints : iterable of complex
+        Hole centres.
+    radius : float
+        Half the part's width.
+
+    Returns
+    -------
+    tuple of (complex, float)
+        Vertices, each with the DXF bulge of the segment leaving it (0 straight, 1 a half circle).
 
     Examples
     --------
@@ -154,6 +217,11 @@ def linkage_parts(data: dict, rank: int = 1, width: float | None = None, hole: f
     width, hole : float, optional
         Link width and pin-hole diameter in the problem's unit (defaults:
         ``WIDTH_OF_SHORTEST`` of the shortest joint distance, ``HOLE_OF_WIDTH`` of the width).
+
+    Returns
+    -------
+    Parts
+        The four parts laid out on one sheet, one above the other.
 
     Raises
     ------
@@ -217,12 +285,48 @@ def linkage_parts(data: dict, rank: int = 1, width: float | None = None, hole: f
 
 
 def part_radius(name: str, width: float) -> float:
-    """Half the width of a part's outline round its joints: the base plate is twice as wide as a link."""
+    """Half the width of a part's outline round its joints: the base plate is twice as wide as a link.
+
+    Parameters
+    ----------
+    name : str
+        The part's name (:attr:`Part.name`).
+    width : float
+        The link width.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> part_radius("base plate", 0.2), part_radius("coupler", 0.2)
+    (0.2, 0.1)
+    """
     return width if name == "base plate" else width / 2
 
 
 def sheet_size(parts: Parts) -> tuple[float, float]:
-    """Width and height of the laid-out sheet (problem's unit), a link width of margin round it."""
+    """Width and height of the laid-out sheet (problem's unit), a link width of margin round it.
+
+    Parameters
+    ----------
+    parts : Parts
+
+    Returns
+    -------
+    (float, float)
+        Width, height.
+
+    Examples
+    --------
+    Example 2's best linkage needs a sheet of 13.5 by 11.2 (its positions' unit):
+
+    >>> from linkage_lab import load_problem, synthesize
+    >>> parts = linkage_parts(synthesize(load_problem("data/examples/example2.json")).to_dict())
+    >>> [round(v, 2) for v in sheet_size(parts)]
+    [13.5, 11.22]
+    """
     xmax = max(q.real + part_radius(p.name, parts.width) for p in parts.all for q in p.joints)
     ymax = max(q.imag + part_radius(p.name, parts.width) for p in parts.all for q in p.joints)
     return xmax + parts.width, ymax + parts.width
@@ -234,6 +338,27 @@ def svg_document(parts: Parts, unit: str = "mm") -> str:
     Lengths are in the problem's unit (the viewBox), and the document's size says
     what that unit is (``unit``), so a laser cutter's software reads it to scale.
     Strokes only, no fill; y points up as in the problem (the sheet is flipped).
+
+    Parameters
+    ----------
+    parts : Parts
+    unit : str
+        What one unit of the problem is: "mm", "cm" or "in".
+
+    Returns
+    -------
+    str
+        The SVG document, with its XML declaration.
+
+    Examples
+    --------
+    Four parts, nine holes (two in each link, three in the coupler):
+
+    >>> from linkage_lab import load_problem, synthesize
+    >>> parts = linkage_parts(synthesize(load_problem("data/examples/example2.json")).to_dict())
+    >>> svg = svg_document(parts, "mm")
+    >>> svg.count('class="part"'), svg.count('class="hole"'), 'width="13.499mm"' in svg
+    (4, 9, True)
     """
     w, h = sheet_size(parts)
     stroke = 0.1 / MM_PER_UNIT[unit] if unit in MM_PER_UNIT else 0.01
@@ -269,13 +394,47 @@ def svg_document(parts: Parts, unit: str = "mm") -> str:
 
 
 def write_svg(parts: Parts, path, unit: str = "mm") -> None:
-    """Write :func:`svg_document` to ``path``."""
+    """Write :func:`svg_document` to ``path``.
+
+    Parameters
+    ----------
+    parts : Parts
+    path : str or os.PathLike
+    unit : str
+        "mm", "cm" or "in".
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from linkage_lab import load_problem, synthesize
+    >>> parts = linkage_parts(synthesize(load_problem("data/examples/example2.json")).to_dict())
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "parts.svg"
+    >>> write_svg(parts, path)
+    >>> path.read_text(encoding="utf-8") == svg_document(parts)
+    True
+    """
     with open(path, "w", encoding="utf-8") as f:
         f.write(svg_document(parts, unit))
 
 
 def require_ezdxf():
-    """ezdxf, or a ProblemError saying how to install it."""
+    """ezdxf, or a ProblemError saying how to install it.
+
+    Returns
+    -------
+    module
+        The ezdxf package.
+
+    Raises
+    ------
+    ProblemError
+        Without ezdxf: ``pip install 'linkage-lab[cad]'``.
+
+    Examples
+    --------
+    >>> require_ezdxf().__name__
+    'ezdxf'
+    """
     try:
         import ezdxf
     except ImportError:
@@ -287,6 +446,25 @@ def dxf_document(parts: Parts, unit: str = "mm"):
     """The parts as an ezdxf document: a closed LWPOLYLINE (with arc bulges) a part, a CIRCLE a hole.
 
     Outlines on layer OUTLINE, holes on layer HOLES; ``$INSUNITS`` says what a unit is.
+
+    Parameters
+    ----------
+    parts : Parts
+    unit : str
+        "mm", "cm" or "in".
+
+    Returns
+    -------
+    ezdxf.document.Drawing
+
+    Examples
+    --------
+    >>> from linkage_lab import load_problem, synthesize
+    >>> parts = linkage_parts(synthesize(load_problem("data/examples/example2.json")).to_dict())
+    >>> doc = dxf_document(parts, "mm")
+    >>> msp = doc.modelspace()
+    >>> len(msp.query("LWPOLYLINE")), len(msp.query("CIRCLE")), doc.header["$INSUNITS"]
+    (4, 9, 4)
     """
     ezdxf = require_ezdxf()
     doc = ezdxf.new("R2010")
@@ -303,5 +481,24 @@ def dxf_document(parts: Parts, unit: str = "mm"):
 
 
 def write_dxf(parts: Parts, path, unit: str = "mm") -> None:
-    """Write :func:`dxf_document` to ``path``."""
+    """Write :func:`dxf_document` to ``path``.
+
+    Parameters
+    ----------
+    parts : Parts
+    path : str or os.PathLike
+    unit : str
+        "mm", "cm" or "in".
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import ezdxf
+    >>> from linkage_lab import load_problem, synthesize
+    >>> parts = linkage_parts(synthesize(load_problem("data/examples/example2.json")).to_dict())
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "parts.dxf"
+    >>> write_dxf(parts, path)
+    >>> len(ezdxf.readfile(path).modelspace().query("CIRCLE"))
+    9
+    """
     dxf_document(parts, unit).saveas(str(path))

@@ -472,7 +472,33 @@ def _ranking_score(linkage: Linkage, rank_by: str) -> float:
 
 def assess(linkage: Linkage, extent: float) -> Linkage:
     """The linkage with its design quality (:func:`linkage_lab.quality.assess_fourbar`) on a task of ``extent``
-    (:func:`linkage_lab.quality.task_extent`); a linkage that has it already is returned as it is."""
+    (:func:`linkage_lab.quality.task_extent`); a linkage that has it already is returned as it is.
+
+    Parameters
+    ----------
+    linkage : Linkage
+    extent : float
+        The task's extent, in the problem's units.
+
+    Returns
+    -------
+    Linkage
+        A copy with ``quality`` set, or ``linkage`` itself.
+
+    Examples
+    --------
+    The quality synthesize gives Example 2's best linkage, found again from its
+    error score, transmission angle and size:
+
+    >>> from dataclasses import replace
+    >>> from linkage_lab import load_problem, synthesize
+    >>> from linkage_lab.quality import task_extent
+    >>> problem = load_problem("data/examples/example2.json")
+    >>> best = synthesize(problem).best
+    >>> again = assess(replace(best, quality=None), task_extent(problem.z))
+    >>> again.quality == best.quality, round(again.quality.score, 4)
+    (True, 0.0716)
+    """
     if linkage.quality is not None:
         return linkage
     mu = linkage.defects.transmission_angle if linkage.defects is not None else None
