@@ -366,18 +366,6 @@ def test_numpydoc_gaps_reads_the_sections():
 
 #: Public names whose docstrings still lack numpydoc sections: module -> (owner, names).
 PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
-    "linkage_lab.course.exercises": ("DOCS", {"best_crank_linkage", "check_answer", "fmt"}),
-    "linkage_lab.course.harmonics": ("DOCS", {"coupler_spectrum", "harmonic_fit", "harmonic_relations",
-        "harmonics_widget", "plot_descriptor_families", "relation_check", "relation_widget"}),
-    "linkage_lab.course.kinematics": ("DOCS", {"design_msp", "example1_index", "paper_default",
-        "plot_design_parameters", "toggle_positions", "transmission_extremes"}),
-    "linkage_lab.course.motion": ("DOCS", {"motion_widget", "pencil_quartic", "perturbed_motion"}),
-    "linkage_lab.course.paper": ("DOCS", {"all_poses_problem", "compare_with_paper", "paper_linkage",
-        "positions_table"}),
-    "linkage_lab.course.parametrization": ("DOCS", {"chord_and_crank_time", "parametrization_check",
-        "parametrization_widget", "plot_chord_and_crank_time", "plot_parametrization"}),
-    "linkage_lab.course.table1": ("DOCS", {"exact_constraints", "table1_cell", "table1_grid", "table1_widget"}),
-    "linkage_lab.course.widgets": ("DOCS", {"live", "require_ipywidgets"}),
     "linkage_lab.plotting.chapters": ("DOCS", {"animate_linkage", "plot_discriminant", "plot_fourbar_parameters",
         "plot_harmonic_fit", "plot_motion_fit", "plot_relation_check", "plot_singular_values", "plot_spectrum",
         "plot_table1", "use_course_style"}),

@@ -11,7 +11,15 @@ __all__ = ["best_crank_linkage", "check_answer", "fmt"]
 def best_crank_linkage(result):
     """Index and linkage of the best-ranked linkage whose input turns fully (a motor can drive it).
 
-    Returns (None, None) when no candidate has a full-turn input.
+    Parameters
+    ----------
+    result : SynthesisResult
+
+    Returns
+    -------
+    index : int or None
+        In ``result.linkages``; None when no candidate has a full-turn input.
+    linkage : Linkage or None
 
     Examples
     --------
@@ -33,6 +41,29 @@ def check_answer(name: str, answer, expected, tol: float = 1e-3, hint: str = "")
     Numbers (or arrays) compare within ``tol``, anything else by equality.
     Returns a one-line verdict; raises AssertionError with the hint when wrong,
     so a notebook's checks stop at the first wrong answer.
+
+    Parameters
+    ----------
+    name : str
+        The exercise's name, in the verdict.
+    answer
+        The student's value (None or ``...``: not answered yet).
+    expected
+        The package's value.
+    tol : float
+        Largest accepted difference of numbers (complex too).
+    hint : str
+        Printed with a wrong answer.
+
+    Returns
+    -------
+    str
+        ``"name: correct"``.
+
+    Raises
+    ------
+    AssertionError
+        A wrong or missing answer, with the hint.
 
     Examples
     --------
@@ -61,6 +92,16 @@ def check_answer(name: str, answer, expected, tol: float = 1e-3, hint: str = "")
 
 def fmt(value, digits: int = 4) -> str:
     """A number (real or complex) rounded for printing, with no "-0.0000" that noise could flip.
+
+    Parameters
+    ----------
+    value : float or complex
+    digits : int
+        Digits after the decimal point.
+
+    Returns
+    -------
+    str
 
     Examples
     --------

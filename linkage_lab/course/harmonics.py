@@ -24,6 +24,15 @@ def coupler_spectrum(fourbar: FourBar | None = None, count: int = 256, circuit: 
     discrete Fourier transform. By default Example 1's mechanism on the
     paper's circuit (:func:`~linkage_lab.mechanisms.example1_circuit`); for another linkage circuit 0.
 
+    Parameters
+    ----------
+    fourbar : FourBar, optional
+        A linkage whose input turns fully; Example 1's mechanism by default.
+    count : int
+        Crank angles sampled over the turn (descriptors -count/2 .. count/2 - 1).
+    circuit : int, optional
+        Index in ``fourbar.circuits()`` (:func:`~linkage_lab.course.kinematics.paper_default`).
+
     Returns
     -------
     k : ndarray of int
@@ -63,6 +72,23 @@ def harmonic_fit(p: int, t_max: float | None = None, points: int = 12, fourbar: 
     point: the largest distance of the fitted arc to the true arc, both
     sampled at the same crank fraction.
 
+    Parameters
+    ----------
+    p : int
+        Harmonics -p..p (2p + 1 descriptors, at most ``points``).
+    t_max : float, optional
+        The last point's parameter; None: the closing-chord choice of :func:`~linkage_lab.fourier.chord_parameters`.
+    points : int
+        Positions taken along the coupler curve.
+    fourbar : FourBar, optional
+        Example 1's mechanism by default.
+    span : float
+        The part of a crank turn the points cover.
+    dense : int
+        Samples of the true and fitted arcs compared.
+    circuit : int, optional
+        Index in ``fourbar.circuits()``.
+
     Returns
     -------
     dict
@@ -99,9 +125,36 @@ def harmonic_fit(p: int, t_max: float | None = None, points: int = 12, fourbar: 
 
 
 def harmonics_widget(points: int = 12):
-    """Sliders for p and t_max re-fitting the task curve of :func:`harmonic_fit` (chapter 1).
+    """Sliders for p and t_max re-fitting the task curve of :func:`harmonic_fit` (chapter 5).
 
-    The returned box has ``.summary``, the dict of the last fit.
+    Each change re-runs :func:`harmonic_fit` and redraws it with
+    :func:`~linkage_lab.plotting.plot_harmonic_fit`.
+
+    Parameters
+    ----------
+    points : int
+        Positions taken along Example 1's coupler curve (p goes up to (points - 1) / 2).
+
+    Returns
+    -------
+    ipywidgets.VBox
+        The sliders and the figure; ``.summary`` holds the dict of the last fit,
+        ``.message`` its line, ``.controls`` the sliders.
+
+    Examples
+    --------
+    One harmonic each side cannot follow the arc that three follow:
+
+    >>> import contextlib, io
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> with contextlib.redirect_stdout(io.StringIO()):
+    ...     box = harmonics_widget()
+    >>> box.message
+    'rms at points 0.0570, max deviation from the true curve 0.0894'
+    >>> with contextlib.redirect_stdout(io.StringIO()):
+    ...     box.controls["p"].value = 1
+    >>> round(box.summary["max_deviation"], 4)
+    0.3183
     """
     w = require_ipywidgets()
     p = w.IntSlider(value=3, min=1, max=(points - 1) // 2, description="p")
@@ -133,6 +186,30 @@ def relation_check(fourbar: FourBar | None = None, count: int = 96, harmonics: i
     * the bracket z2 + z3 e^{jωt} + P(t) has constant modulus r: ``bracket_spread``;
     * Eq. 17 solved from three poses gives back the design MSP: ``msp_error``.
 
+    Parameters
+    ----------
+    fourbar : FourBar, optional
+        A linkage whose input turns fully; Example 1's mechanism by default.
+    count : int
+        Samples over one crank turn.
+    harmonics : int
+        Descriptors each side of the fitted task curve.
+    sense : int
+        +1: the crank turns counter-clockwise; -1 clockwise.
+    phi_start : float
+        The crank's angle at t = 0.
+    poses : tuple of int
+        The samples used as the three poses of Eq. 17.
+    circuit : int, optional
+        Index in ``fourbar.circuits()``.
+
+    Returns
+    -------
+    dict
+        ``eq16_error``, ``bracket_spread``, ``msp_error``, ``r``; the samples
+        ``t``, ``P``, ``zeta``, ``zeta_eq16``, ``modulus``; the ``curve``, the
+        ``design`` and ``fitted`` MSP, the ``fourbar`` and the ``poses``.
+
     Examples
     --------
     >>> c = relation_check()
@@ -161,10 +238,28 @@ def relation_check(fourbar: FourBar | None = None, count: int = 96, harmonics: i
 
 
 def relation_widget():
-    """Sliders changing the crank length and coupler point of Example 1's linkage (chapter 2).
+    """Sliders changing the crank length and coupler point of Example 1's linkage (chapter 6).
 
     Each change re-simulates the linkage and re-runs :func:`relation_check`;
-    ``.summary`` holds the last check.
+    a linkage whose crank cannot turn fully is refused in one line.
+
+    Returns
+    -------
+    ipywidgets.VBox
+        ``.summary`` holds the last check (None after a refusal), ``.message`` its line.
+
+    Examples
+    --------
+    >>> import contextlib, io
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> with contextlib.redirect_stdout(io.StringIO()):
+    ...     box = relation_widget()
+    >>> round(box.summary["r"], 4), bool(box.summary["eq16_error"] < 1e-9)
+    (3.6056, True)
+    >>> with contextlib.redirect_stdout(io.StringIO()):
+    ...     box.controls["l2"].value = 2.5
+    >>> box.summary, box.message
+    (None, 'ValueError: with the crank 2.5 times as long the crank does not turn fully (double-rocker)')
     """
     w = require_ipywidgets()
     l2 = w.FloatSlider(value=1.0, min=0.5, max=2.5, step=0.1, description="crank x")
@@ -199,6 +294,24 @@ def harmonic_relations(fourbar: FourBar | None = None, phi_start: float = 0.4, c
     (of e^{jζ}, Eq. 8). Returned: the largest violation of Eqs. 4-6 and of
     Eqs. 10-12 over all harmonics, and the design parameters. ``k`` and the
     descriptors are sorted by k (-count/2 .. count/2 - 1), ready to draw.
+
+    Parameters
+    ----------
+    fourbar : FourBar, optional
+        Example 1's mechanism by default.
+    phi_start : float
+        The crank's angle at t = 0.
+    count : int
+        Samples over one crank turn.
+    circuit : int, optional
+        Index in ``fourbar.circuits()``.
+
+    Returns
+    -------
+    dict
+        ``eqs_4_6`` and ``eqs_10_12`` (largest violations), ``k``, ``C``, ``P``,
+        ``C_star`` (sorted by k), the design parameters ``theta1``, ``phi0``,
+        ``l2``, ``r``, ``alpha``, ``delta`` and the MSP ``z``.
 
     Examples
     --------
@@ -244,6 +357,29 @@ def plot_descriptor_families(h: dict, axes=None, p_max: int = 8):
     |C*_k| = |C_k|, so the two curves coincide and both are marked) and |P_k|.
     Right: |C*_k| / |P_k| against k, the constant 1 / r = |z1| away from
     k = 0, 1 (Eq. 12).
+
+    Parameters
+    ----------
+    h : dict
+        A :func:`harmonic_relations` result.
+    axes : pair of matplotlib Axes, optional
+    p_max : int
+        Harmonics -p_max..p_max drawn.
+
+    Returns
+    -------
+    pair of matplotlib Axes
+
+    Examples
+    --------
+    The right panel's points all lie on 1 / r (Eq. 12):
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> h = harmonic_relations()
+    >>> left, right = plot_descriptor_families(h)
+    >>> ratio = right.lines[0].get_ydata()
+    >>> len(ratio), bool(np.allclose(ratio, 1 / h["r"]))
+    (15, True)
     """
     import matplotlib.pyplot as plt
 

@@ -18,6 +18,10 @@ __all__ = ["example1_index", "paper_default", "toggle_positions", "transmission_
 def example1_index() -> int:
     """Index in ``example1_mechanism().circuits()`` of the paper's circuit (:func:`~linkage_lab.mechanisms.example1_circuit`).
 
+    Returns
+    -------
+    int
+
     Examples
     --------
     >>> example1_index()
@@ -28,7 +32,30 @@ def example1_index() -> int:
 
 
 def paper_default(fourbar: FourBar | None, circuit: int | None) -> tuple[FourBar, int]:
-    """(linkage, circuit index): Example 1's mechanism on the paper's circuit by default, else circuit 0."""
+    """(linkage, circuit index): Example 1's mechanism on the paper's circuit by default, else circuit 0.
+
+    The default every experiment of the course shares.
+
+    Parameters
+    ----------
+    fourbar : FourBar, optional
+        The linkage; Example 1's mechanism (on the paper's circuit) by default.
+    circuit : int, optional
+        Index in ``fourbar.circuits()``; the paper's circuit for Example 1, else 0.
+
+    Returns
+    -------
+    fourbar : FourBar
+    circuit : int
+
+    Examples
+    --------
+    >>> fb, circuit = paper_default(None, None)
+    >>> complex(fb.input.fixed_pivot), circuit == example1_index()
+    ((-3+0j), True)
+    >>> paper_default(fb, None)[1], paper_default(fb, 0)[1]
+    (0, 0)
+    """
     if fourbar is None:
         return example1_mechanism(), example1_index() if circuit is None else circuit
     return fourbar, 0 if circuit is None else circuit
@@ -52,6 +79,13 @@ def toggle_positions(fourbar: FourBar | None = None, circuit: int | None = None)
     cos β = (g² + d² - l4²) / (2 g d), so B lies at θ1 ± β from A0; the sign is
     the one on ``circuit``. The crank turns from one toggle to the other in the
     two strokes; their ratio is the time ratio Q ≥ 1 (quick return).
+
+    Parameters
+    ----------
+    fourbar : FourBar, optional
+        The linkage; Example 1's mechanism (on the paper's circuit) by default.
+    circuit : int, optional
+        Index in ``fourbar.circuits()``; the paper's circuit for Example 1, else 0.
 
     Returns
     -------
@@ -103,6 +137,16 @@ def transmission_extremes(fourbar: FourBar | None = None) -> tuple[float, float]
     extreme where the crank lies on the ground line: D = g - l2 and g + l2.
     The same on both circuits.
 
+    Parameters
+    ----------
+    fourbar : FourBar, optional
+        A four-bar whose input turns fully; Example 1's mechanism by default.
+
+    Returns
+    -------
+    (float, float)
+        The smallest and the largest μ, radians.
+
     Examples
     --------
     >>> [round(float(np.degrees(m)), 1) for m in transmission_extremes()]
@@ -124,6 +168,19 @@ def design_msp(fourbar: FourBar, phi_start: float, sign: int) -> tuple[complex, 
     (Eq. 13) is -1 / w for the input moving pivot w in the coupler frame,
     since P - A = -w exp(jζ).
 
+    Parameters
+    ----------
+    fourbar : FourBar
+    phi_start : float
+        The crank's angle at t = 0, radians.
+    sign : int
+        The assembly sign (the MSP do not depend on it).
+
+    Returns
+    -------
+    (complex, complex, complex)
+        z1, z2, z3.
+
     Examples
     --------
     >>> z1, z2, z3 = design_msp(example1_mechanism(), 0.0, 1)
@@ -143,6 +200,32 @@ def plot_design_parameters(fourbar: FourBar | None = None, phi: float | None = N
     arcs: θ1 (ground line from the x axis), φ (crank from the ground line), λ
     (coupler line AB from the ground line), α (A -> P from AB), δ (the moving
     frame's x axis from AB) and ζ = δ + λ + θ1 (Eq. 7, the frame from the x axis).
+
+    Parameters
+    ----------
+    fourbar : FourBar, optional
+        The linkage; Example 1's mechanism in Table 2's configuration by default.
+    phi : float, optional
+        The crank's angle from the x axis (0 for another linkage by default).
+    circuit : int, optional
+        As :func:`paper_default`.
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    dict
+        The angles drawn (``theta1``, ``phi`` from the ground line, ``lambda``,
+        ``alpha``, ``delta``, ``zeta``), ``r``, the coupler ``point`` and ``ax``.
+
+    Examples
+    --------
+    Table 2: θ1 = atan(1/5), the crank at 45° from the x axis, so
+    φ = π/4 - θ1 from the ground line; r = √13:
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> d = plot_design_parameters()
+    >>> round(d["theta1"], 4), round(d["phi"] + d["theta1"] - np.pi / 4, 9), round(d["r"] ** 2, 9)
+    (0.1974, 0.0, 13.0)
     """
     import matplotlib.pyplot as plt
 

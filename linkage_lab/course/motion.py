@@ -22,6 +22,11 @@ def pencil_quartic(pencil: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
     (the "quartic equation" of Sec. 4), and each real root s gives back the
     common t and so one dyad q.
 
+    Parameters
+    ----------
+    pencil : ndarray (8, 3)
+        A basis v1, v2, v3 of the pencil (:attr:`~linkage_lab.gmanifold.ManifoldFit.pencil`).
+
     Returns
     -------
     coefficients : ndarray (5,)
@@ -88,6 +93,20 @@ def perturbed_motion(noise: float = 0.0, seed: int = 0, fourbar: FourBar | None 
     added to x, y and, in radians, to ζ. With five exact poses (Burmester)
     three singular values vanish and the linkage's two dyads are found exactly.
 
+    Parameters
+    ----------
+    noise : float
+        Standard deviation of the noise: of x and y in units of the positions' RMS
+        radius, of ζ in radians.
+    seed : int
+        Of the noise.
+    fourbar : FourBar, optional
+        The source linkage; Example 1's mechanism by default.
+    count : int
+        Poses (five or more).
+    moc : tuple of MotionConstraint
+        Motion constraints added to the problem.
+
     Returns
     -------
     dict
@@ -123,7 +142,32 @@ def perturbed_motion(noise: float = 0.0, seed: int = 0, fourbar: FourBar | None 
 
 
 def motion_widget():
-    """A noise slider on five poses: watch singular values and dyads move (chapter 4)."""
+    """A noise slider on five poses: watch singular values and dyads move (chapter 8).
+
+    Each change re-runs :func:`perturbed_motion` and redraws it with
+    :func:`~linkage_lab.plotting.plot_motion_fit`.
+
+    Returns
+    -------
+    ipywidgets.VBox
+        ``.summary`` holds the last :func:`perturbed_motion`, ``.message`` its line,
+        ``.controls`` the noise, seed and pose-count sliders.
+
+    Examples
+    --------
+    Exact poses give Example 1's fixed pivots back; with noise 0.02 they move:
+
+    >>> import contextlib, io
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> with contextlib.redirect_stdout(io.StringIO()):
+    ...     box = motion_widget()
+    >>> bool(max(box.summary["nearest"]) < 1e-9)
+    True
+    >>> with contextlib.redirect_stdout(io.StringIO()):
+    ...     box.controls["noise"].value = 0.02
+    >>> [round(v, 3) for v in box.summary["nearest"]]
+    [0.155, 5.247]
+    """
     w = require_ipywidgets()
     noise = w.FloatSlider(value=0.0, min=0.0, max=0.05, step=0.005, readout_format=".3f", description="noise")
     seed = w.IntSlider(value=0, min=0, max=9, description="seed")

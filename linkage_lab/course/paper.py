@@ -17,6 +17,15 @@ __all__ = ["positions_table", "compare_with_paper", "all_poses_problem", "paper_
 def positions_table(problem: Problem) -> str:
     """The positions as the paper's input tables (Tables 3, 5, 7, 9).
 
+    Parameters
+    ----------
+    problem : Problem
+
+    Returns
+    -------
+    str
+        One row a position: number, pose or point, x, y and ζ.
+
     Examples
     --------
     >>> from linkage_lab import Position
@@ -39,6 +48,33 @@ def compare_with_paper(result, paper: dict) -> tuple[str, list[float]]:
     Dyads are compared as the paper prints them: fixed and moving pivot in the
     fixed frame at the configuration of position 1. Returns the table and,
     for each paper dyad, the distance (max over both pivots) to our nearest.
+
+    Parameters
+    ----------
+    result : SynthesisResult
+    paper : dict
+        One example of ``data/examples/paper_tables.json``: its ``dyads``.
+
+    Returns
+    -------
+    table : str
+    distances : list of float
+        One a paper dyad (inf where we have no RR dyad).
+
+    Examples
+    --------
+    Example 2: both dyads of Table 6 are found within 0.9 (the paper's optimal
+    parametrization of its Ref. 24 differs from the chord length used here):
+
+    >>> import json
+    >>> from linkage_lab import load_problem, synthesize
+    >>> tables = json.load(open("data/examples/paper_tables.json"))
+    >>> table, distances = compare_with_paper(synthesize(load_problem("data/examples/example2.json")),
+    ...                                       tables["example2"])
+    >>> [round(d, 3) for d in distances]
+    [0.269, 0.847]
+    >>> print(table.splitlines()[1])
+        1     0.771,   3.424    -2.927,   0.266  |    1     0.809,   3.480    -2.862,   0.527     0.269
     """
     ours = [d for d in result.to_dict()["dyads"] if d["type"] == "RR"]
     fmt = lambda p: f"{p[0]:8.3f},{p[1]:8.3f}"
@@ -68,6 +104,16 @@ def all_poses_problem(problem: Problem) -> Problem:
     neighbouring given pose angles (unwrapped), constant beyond the first and
     last pose.
 
+    Parameters
+    ----------
+    problem : Problem
+        With at least one pose.
+
+    Returns
+    -------
+    Problem
+        Every position a pose, without the MIC and MOC.
+
     Examples
     --------
     >>> from linkage_lab import load_problem
@@ -93,12 +139,26 @@ def paper_linkage(paper: dict, angle0: float = 0.0) -> FourBar:
     ``angle0`` is the moving frame's angle there (the pose angle of position 1,
     or the orientation given to it).
 
+    Parameters
+    ----------
+    paper : dict
+        One example of ``data/examples/paper_tables.json``: ``dyads``, ``shown``, ``coupler_point``.
+    angle0 : float
+        The moving frame's angle at position 1, radians.
+
+    Returns
+    -------
+    FourBar
+
     Examples
     --------
+    Fig. 5's linkage of Example 2 (Table 6's dyads 1 and 2):
+
     >>> import json
     >>> tables = json.load(open("data/examples/paper_tables.json"))
-    >>> paper_linkage(tables["example2"], 0.161).grashof()
-    'crank-rocker'
+    >>> fb = paper_linkage(tables["example2"], 0.161)
+    >>> fb.grashof(), round(fb.input.length, 3)
+    ('crank-rocker', 4.863)
     """
     (f1, m1), (f2, m2) = (paper["dyads"][k - 1] for k in paper["shown"])
     return fourbar_from_points(f1, m1, f2, m2, paper["coupler_point"], angle0)

@@ -35,6 +35,17 @@ def chord_and_crank_time(fourbar: FourBar | None = None, points: int = 12, span:
     (:func:`linkage_lab.fourier.chord_parameters`), which follow the arc length
     of the path, not the crank: where the coupler point is fast they run ahead.
 
+    Parameters
+    ----------
+    fourbar : FourBar, optional
+        A linkage whose input turns fully; Example 1's mechanism by default.
+    points : int
+        Positions, at even crank steps.
+    span : float
+        The part of a turn they cover.
+    circuit : int, optional
+        Index in ``fourbar.circuits()``.
+
     Returns
     -------
     dict
@@ -74,6 +85,25 @@ def parametrization_check(noise: float = 0.0, parametrization: str = "crank time
     the task curve's truncation error and the orientations at the path points
     are right; with other t_i, e^{jωt} is no longer the crank's turn: the
     modulus leaves 1 and the orientations given to the path points go wrong.
+
+    Parameters
+    ----------
+    noise : float
+        Standard deviation of the noise on the t_i (in turns); >= 0.
+    parametrization : {"crank time", "chord length"}
+        The t_i before the noise.
+    seed : int
+        Of the noise.
+    fourbar : FourBar, optional
+        A linkage whose input turns fully; Example 1's mechanism by default.
+    points : int
+        Positions, at even crank steps.
+    span : float
+        The part of a turn they cover.
+    poses : tuple of int
+        The three positions given as poses (Eq. 17).
+    circuit : int, optional
+        Index in ``fourbar.circuits()``.
 
     Returns
     -------
@@ -120,7 +150,28 @@ def parametrization_check(noise: float = 0.0, parametrization: str = "crank time
 
 
 def plot_parametrization(check: dict, axes=None):
-    """A :func:`parametrization_check`: |RHS of Eq. 16| along t, and the orientation error at each path point."""
+    """A :func:`parametrization_check`: |RHS of Eq. 16| along t, and the orientation error at each path point.
+
+    Parameters
+    ----------
+    check : dict
+        A :func:`parametrization_check` result.
+    axes : pair of matplotlib Axes, optional
+
+    Returns
+    -------
+    pair of matplotlib Axes
+
+    Examples
+    --------
+    With chord-length t_i the modulus leaves 1 by 0.13, and each of the nine path
+    points gets a bar of its orientation error:
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> left, right = plot_parametrization(parametrization_check(parametrization="chord length"))
+    >>> left.get_title(), len(right.patches)
+    ('chord length, noise 0.000: max ||RHS| - 1| 0.134', 9)
+    """
     import matplotlib.pyplot as plt
 
     if axes is None:
@@ -145,7 +196,25 @@ def plot_parametrization(check: dict, axes=None):
 
 
 def plot_chord_and_crank_time(d: dict, ax=None):
-    """Chord-length t_i against the true crank time of :func:`chord_and_crank_time`."""
+    """Chord-length t_i against the true crank time of :func:`chord_and_crank_time`.
+
+    Parameters
+    ----------
+    d : dict
+        A :func:`chord_and_crank_time` result.
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    matplotlib Axes
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> ax = plot_chord_and_crank_time(chord_and_crank_time())
+    >>> ax.get_title()
+    'chord length is not crank time (largest gap 0.043)'
+    """
     import matplotlib.pyplot as plt
 
     if ax is None:
@@ -165,7 +234,28 @@ def parametrization_widget():
     """Noise on the t_i and the choice of t_i: watch |RHS of Eq. 16| leave 1 (chapter 6).
 
     Each change re-runs :func:`parametrization_check` and redraws it with
-    :func:`plot_parametrization`; ``.summary`` holds the last check.
+    :func:`plot_parametrization`.
+
+    Returns
+    -------
+    ipywidgets.VBox
+        ``.summary`` holds the last check, ``.message`` its line, ``.controls`` the
+        noise and seed sliders and the choice of t_i.
+
+    Examples
+    --------
+    Crank time keeps the modulus at 1 (to the task curve's truncation); chord length does not:
+
+    >>> import contextlib, io
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> with contextlib.redirect_stdout(io.StringIO()):
+    ...     box = parametrization_widget()
+    >>> round(box.summary["modulus_deviation"], 4)
+    0.0001
+    >>> with contextlib.redirect_stdout(io.StringIO()):
+    ...     box.controls["parametrization"].value = "chord length"
+    >>> box.message
+    'max ||RHS| - 1| at the positions 0.1339, max orientation error at the path points 0.0861 rad'
     """
     w = require_ipywidgets()
     noise = w.FloatSlider(value=0.0, min=0.0, max=0.03, step=0.002, readout_format=".3f", description="t noise")

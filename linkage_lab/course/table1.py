@@ -27,6 +27,33 @@ def exact_constraints(fourbar: FourBar, problem: Problem, phi_start: float) -> d
     position 1 (crank angle ``phi_start``); ``moc`` the two lines that both
     dyads meet: the line through both fixed pivots and, in the moving frame,
     the line through both moving pivots. None of them depends on the circuit.
+
+    Parameters
+    ----------
+    fourbar : FourBar
+        The source linkage.
+    problem : Problem
+        The positions sampled from it (the moving frame is its coupler frame).
+    phi_start : float
+        The crank's angle at position 1.
+
+    Returns
+    -------
+    dict
+        ``fixed_pivot``, ``crank``, ``coupler`` (each a MixedConstraints with that
+        one MIC) and ``moc`` (two MotionConstraints).
+
+    Examples
+    --------
+    Example 1's mechanism: its input fixed pivot (-3, 0), crank length √2 and
+    coupler distance r = √13:
+
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> known = exact_constraints(example1_mechanism(), Problem(()), 0.0)
+    >>> known["fixed_pivot"].fixed_pivot, round(known["crank"].crank.length ** 2, 9)
+    ((-3.0, 0.0), 2.0)
+    >>> round(known["coupler"].coupler.r ** 2, 9), [c.type for c in known["moc"]]
+    (13.0, ['fixed_pivot_on_line', 'moving_pivot_on_line'])
     """
     z1, z2, z3 = design_msp(fourbar, phi_start, 1)
     # the moving frame of a problem's positions: the coupler frame, so moving pivots as stored
@@ -53,6 +80,18 @@ def table1_cell(m: int, n: int, mic: str = "auto", moc: str = "auto", seed: int 
     needs: fixed pivot first, then crank); ``moc`` "none" or "auto" (as many
     exact line constraints as the G-manifold needs). The MIC and MOC are the
     true ones of the source linkage.
+
+    Parameters
+    ----------
+    m, n : int
+        Poses and path points.
+    mic : {"auto", "none", "fixed_pivot", "crank", "coupler"}
+        Which MIC to add.
+    moc : {"auto", "none"}
+        Whether to add the MOC the G-manifold needs.
+    seed : int
+        Of the generator that would place a pose whose evenly spaced index collided
+        with another's (never needed: the poses are spread evenly over the positions).
 
     Returns
     -------
@@ -124,6 +163,17 @@ def table1_cell(m: int, n: int, mic: str = "auto", moc: str = "auto", seed: int 
 def table1_grid(m_max: int = 5, n_max: int = 5, mic: str = "auto", moc: str = "auto") -> dict:
     """:func:`table1_cell` for every cell m <= m_max, n <= n_max: {(m, n): cell}.
 
+    Parameters
+    ----------
+    m_max, n_max : int
+        The largest m and n.
+    mic, moc : str
+        As :func:`table1_cell`.
+
+    Returns
+    -------
+    dict of (int, int) to dict
+
     Examples
     --------
     >>> g = table1_grid(2, 2)
@@ -134,7 +184,28 @@ def table1_grid(m_max: int = 5, n_max: int = 5, mic: str = "auto", moc: str = "a
 
 
 def table1_widget():
-    """Choose m, n, the MIC and whether MOC are added; the cell is solved or refused (chapter 3)."""
+    """Choose m, n, the MIC and whether MOC are added; the cell is solved or refused (chapter 7).
+
+    Returns
+    -------
+    ipywidgets.VBox
+        ``.summary`` holds the last :func:`table1_cell`, ``.message`` its line.
+
+    Examples
+    --------
+    Cell (2, 4) is solved with the one MIC it needs, and refused without it:
+
+    >>> import contextlib, io
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> with contextlib.redirect_stdout(io.StringIO()):
+    ...     box = table1_widget()
+    >>> box.summary["status"], box.summary["entry"]
+    ('solved', '1 MIC')
+    >>> with contextlib.redirect_stdout(io.StringIO()):
+    ...     box.controls["mic"].value = "none"
+    >>> box.message.split(": refused: ")[1]
+    '2 poses and 4 path points: add 1 mixed constraint (coupler (r, alpha, delta), fixed pivot or crank (length, theta1, phi0)) (Table 1: 1 MIC)'
+    """
     w = require_ipywidgets()
     m = w.IntSlider(value=2, min=0, max=8, description="poses m")
     n = w.IntSlider(value=4, min=0, max=8, description="points n")
