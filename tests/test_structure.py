@@ -366,14 +366,6 @@ def test_numpydoc_gaps_reads_the_sections():
 
 #: Public names whose docstrings still lack numpydoc sections: module -> (owner, names).
 PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
-    "linkage_lab.plotting.chapters": ("DOCS", {"animate_linkage", "plot_discriminant", "plot_fourbar_parameters",
-        "plot_harmonic_fit", "plot_motion_fit", "plot_relation_check", "plot_singular_values", "plot_spectrum",
-        "plot_table1", "use_course_style"}),
-    "linkage_lab.plotting.drawing": ("DOCS", {"draw_circuits", "draw_curve", "draw_dyads", "draw_fourbar",
-        "draw_frame", "draw_line", "draw_linkage", "draw_positions", "equal_axes", "frame_size", "pyplot", "zoom"}),
-    "linkage_lab.plotting.result": ("DOCS", {"motion_parameters", "plot_paper_comparison", "plot_pipeline",
-        "plot_result", "save_animation", "save_result_plot"}),
-    "linkage_lab.plotting.view": ("DOCS", {"edge_point", "in_view", "mark_far_points", "place_labels"}),
     "linkage_lab._kernels.small": ("PIPELINE", {"cubic_real_roots", "eig2"}),
     "linkage_lab.dyads": ("PIPELINE", {"meets_constraint"}),
     "linkage_lab.fourbar": ("PIPELINE", {"FourBar"}),

@@ -15,6 +15,11 @@ __all__ = ["use_course_style", "plot_spectrum", "plot_harmonic_fit", "plot_relat
 def use_course_style(dpi: int = 80):
     """Small, readable figures for the notebooks: ``dpi`` dots per inch, 5.5 x 4.5 in, grid on.
 
+    Parameters
+    ----------
+    dpi : int
+        Dots per inch of the notebooks' figures.
+
     Examples
     --------
     >>> import matplotlib; matplotlib.use("Agg")
@@ -28,7 +33,34 @@ def use_course_style(dpi: int = 80):
 
 
 def plot_spectrum(k, P, ax=None, p_max: int = 12, label=None):
-    """|P_k| against k on a log scale (how fast a coupler curve's harmonics decay)."""
+    """|P_k| against k on a log scale (how fast a coupler curve's harmonics decay).
+
+    Parameters
+    ----------
+    k : array_like of int
+        Harmonic indices.
+    P : array_like of complex
+        Descriptors P_k.
+    ax : matplotlib Axes, optional
+    p_max : int
+        Harmonics -p_max..p_max drawn.
+    label : str, optional
+
+    Returns
+    -------
+    matplotlib Axes
+
+    Examples
+    --------
+    Example 1's coupler curve (:func:`linkage_lab.course.coupler_spectrum`), harmonics -6..6:
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from linkage_lab.course import coupler_spectrum
+    >>> k, P = coupler_spectrum()
+    >>> ax = plot_spectrum(k, P, p_max=6, label="Example 1")
+    >>> ax.lines[0].get_xdata().tolist() == list(range(-6, 7))
+    True
+    """
     if ax is None:
         _, ax = pyplot().subplots(figsize=(5.5, 3.2))
     keep = np.abs(np.asarray(k)) <= p_max
@@ -42,7 +74,25 @@ def plot_spectrum(k, P, ax=None, p_max: int = 12, label=None):
 
 
 def plot_harmonic_fit(fit: dict, ax=None):
-    """A task-curve fit of :func:`linkage_lab.course.harmonic_fit`: points, true arc, fitted curve."""
+    """A task-curve fit of :func:`linkage_lab.course.harmonic_fit`: points, true arc, fitted curve.
+
+    Parameters
+    ----------
+    fit : dict
+        A :func:`~linkage_lab.course.harmonic_fit` result.
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    matplotlib Axes
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from linkage_lab.course import harmonic_fit
+    >>> plot_harmonic_fit(harmonic_fit(3)).get_title()
+    'p = 3, t_max = 0.88: max deviation 0.133'
+    """
     ax = equal_axes(ax)
     curve = fit["curve"]
     full = curve(np.linspace(0, 1, 400))
@@ -58,7 +108,28 @@ def plot_harmonic_fit(fit: dict, ax=None):
 
 
 def plot_relation_check(check: dict, axes=None):
-    """Chapter 2: the linkage, and coupler angle ζ(t) simulated vs. from Eq. 16, with |Eq. 16|."""
+    """Chapter 6: the linkage, and coupler angle ζ(t) simulated vs. from Eq. 16, with |Eq. 16|.
+
+    Parameters
+    ----------
+    check : dict
+        A :func:`~linkage_lab.course.relation_check` result.
+    axes : pair of matplotlib Axes, optional
+
+    Returns
+    -------
+    pair of matplotlib Axes
+
+    Examples
+    --------
+    On Example 1 Eq. 16 gives the simulated angle to rounding:
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from linkage_lab.course import relation_check
+    >>> linkage_axes, angle_axes = plot_relation_check(relation_check())
+    >>> linkage_axes.get_title(), float(angle_axes.get_title().split()[-1]) < 1e-9
+    ('the simulated linkage', True)
+    """
     plt = pyplot()
     if axes is None:
         fig, axes = plt.subplots(1, 2, figsize=(10, 4))
@@ -87,7 +158,30 @@ def plot_relation_check(check: dict, axes=None):
 
 
 def plot_singular_values(fits, labels=None, ax=None):
-    """Singular values of G-manifold fits on a log scale, one series per fit."""
+    """Singular values of G-manifold fits on a log scale, one series per fit.
+
+    Parameters
+    ----------
+    fits : sequence of ManifoldFit
+    labels : sequence of str, optional
+        One a fit.
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    matplotlib Axes
+
+    Examples
+    --------
+    Example 2's first orientation set: eight singular values, none zero (eight positions):
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from linkage_lab import load_problem, synthesize
+    >>> fit = synthesize(load_problem("data/examples/example2.json")).orientation_sets[0].fit
+    >>> ax = plot_singular_values([fit], labels=["set 0"])
+    >>> ax.lines[0].get_xdata().tolist(), bool(ax.lines[0].get_ydata().min() > 1e-4)
+    ([1, 2, 3, 4, 5, 6, 7, 8], True)
+    """
     if ax is None:
         _, ax = pyplot().subplots(figsize=(5.5, 3.2))
     for i, fit in enumerate(fits):
@@ -102,7 +196,26 @@ def plot_singular_values(fits, labels=None, ax=None):
 
 
 def plot_motion_fit(summary: dict, axes=None):
-    """Chapter 4: poses, source and found dyads, and the singular values of the fit."""
+    """Chapter 8: poses, source and found dyads, and the singular values of the fit.
+
+    Parameters
+    ----------
+    summary : dict
+        A :func:`~linkage_lab.course.perturbed_motion` result.
+    axes : pair of matplotlib Axes, optional
+
+    Returns
+    -------
+    pair of matplotlib Axes
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from linkage_lab.course import perturbed_motion
+    >>> dyads_axes, values_axes = plot_motion_fit(perturbed_motion(0.0))
+    >>> dyads_axes.get_title(), values_axes.get_title()
+    ('5 poses, noise 0', 'three smallest span the pencil')
+    """
     plt = pyplot()
     if axes is None:
         fig, axes = plt.subplots(1, 2, figsize=(10, 4), gridspec_kw={"width_ratios": [1.4, 1]})
@@ -122,7 +235,28 @@ def plot_motion_fit(summary: dict, axes=None):
 
 
 def plot_table1(grid: dict, ax=None):
-    """Table 1 as a coloured grid: each cell's entry, solved (green) or refused (red)."""
+    """Table 1 as a coloured grid: each cell's entry, solved (green) or refused (red).
+
+    Parameters
+    ----------
+    grid : dict
+        A :func:`~linkage_lab.course.table1_grid` result.
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    matplotlib Axes
+
+    Examples
+    --------
+    Cells m, n <= 2: only (2, 2) is solved (with one MIC), the others refused:
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from linkage_lab.course import table1_grid
+    >>> ax = plot_table1(table1_grid(2, 2))
+    >>> len(ax.patches), [t.get_text().split()[0] for t in ax.texts].count("X")
+    (9, 8)
+    """
     plt = pyplot()
     if ax is None:
         _, ax = plt.subplots(figsize=(6.5, 5))
@@ -145,7 +279,31 @@ def plot_table1(grid: dict, ax=None):
 
 
 def plot_discriminant(fourbar, ax=None):
-    """E² + F² - G² over the input angle: where it is negative the linkage cannot be assembled."""
+    """E² + F² - G² over the input angle: where it is negative the linkage cannot be assembled.
+
+    Parameters
+    ----------
+    fourbar : FourBar
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    matplotlib Axes
+
+    Examples
+    --------
+    Example 1's crank-rocker assembles at every input angle; with its crank made
+    long it becomes a double-rocker that does not:
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from linkage_lab.mechanisms import example1_mechanism, fourbar_from_points
+    >>> ax = plot_discriminant(example1_mechanism())
+    >>> ax.get_title(), bool(ax.lines[0].get_ydata().min() > 0)
+    ('crank-rocker', True)
+    >>> ax = plot_discriminant(fourbar_from_points((-3, 0), (-0.5, 2.5), (2, 1), (-1, 4), (1, -1)))
+    >>> ax.get_title(), bool(ax.lines[0].get_ydata().min() < 0)
+    ('double-rocker', True)
+    """
     if ax is None:
         _, ax = pyplot().subplots(figsize=(5.5, 3))
     phi = np.linspace(0, 2 * np.pi, 721)
@@ -163,8 +321,30 @@ def plot_discriminant(fourbar, ax=None):
 def animate_linkage(fourbar, circuit: int = 0, frames: int = 48, problem=None, figsize=(4.5, 3.6), dpi: int = 60):
     """The linkage moving through one circuit as HTML (``FuncAnimation.to_jshtml``, no ffmpeg).
 
-    Returns the HTML string; the figure is closed. Its random 32-hex id changes
-    every run (sanitize it for nbval).
+    Parameters
+    ----------
+    fourbar : FourBar
+    circuit : int
+        Index in ``fourbar.circuits()``.
+    frames : int
+    problem : Problem, optional
+        Positions drawn under the motion.
+    figsize : (float, float)
+    dpi : int
+
+    Returns
+    -------
+    str
+        The HTML; the figure is closed. Its random 32-hex id changes every run
+        (sanitize it for nbval).
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> html = animate_linkage(example1_mechanism(), frames=6)
+    >>> html.count("frames[5]"), "<img" in html
+    (1, True)
     """
     plt = pyplot()
     from matplotlib.animation import FuncAnimation
@@ -207,7 +387,32 @@ def animate_linkage(fourbar, circuit: int = 0, frames: int = 48, problem=None, f
 
 
 def plot_fourbar_parameters(fourbar, phi: float, sign: int, ax=None):
-    """Fig. 2: a four-bar labelled with A0 = x0 + j y0, l2, θ1, the coupler r, α, the frame at P."""
+    """Fig. 2: a four-bar labelled with A0 = x0 + j y0, l2, θ1, the coupler r, α, the frame at P.
+
+    Parameters
+    ----------
+    fourbar : FourBar
+    phi : float
+        The input angle, radians from the x axis.
+    sign : int
+        The assembly sign.
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    matplotlib Axes
+
+    Examples
+    --------
+    Example 1's mechanism in Table 2's configuration:
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from linkage_lab.mechanisms import example1_circuit
+    >>> circuit = example1_circuit()
+    >>> ax = plot_fourbar_parameters(circuit.linkage, np.pi / 4, circuit.sign)
+    >>> sorted(t.get_text() for t in ax.texts)
+    ['A', 'A0 = (x0, y0)', 'B', 'B0', 'P', 'l1', 'l2', 'l3', 'l4', 'r', 'θ1']
+    """
     ax = equal_axes(ax)
     conf = fourbar.pivots(np.array([phi]), np.array([sign]))
     A0, B0 = conf["fixed"]

@@ -103,6 +103,19 @@ def plot_result(result, linkage: int = 0, ax=None, show_task_curve: bool = True)
     Returns
     -------
     matplotlib Figure
+
+    Examples
+    --------
+    Example 2's best linkage, every part of it drawn and named:
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from linkage_lab import load_problem, synthesize
+    >>> result = synthesize(load_problem("data/examples/example2.json"))
+    >>> ax = plot_result(result).axes[0]
+    >>> ax.get_title()
+    'Example 2: rank 1 of 9: crank-rocker, mean path error 0.0188, max angle error 0.0130 rad'
+    >>> sorted({line.get_gid() for line in ax.lines if line.get_gid()})
+    ['coupler', 'ground', 'input-crank', 'input-pivot', 'moving-pivots', 'output-link', 'output-pivot']
     """
     ax = equal_axes(ax)
     fig = ax.figure
@@ -152,9 +165,28 @@ def plot_result(result, linkage: int = 0, ax=None, show_task_curve: bool = True)
 def save_result_plot(result, path, linkage: int = 0, dpi: int = CLI_DPI):
     """:func:`plot_result` written to ``path``, the format from its extension (png, svg, pdf, ...).
 
+    Parameters
+    ----------
+    result : SynthesisResult
+    path : str or os.PathLike
+    linkage : int
+        Index in ``result.linkages``.
+    dpi : int
+        Dots per inch (the figure is ``CLI_FIGSIZE`` inches).
+
     Returns
     -------
     matplotlib Figure (closed)
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from linkage_lab import load_problem, synthesize
+    >>> result = synthesize(load_problem("data/examples/example2.json"))
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "example2.png"
+    >>> fig = save_result_plot(result, path)
+    >>> path.read_bytes()[:8], fig.get_size_inches().tolist()
+    (b'\\x89PNG\\r\\n\\x1a\\n', [8.0, 6.5])
     """
     import os
 
@@ -174,13 +206,27 @@ def motion_parameters(linkage, frames: int = 48) -> np.ndarray:
     (:class:`~linkage_lab.defects.Defects` ``direction`` and ``travel``);
     once around the circuit from position 1 where they are not met in order.
 
+    Parameters
+    ----------
+    linkage : Linkage
+    frames : int
+
+    Returns
+    -------
+    ndarray (frames,)
+        Loop parameters in [0, 1).
+
     Examples
     --------
+    Example 2's best linkage turns 0.30 of its loop forward from position 1 to the last:
+
     >>> from linkage_lab import load_problem, synthesize
     >>> best = synthesize(load_problem("data/examples/example2.json")).best
     >>> s = motion_parameters(best, 24)
     >>> len(s), bool(np.isclose(s[0], best.errors.parameters[0]))
     (24, True)
+    >>> round(best.defects.direction * best.defects.travel, 4), round(float(s[-1] - s[0]), 4)
+    (0.2996, 0.2996)
     """
     s0 = float(linkage.errors.parameters[0])
     d = linkage.defects
@@ -197,7 +243,32 @@ def save_animation(result, path, linkage: int = 0, frames: int = 48, writer: str
 
     Each frame draws the ground link, input crank, coupler and output at one
     loop parameter of :func:`motion_parameters`; the positions, the task curve
-    and the coupler curve stay. Returns the number of frames written.
+    and the coupler curve stay.
+
+    Parameters
+    ----------
+    result : SynthesisResult
+    path : str or os.PathLike
+    linkage : int
+        Index in ``result.linkages``.
+    frames : int
+    writer : {"pillow", "ffmpeg"}
+        As :func:`linkage_lab.cli.animation_writer` chooses.
+    fps, dpi : int
+
+    Returns
+    -------
+    int
+        The number of frames written.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from linkage_lab import load_problem, synthesize
+    >>> result = synthesize(load_problem("data/examples/example2.json"))
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "example2.gif"
+    >>> save_animation(result, path, frames=8, dpi=40), path.read_bytes()[:6]
+    (8, b'GIF89a')
     """
     from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
     from matplotlib.figure import Figure
@@ -249,7 +320,26 @@ def save_animation(result, path, linkage: int = 0, frames: int = 48, writer: str
 
 
 def plot_pipeline(result, axes=None):
-    """Fig. 1 redrawn from a result: (a) the positions, (b) the task curve, (c) the orientations, (d) the linkage."""
+    """Fig. 1 redrawn from a result: (a) the positions, (b) the task curve, (c) the orientations, (d) the linkage.
+
+    Parameters
+    ----------
+    result : SynthesisResult
+    axes : 2 x 2 matplotlib Axes, optional
+
+    Returns
+    -------
+    ndarray of matplotlib Axes (4,)
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from linkage_lab import load_problem, synthesize
+    >>> result = synthesize(load_problem("data/examples/example2.json"))
+    >>> [ax.get_title() for ax in plot_pipeline(result)]  # doctest: +NORMALIZE_WHITESPACE
+    ['(a) 3 poses and 5 path points', '(b) task curve through all positions',
+     '(c) every path point made a pose (Eq. 16)', '(d) four-bar: crank-rocker']
+    """
     plt = pyplot()
     if axes is None:
         fig, axes = plt.subplots(2, 2, figsize=(10, 8))
@@ -274,7 +364,32 @@ def plot_pipeline(result, axes=None):
 
 
 def plot_paper_comparison(result, paper: dict, ax=None):
-    """Our dyads (blue) and the paper's printed dyads (grey) at the configuration of position 1."""
+    """Our dyads (blue) and the paper's printed dyads (grey) at the configuration of position 1.
+
+    Parameters
+    ----------
+    result : SynthesisResult
+    paper : dict
+        One example of ``data/examples/paper_tables.json``.
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    matplotlib Axes
+
+    Examples
+    --------
+    Example 2 beside Table 6: the paper's two dyads and our four RR dyads, each fixed pivot numbered:
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> import json
+    >>> from linkage_lab import load_problem, synthesize
+    >>> result = synthesize(load_problem("data/examples/example2.json"))
+    >>> tables = json.load(open("data/examples/paper_tables.json"))
+    >>> ax = plot_paper_comparison(result, tables["example2"])
+    >>> [t.get_text() for t in ax.get_legend().get_texts()], [t.get_text() for t in ax.texts][:4]
+    (["paper's dyads", 'our dyads'], ['0', '1', '2', '3'])
+    """
     ax = equal_axes(ax)
     P = complex(*paper["coupler_point"])
     for i, (f, m) in enumerate(paper["dyads"]):

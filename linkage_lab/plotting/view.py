@@ -54,7 +54,27 @@ def view_box(task, pivots) -> tuple[tuple[float, float], tuple[float, float], li
 
 
 def edge_point(centre: complex, target: complex, xlim, ylim) -> complex:
-    """Where the segment from ``centre`` (inside the box) towards ``target`` leaves the box."""
+    """Where the segment from ``centre`` (inside the box) towards ``target`` leaves the box.
+
+    Parameters
+    ----------
+    centre : complex
+        A point inside the box.
+    target : complex
+        A point outside it.
+    xlim, ylim : (float, float)
+        The box.
+
+    Returns
+    -------
+    complex
+        The crossing of the box's edge (``target`` itself if inside).
+
+    Examples
+    --------
+    >>> edge_point(0j, 10 + 5j, (-1, 1), (-1, 1))
+    (1+0.5j)
+    """
     d = target - centre
     t = 1.0
     for lo, hi, c, dc in ((xlim[0], xlim[1], centre.real, d.real), (ylim[0], ylim[1], centre.imag, d.imag)):
@@ -68,7 +88,37 @@ def edge_point(centre: complex, target: complex, xlim, ylim) -> complex:
 def mark_far_points(ax, far, names, xlim, ylim, color="k", placed=None):
     """An arrow at the edge of the view pointing at each far point, labelled with its name and coordinates.
 
-    Returns the label boxes (display coordinates), for :func:`place_labels` to avoid.
+    Parameters
+    ----------
+    ax : matplotlib Axes
+        With its final limits.
+    far : list of complex
+        The points outside the view.
+    names : list of str
+        Their names.
+    xlim, ylim : (float, float)
+        The view.
+    color : str
+    placed : list of (x0, y0, x1, y1), optional
+        Label boxes to keep clear of.
+
+    Returns
+    -------
+    list of (x0, y0, x1, y1)
+        The label boxes (display coordinates), for :func:`place_labels` to avoid.
+
+    Examples
+    --------
+    A fixed pivot 50 units away is named at the edge of a view 2 across:
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots()
+    >>> ax.set_xlim(-1, 1); ax.set_ylim(-1, 1)  # doctest: +ELLIPSIS
+    (...)
+    >>> boxes = mark_far_points(ax, [50 + 0j], ["B0"], (-1, 1), (-1, 1))
+    >>> len(boxes), [t.get_text() for t in ax.texts]
+    (1, ['B0 (50, 0)'])
     """
     centre = (xlim[0] + xlim[1]) / 2 + 1j * (ylim[0] + ylim[1]) / 2
     anchors = [edge_point(centre, p, xlim, ylim) for p in far]
@@ -90,10 +140,42 @@ def place_labels(ax, points, texts, fontsize=8, color="k", gid="position-label",
     coordinates) only directions towards it are tried, farther out (labels of
     arrows at the edge of the view). ``arrows`` draws an arrow from each label to its point.
 
+    Parameters
+    ----------
+    ax : matplotlib Axes
+        With its final limits.
+    points : array_like of complex
+    texts : list of str
+        One a point.
+    fontsize : float
+    color : str
+    gid : str
+        The texts' gid (the tests and the browser find them by it).
+    toward : complex, optional
+        Place labels only on the side towards this point.
+    placed : list of (x0, y0, x1, y1), optional
+        Boxes already taken.
+    arrows : bool
+        Draw an arrow from each label to its point.
+
     Returns
     -------
     list of (x0, y0, x1, y1)
         The boxes of all labels placed, ``placed`` included.
+
+    Examples
+    --------
+    Two points 0.07 apart get labels that do not overlap:
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots()
+    >>> ax.set_xlim(-1, 2); ax.set_ylim(-1, 2)  # doctest: +ELLIPSIS
+    (...)
+    >>> boxes = place_labels(ax, np.array([0, 0.05 + 0.05j, 1 + 1j]), ["1", "2", "3"])
+    >>> len(boxes), any(a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+    ...                 for i, a in enumerate(boxes) for b in boxes[i + 1:])
+    (3, False)
     """
     fig = ax.figure
     ax.apply_aspect()
@@ -149,7 +231,33 @@ def place_labels(ax, points, texts, fontsize=8, color="k", gid="position-label",
 
 
 def in_view(line, xlim, ylim, steps: int = 50) -> bool:
-    """Whether any part of a drawn line (its points, or its segments sampled) lies within the limits."""
+    """Whether any part of a drawn line (its points, or its segments sampled) lies within the limits.
+
+    Parameters
+    ----------
+    line : matplotlib Line2D
+    xlim, ylim : (float, float)
+        The view.
+    steps : int
+        Samples along each segment of a drawn (not only marked) line.
+
+    Returns
+    -------
+    bool
+        True also for an empty line (a legend's proxy).
+
+    Examples
+    --------
+    A segment whose ends both lie outside still crosses the view:
+
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> ax = plt.subplots()[1]
+    >>> crossing, = ax.plot([-5, 5], [0.5, 0.5])
+    >>> beyond, = ax.plot([5, 6], [5, 6])
+    >>> in_view(crossing, (-1, 2), (-1, 2)), in_view(beyond, (-1, 2), (-1, 2))
+    (True, False)
+    """
     xy = np.asarray(line.get_xydata(), dtype=float)
     if len(xy) == 0:
         return True  # a legend proxy
