@@ -33,7 +33,7 @@ _HOME = {"Problem": "problem", "Position": "records", "MixedConstraints": "recor
          "Crank": "records", "Coupler": "records",
          "load_problem": "io", "save_problem": "io", "load_result": "io", "save_result": "io",
          "Linkage": "results", "SynthesisResult": "results", "Refinement": "results",
-         "synthesize": "synthesis", "classify": "synthesis", "refine_result": "refine",
+         "synthesize": "synthesis", "classify": "synthesis",
          "solve_batch": "batch", "BatchResult": "batch",
          "FourBar": "fourbar", "Dyad": "dyads", "format_report": "report"}
 

@@ -171,17 +171,18 @@ LONG_MODULES: dict[str, str] = {}
 
 OWNERS = {
     "PIPELINE": ("synthesis", "batch", "fourier", "parameters", "gmanifold", "dyads", "closure", "circuits",
-                 "fourbar", "metrics", "nearest", "quaternion", "input_link", "orientation", "_kernels"),
+                 "fourbar", "metrics", "nearest", "quaternion", "input_link", "orientation", "pairing", "_kernels"),
     "POSE": ("refine",),
-    "PATH": ("defects",),
+    "PATH": ("defects", "refine.path"),
     "STUDIO": ("studio",),
 }
 
 
 def owner(module: str) -> str:
-    """Who owns a module of the package (the session plan's table); DOCS for the rest."""
-    parts = module.split(".")[1:2]
-    return next((who for who, mods in OWNERS.items() if parts and parts[0] in mods), "DOCS")
+    """Who owns a module of the package (the session plan's table; the longest matching name wins); else DOCS."""
+    name = module.removeprefix("linkage_lab.")
+    matches = [(len(m), who) for who, mods in OWNERS.items() for m in mods if name == m or name.startswith(m + ".")]
+    return max(matches)[1] if matches else "DOCS"
 
 
 def module_lines() -> dict[str, int]:
@@ -224,8 +225,7 @@ NO_ALL = {"linkage_lab.input_link": "PIPELINE", "linkage_lab.studio.app": "STUDI
           "linkage_lab.studio.panel": "STUDIO"}
 
 #: Public functions and classes left out of their module's ``__all__`` today: (module, name) -> owner.
-NOT_EXPORTED = {("linkage_lab.refine.ranking", n): "POSE" for n in (
-    "error_key", "ranked", "sane_first", "resorted", "as_linkage", "defect_free", "good", "settled", "add_dyads")}
+NOT_EXPORTED = {("linkage_lab.refine.ranking", n): "POSE" for n in ("error_key", "sane_first", "defect_free")}
 
 
 def test_every_module_declares_all():
@@ -254,7 +254,7 @@ def test_the_package_exports_its_records_and_entry_points():
     import subprocess
     import sys
 
-    main = {"synthesize", "classify", "solve_batch", "BatchResult", "refine_result", "load_problem", "save_problem",
+    main = {"synthesize", "classify", "solve_batch", "BatchResult", "load_problem", "save_problem",
             "load_result", "save_result", "format_report", "Problem", "Position", "MixedConstraints",
             "MotionConstraint", "Crank", "Coupler", "SynthesisResult", "Linkage", "Refinement", "FourBar", "Dyad",
             "LinkageLabError", "ProblemError", "UnderconstrainedError"}
@@ -366,6 +366,7 @@ def test_numpydoc_gaps_reads_the_sections():
 
 #: Public names whose docstrings still lack numpydoc sections: module -> (owner, names).
 PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
+    "linkage_lab.refine.path": ("PATH", {"alternate", "other_parameters", "refine", "refine_result", "refit"}),
     "linkage_lab._kernels.small": ("PIPELINE", {"cubic_real_roots", "eig2"}),
     "linkage_lab.dyads": ("PIPELINE", {"meets_constraint"}),
     "linkage_lab.fourbar": ("PIPELINE", {"FourBar"}),
@@ -374,12 +375,14 @@ PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
     "linkage_lab.orientation": ("PIPELINE", {"solve_msp"}),
     "linkage_lab.synthesis": ("PIPELINE", {"classify", "fitted_roles", "table1_entry"}),
     "linkage_lab.refine.budget": ("POSE", {"PathBudget", "Penalty", "PoseBudget"}),
-    "linkage_lab.refine.driver": ("POSE", {"finish", "other_parameters", "partial_turns", "polish",
-        "refine_problem", "refine_result", "said_against"}),
-    "linkage_lab.refine.fit": ("POSE", {"Fit", "Start", "fit_results", "msp_starts", "run_stacked"}),
+    "linkage_lab.refine.driver": ("POSE", {"polish", "refine_problem", "said_against"}),
+    "linkage_lab.refine.fit": ("POSE", {"Fit", "Start", "fit_results", "fits_of", "msp_starts", "refine_starts",
+        "run_stacked"}),
     "linkage_lab.refine.lm": ("POSE", {"levenberg_marquardt", "lm_stack"}),
     "linkage_lab.refine.model": ("POSE", {"Model", "Residuals", "Stack", "unit_q"}),
-    "linkage_lab.refine.ranking": ("POSE", {"diagonal", "extent", "ranking", "sane"}),
+    "linkage_lab.refine.pose": ("POSE", {"alternate", "finish", "partial_turns", "refine", "refine_result", "refit"}),
+    "linkage_lab.refine.ranking": ("POSE", {"Kept", "add_dyads", "as_linkage", "diagonal", "extent", "good",
+        "ranked", "ranking", "resorted", "sane", "settled"}),
     "linkage_lab.refine.reparametrize": ("POSE", {"crank_parameters", "reparametrize"}),
 }
 
