@@ -403,3 +403,51 @@ def test_every_public_name_carries_numpydoc_sections():
     assert not new, f"numpydoc sections missing: {new}"
     fixed = sorted(f"{m}.{n}" for m, n in pending - set(gaps))
     assert not fixed, f"documented now: drop them from PENDING_DOCS: {fixed}"
+
+
+# -- the README's table of where each part of the method lives ----------------------------------------
+
+def cited_equations(text: str) -> set[int]:
+    """Every equation number a text cites: "Eq. 16", "Eqs. 13-15", "Eqs. 4-6 and 10-12", "Eqs. 13-17, 24-25"."""
+    import re
+
+    out: set[int] = set()
+    for m in re.finditer(r"Eqs?\.\s*((?:\d+(?:\s*-\s*\d+)?(?:\s*(?:,|and)\s*(?=\d))?)+)", text):
+        for part in re.split(r"\s*(?:,|and)\s*", m.group(1).strip()):
+            a, _, b = part.partition("-")
+            out |= set(range(int(a), int(b or a) + 1))
+    return out
+
+
+def test_cited_equations_reads_ranges_and_lists():
+    assert cited_equations("Eq. 16 and Eqs. 4-6 and 10-12; Eqs. 13-15, 24-25 (Eq. 2)") == {
+        2, 4, 5, 6, 10, 11, 12, 13, 14, 15, 16, 24, 25}
+    assert cited_equations("Secs. 3, 4; Table 1, 2 equations") == set()
+
+
+def readme_layout() -> dict[str, str]:
+    """The README's "where it lives" table: each module cell (``io.py``, ``refine/``) -> its paper column."""
+    readme = (ROOT.parent / "README.md").read_text(encoding="utf-8")
+    table = readme.split("## The method, and where it lives", 1)[1].split("\n\n", 2)[1]
+    rows = {}
+    for line in table.splitlines()[2:]:
+        module, _, paper = [c.strip() for c in line.strip().strip("|").split("|")]
+        for name in module.replace("`", "").split(","):
+            rows[name.strip()] = paper
+    return rows
+
+
+def test_the_readme_table_names_every_module_and_each_cites_its_equations():
+    rows = readme_layout()
+    assert len(rows) > 20 and rows["quaternion.py"] == "Eqs. 26-29"
+    for name, paper in rows.items():
+        path = ROOT / name
+        assert path.exists(), f"README table: {name} is not in linkage_lab/"
+        files = sorted(path.rglob("*.py")) if path.is_dir() else [path]
+        cited = set().union(*(cited_equations(f.read_text(encoding="utf-8")) for f in files))
+        missing = cited_equations(paper) - cited
+        assert not missing, f"README table: {name} does not cite Eqs. {sorted(missing)} it is said to implement"
+    listed = {name.rstrip("/") for name in rows}
+    unlisted = [m for m in module_names() if m.count(".") >= 1 and m.split(".")[1].removesuffix("__main__")
+                and not ({m.split(".")[1], m.split(".")[1] + ".py"} & listed)]
+    assert not unlisted, f"add these modules to the README's table (README.md, 'The method, and where it lives'): {unlisted}"
