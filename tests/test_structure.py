@@ -131,6 +131,30 @@ def test_importing_the_package_leaves_the_allocator_alone():
         assert "mallopt" in called  # the spy sees the call when it is made (opt-in)
 
 
+def test_importing_every_module_changes_no_process_state():
+    """Numpy's error and print settings, warning filters, environment, sys.path, logging, signals, matplotlib's
+    settings and backend: the same after importing every module of the package (the third-party libraries it
+    imports at module level are imported first, their own filters are theirs)."""
+    import subprocess
+    import sys
+
+    modules = sorted(m for m in module_names() if m not in ("linkage_lab.__main__",))
+    code = "\n".join([
+        "import importlib, logging, os, signal, sys, warnings",
+        "import numpy as np, scipy.linalg, scipy.linalg.lapack, scipy.optimize, scipy.spatial, matplotlib",
+        "def state():",
+        "    return [np.geterr(), np.get_printoptions(), [repr(f) for f in warnings.filters], dict(os.environ),",
+        "            list(sys.path), logging.getLogger().handlers[:], signal.getsignal(signal.SIGINT),",
+        "            dict(matplotlib.rcParams), matplotlib.get_backend()]",
+        "before = state()",
+        *[f"importlib.import_module({m!r})" for m in modules],
+        "after = state()",
+        "print([i for i, (a, b) in enumerate(zip(before, after)) if a != b])",
+    ])
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", "changed by an import (indices into state()): " + out.stdout
+
+
 def test_the_command_line_keeps_the_heap_slack(tmp_path):
     import subprocess
     import sys
