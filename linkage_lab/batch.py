@@ -1,16 +1,29 @@
 """Many problems of one shape solved at once, through stacked arrays.
 
-:func:`solve_batch` runs the algebraic part of Algorithm 1 -- Fourier task
-curve, MSP (Eq. 17), orientations (Eq. 16), planar quaternions, the G-manifold
-fit and the pencil's intersection with the quadrics of Eq. 42, dyads -- on B
-problems with the same m poses at the same places and n path points, with
-numpy's batched linear algebra (``svd``, ``qr``, ``solve``, ``eigh``,
-``eigvals`` on stacks of matrices) and no Python loop over problems. It gives
-the same dyads as :func:`linkage_lab.synthesis.synthesize` problem by problem.
+:func:`solve_batch` drives the stages of Algorithm 1 that
+:func:`~linkage_lab.synthesis.synthesize` drives for one problem, each a
+function taking leading batch axes, on B problems with the same m poses at the
+same places and n path points, with no Python loop over problems:
 
-:meth:`BatchResult.evaluate` then pairs the dyads into four-bars and scores
-every circuit with the paper's errors, as ``synthesize`` does, in one stacked
-circuit computation for the whole batch.
+======================  ==========================================================
+parameters t_i          :func:`linkage_lab.parameters.chord_parameters`
+task curve (Eq. 19)     :func:`linkage_lab.fourier.fit_descriptors`
+MSP (Eq. 17)            :func:`linkage_lab.orientation.eq17_system`, :func:`~linkage_lab.fourier.lstsq`,
+                        :func:`~linkage_lab.orientation.msp_from_unknowns`
+orientations (Eq. 16)   :func:`linkage_lab.orientation.eq16_rhs`
+G-manifold (Eqs. 30-41) :func:`linkage_lab.gmanifold.manifold_rows`, :func:`~linkage_lab.gmanifold.fit_manifold`
+pencil (Eq. 42)         :func:`linkage_lab.gmanifold.intersect_pencils`
+dyads                   :func:`linkage_lab.dyads.rr_from_q`
+======================  ==========================================================
+
+It gives the same dyads as ``synthesize`` problem by problem (which, for one
+pencil, intersects it by the fast form :func:`~linkage_lab.gmanifold.pencil_points`).
+:meth:`BatchResult.evaluate` then pairs the dyads into four-bars
+(:func:`linkage_lab.pairing.pair_dyads`), scores every circuit with the paper's
+errors in one stacked computation for the whole batch
+(:func:`linkage_lab.metrics.score_circuits`) and ranks them
+(:func:`linkage_lab.results.score`, :func:`~linkage_lab.results.rank_key`), as
+``synthesize`` does.
 
 Shapes handled: no mixed or motion constraints, m + n >= 5 and either n = 0
 (poses only) or m >= 3 (the MSP of Eq. 17 needs no MIC). RR dyads only: a
@@ -37,22 +50,23 @@ Five exact poses of 100 random crank-rockers give back both of their dyads:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from .defects import linkage_defects_many
 from .dyads import Dyad, q_rr, rr_from_q
 from .errors import ProblemError
-from .fourbar import crank_driven, trace_circuits
-from .metrics import circuit_errors_many
-from .orientation import eq16_rhs
-from .fourier import design_matrix, harmonic_set
+from .fourier import fit_descriptors, harmonic_set, lstsq
+from .gmanifold import fit_manifold, intersect_pencils, manifold_rows
+from .metrics import score_circuits
+from .orientation import eq16_rhs, eq17_system, msp_from_unknowns
+from .pairing import pair_dyads
 from .parameters import chord_parameters
 from .problem import COORD_MAX, REPEAT, SAME_POINT, validate_problem
-from .quality import assess_fourbar, is_degenerate, task_extent
-from .gmanifold import G1, G2, COLUMN_SCALE, manifold_rows
+from .quality import assess_fourbar, task_extent
 from .quaternion import to_quaternion
-from .results import has_defect, score
+from .results import rank_key, score
 
 __all__ = ["SENSE_OMEGA", "CHUNK", "stack_problems", "BatchResult", "BatchEvaluation", "solve_batch"]
 
@@ -216,143 +230,6 @@ class BatchEvaluation:
     defects: list | None = None
 
 
-# -- stacked linear algebra ---------------------------------------------------------------
-def _lstsq(M: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Least-squares solutions of stacked full-column-rank systems M x = b, through QR."""
-    Q, R = np.linalg.qr(M)
-    return np.linalg.solve(R, np.einsum("...ji,...j->...i", Q.conj(), b)[..., None])[..., 0]
-
-
-def _sorted_eigh(D: np.ndarray):
-    w, V = np.linalg.eigh(D)
-    order = np.argsort(-np.abs(w), axis=-1)
-    return np.take_along_axis(w, order, -1), np.take_along_axis(V, order[..., None, :], -1)
-
-
-def _line_points(line: np.ndarray, Q: np.ndarray, tol: float):
-    """Up to two real points of the conic Q on each line (stacked): (..., 2, 3) and validity (..., 2)."""
-    # an orthonormal basis of the plane orthogonal to ``line`` (points s b0 + t b1 on the line)
-    _, _, Vt = np.linalg.svd(line[..., None, :])
-    basis = np.swapaxes(Vt[..., 1:, :], -1, -2)  # (..., 3, 2)
-    M = np.swapaxes(basis, -1, -2) @ Q @ basis
-    f, g = np.linalg.eigh(M)
-    fs = np.abs(f).max(axis=-1)
-    f0, f1 = f[..., 0], f[..., 1]
-    tangent = (np.abs(f0) <= tol * fs) | (np.abs(f1) <= tol * fs)
-    cross = ~tangent & (f0 * f1 < 0)
-    a, b = np.sqrt(np.abs(f1)), np.sqrt(np.abs(f0))
-    g0, g1 = g[..., :, 0], g[..., :, 1]
-    k = np.where(np.abs(f0) <= np.abs(f1), 0, 1)
-    gt = np.where((k == 0)[..., None], g0, g1)
-    p1 = np.where(tangent[..., None], gt, a[..., None] * g0 + b[..., None] * g1)
-    p2 = a[..., None] * g0 - b[..., None] * g1
-    pts = np.stack([basis @ p1[..., None], basis @ p2[..., None]], axis=-3)[..., 0]
-    ok = np.stack([tangent | cross, cross], axis=-1) & (fs > 0)[..., None]
-    return pts, ok
-
-
-def _conic_points(D: np.ndarray, Q: np.ndarray, tol: float):
-    """Stacked ``gmanifold._conic_points``: points (..., 4, 3) of the line pair D on Q, validity (..., 4)."""
-    w, V = _sorted_eigh(D)
-    scale = np.abs(w[..., 0])
-    double = np.abs(w[..., 1]) <= tol * scale
-    two = ~double & (w[..., 0] * w[..., 1] < 0)
-    single = ~double & ~two
-    a, b = np.sqrt(np.abs(w[..., 0]))[..., None], np.sqrt(np.abs(w[..., 1]))[..., None]
-    V0, V1, V2 = V[..., :, 0], V[..., :, 1], V[..., :, 2]
-    line1 = np.where(double[..., None], V0, a * V0 + b * V1)
-    line2 = a * V0 - b * V1
-    p1, ok1 = _line_points(line1, Q, tol)
-    p2, ok2 = _line_points(np.where(two[..., None], line2, V0), Q, tol)
-    pts = np.concatenate([p1, p2], axis=-2)
-    ok = np.concatenate([ok1 & (double | two)[..., None], ok2 & two[..., None]], axis=-1)
-    # two complex lines meeting in one real point
-    on_q = np.abs(np.einsum("...i,...ij,...j->...", V2, Q, V2)) <= 1e-8 * np.abs(Q).max(axis=(-1, -2))
-    pts[..., 0, :] = np.where(single[..., None], V2, pts[..., 0, :])
-    ok[..., 0] = np.where(single, on_q, ok[..., 0])
-    ok &= (scale > 0)[..., None]
-    return pts, ok
-
-
-def _pencil_roots(Q1: np.ndarray, Q2: np.ndarray):
-    """The three members α Q1 + β Q2 (max(|α|, |β|) = 1) with det = 0, and whether each is real."""
-    mus = np.array([-1.0, 0.0, 1.0, 2.0])
-    dets = np.linalg.det(Q1[..., None, :, :] + mus[:, None, None] * Q2[..., None, :, :])  # (..., 4)
-    c = dets @ np.linalg.inv(np.vander(mus, 4, increasing=True)).T  # det(Q1 + μ Q2) = c0 + c1 μ + c2 μ² + c3 μ³
-    in_mu = np.abs(c[..., 3]) >= np.abs(c[..., 0])
-    lead = np.where(in_mu, c[..., 3], c[..., 0])
-    lead = np.where(lead == 0, 1.0, lead)
-    # monic cubic in μ (or in ν = 1/μ): x³ + p2 x² + p1 x + p0
-    p2 = np.where(in_mu, c[..., 2], c[..., 1]) / lead
-    p1 = np.where(in_mu, c[..., 1], c[..., 2]) / lead
-    p0 = np.where(in_mu, c[..., 0], c[..., 3]) / lead
-    comp = np.zeros(c.shape[:-1] + (3, 3))
-    comp[..., 0, :] = np.stack([-p2, -p1, -p0], axis=-1)
-    comp[..., 1, 0] = comp[..., 2, 1] = 1.0
-    roots = np.linalg.eigvals(comp)  # (..., 3)
-    real = np.abs(roots.imag) <= 1e-8 * np.maximum(1.0, np.abs(roots))
-    r = roots.real
-    big = np.abs(r) > 1
-    safe = np.where(big, r, 1.0)
-    # in μ: (1, μ) or (1/μ, 1); in ν: (ν, 1) or (1, 1/ν)
-    im = in_mu[..., None]
-    alpha = np.where(im, np.where(big, 1 / safe, 1.0), np.where(big, 1.0, r))
-    beta = np.where(im, np.where(big, 1.0, r), np.where(big, 1 / safe, 1.0))
-    return alpha, beta, real
-
-
-def _polish(x: np.ndarray, Q1: np.ndarray, Q2: np.ndarray, ok: np.ndarray, steps: int = 4) -> np.ndarray:
-    """Stacked Gauss-Newton on x^T Q1 x = x^T Q2 x = 0, |x| = 1; x (..., k, 3)."""
-    x = x / np.where(ok, np.linalg.norm(x, axis=-1), 1.0)[..., None]
-    active = ok.copy()
-    eye = np.eye(3)
-    for _ in range(steps):
-        a = np.einsum("...ij,...kj->...ki", Q1, x)
-        b = np.einsum("...ij,...kj->...ki", Q2, x)
-        F = np.stack([(a * x).sum(-1), (b * x).sum(-1), np.zeros(x.shape[:-1])], axis=-1)
-        J = np.stack([2 * a, 2 * b, x], axis=-2)
-        singular = np.linalg.det(J) == 0
-        active &= ~singular
-        J = np.where(active[..., None, None], J, eye)
-        dx = np.linalg.solve(J, np.where(active[..., None], -F, 0.0)[..., None])[..., 0]
-        x = x + dx
-        x = x / np.where(ok, np.linalg.norm(x, axis=-1), 1.0)[..., None]
-    return x
-
-
-def _intersect(pencil: np.ndarray, tol: float = 1e-9):
-    """Stacked ``gmanifold.intersect_pencil``: unit q (..., 4, 8) and validity (..., 4)."""
-    P = pencil
-    Q1 = np.swapaxes(P, -1, -2) @ G1 @ P
-    Q2 = np.swapaxes(P, -1, -2) @ G2 @ P
-    n1 = np.abs(Q1).max(axis=(-1, -2))
-    n2 = np.abs(Q2).max(axis=(-1, -2))
-    good = (n1 > 0) & (n2 > 0)
-    Q1 = Q1 / np.where(good, n1, 1.0)[..., None, None]
-    Q2 = Q2 / np.where(good, n2, 1.0)[..., None, None]
-    alpha, beta, real = _pencil_roots(Q1, Q2)
-    D = alpha[..., None, None] * Q1[..., None, :, :] + beta[..., None, None] * Q2[..., None, :, :]  # (..., 3, 3, 3)
-    other = np.where((np.abs(alpha) >= np.abs(beta))[..., None, None], Q2[..., None, :, :], Q1[..., None, :, :])
-    pts, ok = _conic_points(D, other, tol)  # (..., 3 roots, 4, 3)
-    ok &= real[..., None]
-    best = np.argmax(ok.sum(-1), axis=-1)  # the degenerate member with the most real points sees them all
-    pts = np.take_along_axis(pts, best[..., None, None, None], -3)[..., 0, :, :]
-    ok = np.take_along_axis(ok, best[..., None, None], -2)[..., 0, :] & good[..., None]
-    lam = _polish(pts, Q1, Q2, ok)
-    r1 = np.abs(np.einsum("...ki,...ij,...kj->...k", lam, Q1, lam))
-    r2 = np.abs(np.einsum("...ki,...ij,...kj->...k", lam, Q2, lam))
-    ok &= (r1 <= 1e-6) & (r2 <= 1e-6)
-    q = np.einsum("...ij,...kj->...ki", P, lam)
-    q = q / np.where(ok, np.linalg.norm(q, axis=-1), 1.0)[..., None]
-    keep = np.zeros_like(ok)
-    for j in range(4):  # merge repeated roots, keeping the first
-        dup = np.zeros(ok.shape[:-1], dtype=bool)
-        for i in range(j):
-            dup |= keep[..., i] & (np.abs(np.abs((q[..., i, :] * q[..., j, :]).sum(-1)) - 1) < 1e-9)
-        keep[..., j] = ok[..., j] & ~dup
-    return q, keep
-
-
 # -- the solve -------------------------------------------------------------------------------
 def _check_shape(angles: np.ndarray) -> tuple[int, int]:
     pose = ~np.isnan(angles[0])
@@ -397,22 +274,14 @@ def _check_values(z: np.ndarray, angles: np.ndarray) -> None:
 
 
 def _orientation_set(zl: np.ndarray, angles: np.ndarray, pose: np.ndarray, omega: float):
-    """Task curve, MSP and Eq. 16 for a stack of problems in local coordinates: (zeta, modulus) (B, N)."""
-    N = zl.shape[1]
+    """Task curve, MSP and Eq. 16 for a stack of problems in local coordinates: (zeta, modulus, ok) (B, N)."""
     t, _ = chord_parameters(zl)
-    k = harmonic_set(N)
-    design = design_matrix(omega, t, k)  # (B, N, K)
-    T = _lstsq(design, zl)
-    P = np.einsum("bnk,bk->bn", design, T)
-    e = np.exp(1j * omega * t)
-    E = np.exp(1j * np.nan_to_num(angles[:, pose]))
-    M = np.stack([np.ones_like(e[:, pose]), e[:, pose], P[:, pose]], axis=-1)  # unknowns z1 z2, z1 z3, z1
-    w = _lstsq(M, E)
-    z1 = w[:, 2]
-    ok = np.abs(z1) >= 1e-12
-    z1s = np.where(ok, z1, 1.0)
-    z2, z3 = w[:, 0] / z1s, w[:, 1] / z1s
-    rhs = eq16_rhs(z1s[:, None], z2[:, None], z3[:, None], e, P)
+    T, design = fit_descriptors(zl, omega, t, harmonic_set(zl.shape[1]))
+    P = np.einsum("bnk,bk->bn", design, T)  # the task curve at the positions
+    e = np.exp(1j * omega * t)  # the crank's turn exp(jωt_i)
+    M, rhs, names = eq17_system(e[:, pose], P[:, pose], np.exp(1j * angles[:, pose]))
+    z1, z2, z3, ok = msp_from_unknowns(lstsq(M, rhs), names)
+    rhs = eq16_rhs(z1[:, None], z2[:, None], z3[:, None], e, P)
     zeta = np.where(pose, np.nan_to_num(angles), np.angle(rhs))
     return zeta, np.abs(rhs), ok
 
@@ -432,17 +301,10 @@ def _solve_chunk(z: np.ndarray, angles: np.ndarray, senses) -> dict:
             zeta, mod, ok = _orientation_set(zl, angles, pose, SENSE_OMEGA[sense])
             zetas.append(zeta); moduli.append(mod); oks.append(ok)
     zeta = np.stack(zetas, axis=1)  # (B, S, N)
-    S = zeta.shape[1]
-    A = manifold_rows(to_quaternion(np.broadcast_to(zl.real[:, None], zeta.shape),
-                                    np.broadcast_to(zl.imag[:, None], zeta.shape), zeta)) * COLUMN_SCALE
-    A = A / np.linalg.norm(A, axis=-1, keepdims=True)
-    if N < 8:
-        A = np.concatenate([A, np.zeros((B, S, 8 - N, 8))], axis=2)
-    _, s, Vt = np.linalg.svd(A)
-    pencil, _ = np.linalg.qr(np.swapaxes(Vt[..., -3:, :], -1, -2) * COLUMN_SCALE[:, None])
-    free = (s <= 1e-9 * np.maximum(s[..., :1], 1e-300)).sum(-1)
-    family = free > 3
-    q, ok = _intersect(pencil)
+    fit = fit_manifold(manifold_rows(to_quaternion(np.broadcast_to(zl.real[:, None], zeta.shape),
+                                                   np.broadcast_to(zl.imag[:, None], zeta.shape), zeta)))
+    family = fit.free_directions > 3
+    q, ok = intersect_pencils(fit.pencil)
     ok &= ~family[..., None] & np.stack(oks, axis=1)[..., None]
     # RR dyads read off q (dyads.rr_from_q), then back in the problem's coordinates (as Frame.dyad_out)
     fixed, moving, length, rr, real = rr_from_q(q)
@@ -452,8 +314,8 @@ def _solve_chunk(z: np.ndarray, angles: np.ndarray, senses) -> dict:
     fixed, moving, length = fixed * sc + ce, moving * sc, length * sc
     qo = q_rr(fixed, moving, length)
     qo = qo / np.linalg.norm(qo, axis=-1, keepdims=True)
-    return {"orientations": zeta, "modulus": np.stack(moduli, axis=1), "singular_values": s, "valid": valid,
-            "q": qo, "fixed_pivot": fixed, "moving_pivot": moving, "length": length,
+    return {"orientations": zeta, "modulus": np.stack(moduli, axis=1), "singular_values": fit.singular_values,
+            "valid": valid, "q": qo, "fixed_pivot": fixed, "moving_pivot": moving, "length": length,
             "prismatic": prismatic, "family": family}
 
 
@@ -502,59 +364,54 @@ def solve_batch(z, angles, senses=("ccw", "cw"), chunk: int = CHUNK) -> BatchRes
 
 
 # -- pairing and scoring --------------------------------------------------------------------------
+class _Ranked(NamedTuple):
+    """A batch linkage as :func:`linkage_lab.results.rank_key` reads it."""
+
+    defects: object
+    score: float
+    quality: object
+
+
 def _evaluate(result: BatchResult, defects: bool = False) -> BatchEvaluation:
     B = result.size
-    extent = [task_extent(z) for z in result.z]
     m = int((~np.isnan(result.angles[0])).sum())
-    candidates = []  # (problem, a, b, fourbar)
-    for i in range(B):
-        dyads = result.dyads(i)
-        for a in range(len(dyads)):
-            for b in range(a + 1, len(dyads)):
-                (sa, da), (sb, db) = dyads[a], dyads[b]
-                if sa != sb and m == 0:
-                    continue
-                if abs(abs(da.q @ db.q) - 1) < 1e-6:
-                    continue
-                fb = crank_driven(da, db)  # as synthesize pairs them
-                ia, ib = (a, b) if fb.input is da else (b, a)
-                if is_degenerate(fb, extent[i]):  # dyads sharing a pivot: no linkage, as in synthesize()
-                    continue
-                candidates.append((i, ia, ib, fb))
-    traced = trace_circuits([c[3] for c in candidates])
-    rows = [(i, ia, ib, ci, c) for (i, ia, ib, _), circuits in zip(candidates, traced)
-            for ci, c in enumerate(circuits)]
-    owner = np.array([r[0] for r in rows], dtype=int)
-    # every circuit of every problem in one stacked computation, each against its own problem's positions
-    errs = circuit_errors_many([r[4] for r in rows], result.z[owner].reshape(len(rows), -1),
-                               result.angles[owner].reshape(len(rows), -1))
+    extent = [task_extent(z) for z in result.z]
     center = result.z.mean(axis=1)
     size = np.sqrt(np.mean(np.abs(result.z - center[:, None]) ** 2, axis=1))
     size = np.where(size > 0, size, 1.0)
+    pairs, owner = [], []  # ((input, output), four-bar) of every problem, and its problem
+    for i in range(B):
+        found = result.dyads(i)
+        dyads = [d for _, d in found]
+        q = np.array([d.q for d in dyads]).reshape(len(dyads), 8)  # unit
+        # as synthesize pairs them (linkage_lab.pairing): every dyad free ("both"), no constraints
+        mine = pair_dyads(dyads, [s for s, _ in found], ["both"] * len(dyads), q, m, extent[i]).pairs
+        pairs += mine
+        owner += [i] * len(mine)
+    # every circuit of every problem in one stacked computation, each against its own problem's positions
+    errors = score_circuits([fb for _, fb in pairs], result.z[owner], result.angles[owner])
+    rows = [(i, ia, ib, ci, fb, errs) for i, ((ia, ib), fb), errs in zip(owner, pairs, errors) for ci in range(len(errs))]
     found = [None] * len(rows)
-    if defects and rows:
-        # each linkage with the errors on every circuit of its four-bar, as synthesize() passes them
-        own, start = [], 0
-        for (_, _, _, fb), circuits in zip(candidates, traced):
-            own += [(fb, ci, errs[start:start + len(circuits)]) for ci in range(len(circuits))]
-            start += len(circuits)
-        found = linkage_defects_many(own, size[owner])
+    if defects and rows:  # each linkage with the errors on every circuit of its four-bar, as synthesize() passes them
+        found = linkage_defects_many([(fb, ci, errs) for _, _, _, ci, fb, errs in rows],
+                                     size[[r[0] for r in rows]])
     per_problem = [[] for _ in range(B)]
-    for (i, ia, ib, ci, c), e, d in zip(rows, errs, found):
+    for (i, ia, ib, ci, fb, errs), d in zip(rows, found):
+        e = errs[ci]
         error = score(e, size[i])
-        # with defects, ranked as synthesize() ranks by default: the design score (linkage_lab.quality)
-        key = error if d is None else assess_fourbar(c.linkage, error, d.transmission_angle, extent[i]).score
-        per_problem[i].append((ia, ib, ci, e, error, d, key))
+        # with defects, ranked as synthesize() ranks by default: defect-free first, then the design score
+        quality = None if d is None else assess_fourbar(fb, error, d.transmission_angle, extent[i])
+        per_problem[i].append(((ia, ib, ci, e, error), _Ranked(d, error, quality)))
     mean = np.full(B, np.nan)
     angle = np.full(B, np.nan)
     best = np.full(B, np.nan)
+    rank_by = "quality" if defects else "error"
     for i, items in enumerate(per_problem):
-        # defect-free first where defects were found, then by the design score: results.rank_key of these records
-        items.sort(key=lambda t: (has_defect(t[5]), t[6]))
+        items.sort(key=lambda t: rank_key(t[1], rank_by))
         if items:
-            mean[i] = items[0][3].mean_path_error
-            mx = items[0][3].max_angle_error
+            mean[i] = items[0][0][3].mean_path_error
+            mx = items[0][0][3].max_angle_error
             angle[i] = np.nan if mx is None else mx
-            best[i] = items[0][4]
-    return BatchEvaluation(mean, angle, best, [[t[:5] for t in items] for items in per_problem],
-                           [[t[5] for t in items] for items in per_problem] if defects else None)
+            best[i] = items[0][0][4]
+    return BatchEvaluation(mean, angle, best, [[t[0] for t in items] for items in per_problem],
+                           [[t[1].defects for t in items] for items in per_problem] if defects else None)

@@ -179,9 +179,7 @@ def private_imports() -> list[tuple[str, str, str]]:
 
 
 def test_no_private_name_is_imported_across_modules():
-    # synthesis.py (design intent's) still imports metrics._frozen, now metrics.frozen_record
-    pending = {("linkage_lab.synthesis", "metrics", "_frozen")}
-    assert set(private_imports()) <= pending
+    assert private_imports() == []
 
 
 # -- size, __all__ and the numpydoc form of every public name -----------------------------------------
@@ -244,7 +242,7 @@ def defined_here(module) -> dict[str, object]:
 
 
 #: Modules without ``__all__`` today (module -> owner).
-NO_ALL = {"linkage_lab.input_link": "PIPELINE", "linkage_lab.studio.app": "STUDIO",
+NO_ALL = {"linkage_lab.studio.app": "STUDIO",
           "linkage_lab.studio.canvas": "STUDIO", "linkage_lab.studio.model": "STUDIO",
           "linkage_lab.studio.panel": "STUDIO"}
 
@@ -391,13 +389,6 @@ def test_numpydoc_gaps_reads_the_sections():
 #: Public names whose docstrings still lack numpydoc sections: module -> (owner, names).
 PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
     "linkage_lab.refine.path": ("PATH", {"alternate", "other_parameters", "refine", "refine_result", "refit"}),
-    "linkage_lab._kernels.small": ("PIPELINE", {"cubic_real_roots", "eig2"}),
-    "linkage_lab.dyads": ("PIPELINE", {"meets_constraint"}),
-    "linkage_lab.fourbar": ("PIPELINE", {"FourBar"}),
-    "linkage_lab.gmanifold": ("PIPELINE", {"intersect_pencil"}),
-    "linkage_lab.nearest": ("PIPELINE", {"nearest_samples", "other_passes"}),
-    "linkage_lab.orientation": ("PIPELINE", {"solve_msp"}),
-    "linkage_lab.synthesis": ("PIPELINE", {"classify", "fitted_roles", "table1_entry"}),
     "linkage_lab.refine.budget": ("POSE", {"PathBudget", "Penalty", "PoseBudget"}),
     "linkage_lab.refine.driver": ("POSE", {"polish", "refine_problem", "said_against"}),
     "linkage_lab.refine.fit": ("POSE", {"Fit", "Start", "fit_results", "fits_of", "msp_starts", "refine_starts",
