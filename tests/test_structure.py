@@ -241,6 +241,13 @@ def defined_here(module) -> dict[str, object]:
             and o.__module__ == module.__name__}
 
 
+def test_every_module_says_what_it_is():
+    """A module docstring whose first line is a summary, in every module (``__main__`` included)."""
+    bare = [name for name, f in module_names().items()
+            if not (ast.get_docstring(ast.parse(f.read_text(encoding="utf-8"))) or "").strip()]
+    assert not bare, f"give these modules a docstring: {bare}"
+
+
 #: Modules without ``__all__`` today (module -> owner).
 NO_ALL = {"linkage_lab.studio.app": "STUDIO",
           "linkage_lab.studio.canvas": "STUDIO", "linkage_lab.studio.model": "STUDIO",
