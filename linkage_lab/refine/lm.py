@@ -32,6 +32,16 @@ def sum_squares(r) -> np.ndarray:
     as failed as one with non-finite residuals. The overflow is the answer
     here, not an accident, so numpy is not asked to warn about it.
 
+    Parameters
+    ----------
+    r : ndarray (..., rows)
+        Residuals, one fit per leading index.
+
+    Returns
+    -------
+    ndarray (...)
+        The sum of squares of each fit's residuals, inf where it overflows.
+
     Examples
     --------
     >>> sum_squares(np.array([[3.0, 4.0], [1e200, 0.0]])).tolist()

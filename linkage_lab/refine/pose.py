@@ -119,6 +119,15 @@ def refine(problem: Problem, solve, result, candidates: int | None = None, round
 def decimals(value: float) -> int:
     """Decimals of a float in its shortest decimal form that reads back as the same float (trailing zeros dropped).
 
+    Parameters
+    ----------
+    value : float
+
+    Returns
+    -------
+    int
+        Digits after the decimal point (negative for a multiple of a power of ten above 10).
+
     Examples
     --------
     >>> [decimals(v) for v in (0.35, -1.585, 3.0, 1e-05, 1.5e-07, 1200.0, 2 / 3)]
@@ -136,6 +145,16 @@ def precision(problem: Problem) -> tuple[float, float]:
     its angles): a value that ends in zeros reads back shorter (1.0, -2.8 in a
     table of two decimals). Positions computed in floating point carry 15-17
     digits, and their precision is round-off.
+
+    Parameters
+    ----------
+    problem : Problem
+
+    Returns
+    -------
+    tuple of float
+        Half a unit in the median last decimal of the coordinates, and of the
+        angles (0 without poses).
 
     Examples
     --------
@@ -165,11 +184,41 @@ def met(linkage, problem: Problem, size: float, exact: float = EXACT) -> bool:
     more than twice the search's score, up to 0.17 against 1.5e-4; with this
     goal all but one end within it, ``tests/test_refine_exact.py``.) On
     positions computed in floating point it is :func:`settled` itself.
+
+    Parameters
+    ----------
+    linkage : Linkage
+    problem : Problem
+    size : float
+        The positions' RMS radius (the score's path errors are relative to it).
+    exact : float
+        The score below which a linkage meets the positions exactly.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    Exact positions of a random crank-rocker, and the same rounded to three
+    decimals: the linkage refined on the rounded ones meets them within
+    their rounding, not the exact ones exactly:
+
+    >>> from dataclasses import replace
+    >>> from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+    >>> from linkage_lab.synthesis import synthesize
+    >>> rng = np.random.default_rng(2)
+    >>> p = sample_problem(random_grashof_fourbar(rng), 3, 5, rng)
+    >>> q = replace(p, positions=tuple(replace(s, x=round(s.x, 3), y=round(s.y, 3),
+    ...             angle=None if s.angle is None else round(s.angle, 3)) for s in p.positions))
+    >>> result = synthesize(q, refine=True)
+    >>> met(result.best, q, result.frame.scale), met(result.best, p, result.frame.scale)
+    (True, False)
     """
     if settled(linkage, problem, exact):
         return True
     path, angle = precision(problem)
-    return good(linkage, problem) and linkage.score <= np.sqrt(2) * path / size + angle
+    return bool(good(linkage, problem) and linkage.score <= np.sqrt(2) * path / size + angle)
 
 
 def alternate(problem: Problem, solve, best, rounds: int, candidates: int, exact: float = EXACT):
