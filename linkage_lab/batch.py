@@ -164,10 +164,20 @@ class BatchResult:
 
     @property
     def size(self) -> int:
+        """The number of problems B."""
         return len(self.z)
 
     def dyads(self, i: int) -> list[tuple[int, "Dyad"]]:
-        """Problem ``i``'s dyads as (orientation set, :class:`~linkage_lab.dyads.Dyad`), in slot order."""
+        """Problem ``i``'s dyads as (orientation set, :class:`~linkage_lab.dyads.Dyad`), in slot order.
+
+        Parameters
+        ----------
+        i : int
+
+        Returns
+        -------
+        list of (int, Dyad)
+        """
         out = []
         for s in range(self.valid.shape[1]):
             for k in np.flatnonzero(self.valid[i, s]):
@@ -178,9 +188,9 @@ class BatchResult:
     def evaluate(self, defects: bool = False) -> "BatchEvaluation":
         """Pair the dyads into four-bars and score every circuit, as ``synthesize`` does.
 
-        All circuits of all problems are traced and scored in one stacked
-        computation (:func:`~linkage_lab.fourbar.trace_circuits`,
-        :func:`~linkage_lab.metrics.circuit_errors_many`).
+        The pairs are :func:`linkage_lab.pairing.pair_dyads`'s; all circuits of
+        all problems are traced and scored in one stacked computation
+        (:func:`linkage_lab.metrics.score_circuits`).
 
         Parameters
         ----------
@@ -192,6 +202,10 @@ class BatchResult:
             does; its best linkage is then the batch's. By default linkages are
             ranked by score alone, which is faster (no motion between positions
             is simulated).
+
+        Returns
+        -------
+        BatchEvaluation
         """
         return _evaluate(self, defects)
 

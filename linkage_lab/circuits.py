@@ -70,7 +70,17 @@ class Circuit:
     sign: int = 1  # assembly sign for a full-turn circuit
 
     def parameters(self, s):
-        """Input angle φ and assembly sign at loop parameter s (array)."""
+        """Input angle φ and assembly sign at loop parameter s.
+
+        Parameters
+        ----------
+        s : array
+            Loop parameters (taken mod 1).
+
+        Returns
+        -------
+        phi, sign : arrays shaped like s
+        """
         s = frac(s)
         if self.arc is None:
             return TWO_PI * s, np.full(s.shape, self.sign)
@@ -79,12 +89,31 @@ class Circuit:
         return a + (b - a) * (1 - np.cos(np.pi * u)) / 2, np.where(s < 0.5, 1, -1)
 
     def at(self, s):
-        """Coupler point (complex) and coupler angle ζ at loop parameter s."""
+        """Coupler point (complex) and coupler angle ζ at loop parameter s.
+
+        Parameters
+        ----------
+        s : array
+
+        Returns
+        -------
+        point : complex array
+        zeta : array
+        """
         phi, sign = self.parameters(s)
         return self.linkage.coupler_pose(phi, sign)
 
     def sample(self, count: int = 720):
-        """Loop parameters, coupler points and angles at ``count`` even steps of s."""
+        """Loop parameters, coupler points and angles at ``count`` even steps of s.
+
+        Parameters
+        ----------
+        count : int
+
+        Returns
+        -------
+        s, point, angle : arrays (count,)
+        """
         s = np.arange(count) / count
         point, angle = self.at(s)
         return s, point, angle
@@ -96,6 +125,20 @@ class Circuit:
         with finite differences then converges onto the curve, from it and from
         the best sample of any other pass of the curve that could come nearer. The
         work is done by :class:`CircuitBatch`, which runs many circuits at once.
+
+        Parameters
+        ----------
+        z : array of complex (N,)
+            The points.
+        count : int
+            Samples of the circuit.
+        newton_steps : int
+            Newton steps from the nearest sample.
+
+        Returns
+        -------
+        ndarray (N,)
+            Loop parameters in [0, 1).
         """
         return CircuitBatch([self]).nearest(z, count, newton_steps)[0]
 
@@ -347,7 +390,16 @@ class CircuitBatch:
         return len(self.circuits)
 
     def parameters(self, s):
-        """Input angle φ and assembly sign at loop parameters s, shape (circuits, k)."""
+        """Input angle φ and assembly sign at loop parameters s, as :meth:`Circuit.parameters` of each.
+
+        Parameters
+        ----------
+        s : array (circuits, k) or (r, circuits, k)
+
+        Returns
+        -------
+        phi, sign : arrays shaped like s
+        """
         s = frac(s)
         if len(self._arc_rows) == len(self.circuits) and len(self.circuits):  # all rocking: no gathering
             u = np.where(s < 0.5, 2 * s, 2 - 2 * s)
@@ -362,7 +414,17 @@ class CircuitBatch:
         return phi, sign
 
     def at(self, s):
-        """Coupler points and angles at loop parameters s of shape (circuits, k) or (r, circuits, k)."""
+        """Coupler points and angles at loop parameters s, as :meth:`Circuit.at` of each.
+
+        Parameters
+        ----------
+        s : array (circuits, k) or (r, circuits, k)
+
+        Returns
+        -------
+        point : complex array, zeta : array
+            Shaped like s.
+        """
         s = np.asarray(s, dtype=float)
         phi, sign = self.parameters(s)
         return _pose(self._k, phi, sign)
@@ -372,6 +434,14 @@ class CircuitBatch:
 
         In the arithmetic of :meth:`FourBar.pivots` (:func:`~linkage_lab.closure.closure`), so
         the same as it to the last bit; the output's is NaN for an RP output (it has none).
+
+        Parameters
+        ----------
+        s : array (circuits, k)
+
+        Returns
+        -------
+        input, output : complex arrays (circuits, k)
         """
         phi, sign = self.parameters(s)
         return self._pivots(np.exp(1j * phi), sign)
@@ -428,6 +498,18 @@ class CircuitBatch:
         nearest sample can lie on the farther one, so the best sample of any other
         stretch of the curve that could come nearer (:func:`other_passes`) is refined
         too and the nearer of the two kept.
+        
+        Parameters
+        ----------
+        z : array of complex (N,) or (circuits, N)
+        count : int
+            Samples of each circuit.
+        newton_steps : int
+
+        Returns
+        -------
+        ndarray (circuits, N)
+            Loop parameters in [0, 1).
         """
         z = np.atleast_1d(np.asarray(z, dtype=complex))
         C = len(self.circuits)

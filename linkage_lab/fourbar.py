@@ -63,7 +63,17 @@ class FourBar:
 
     # -- position analysis ---------------------------------------------------
     def input_pivot(self, phi) -> np.ndarray:
-        """Moving pivot A(φ) of the input link in the fixed frame."""
+        """Moving pivot A(φ) of the input link in the fixed frame.
+
+        Parameters
+        ----------
+        phi : float or array
+            Input angle.
+
+        Returns
+        -------
+        complex ndarray
+        """
         return self.input.fixed_pivot + self.input.length * np.exp(1j * np.asarray(phi, dtype=float))
 
     def _coefficients(self, phi):
@@ -71,18 +81,49 @@ class FourBar:
         return (A, *closure(self.coefficients(), A))
 
     def discriminant(self, phi) -> np.ndarray:
-        """E² + F² - G²: non-negative where the linkage can be assembled at φ."""
+        """E² + F² - G²: non-negative where the linkage can be assembled at φ.
+
+        Parameters
+        ----------
+        phi : float or array
+
+        Returns
+        -------
+        ndarray
+        """
         _, E, F, G = self._coefficients(phi)
         return E**2 + F**2 - G**2
 
     def coupler_pose(self, phi, sign):
-        """Coupler point and angle ζ at input angle φ on assembly sign ±1."""
+        """Coupler point and angle ζ at input angle φ on assembly sign ±1 (:func:`~linkage_lab.closure.coupler_angle`).
+
+        Parameters
+        ----------
+        phi : float or array
+        sign : int or array of ±1
+
+        Returns
+        -------
+        point : complex ndarray
+        zeta : ndarray
+        """
         A, E, F, G = self._coefficients(phi)
         zeta = coupler_angle(E, F, G, sign)
         return A - self.input.moving_pivot * np.exp(1j * zeta), zeta
 
     def pivots(self, phi, sign):
-        """Fixed pivots, moving pivots (fixed frame), coupler point and angle at (φ, sign)."""
+        """Fixed pivots, moving pivots (fixed frame), coupler point and angle at (φ, sign).
+
+        Parameters
+        ----------
+        phi : float or array
+        sign : int or array of ±1
+
+        Returns
+        -------
+        dict
+            "fixed" and "moving" (input, output) pivots, "point", "angle".
+        """
         point, zeta = self.coupler_pose(phi, sign)
         rot = np.exp(1j * zeta)
         out = self.output
@@ -92,7 +133,17 @@ class FourBar:
                 "point": point, "angle": zeta}
 
     def circuits(self, grid: int = 720) -> list[Circuit]:
-        """The circuits of the linkage (empty if it cannot be assembled)."""
+        """The circuits of the linkage (empty if it cannot be assembled), traced once and kept.
+
+        Parameters
+        ----------
+        grid : int
+            Input angles sampled per turn to find where it assembles.
+
+        Returns
+        -------
+        list of Circuit
+        """
         if "circuits" not in self._cache:
             trace_circuits([self], grid)
         return self._cache["circuits"]
@@ -121,7 +172,13 @@ class FourBar:
 
     # -- classification --------------------------------------------------------
     def link_lengths(self) -> dict:
-        """Ground, input, coupler and output lengths (RR-RR only)."""
+        """Ground, input, coupler and output lengths (RR-RR only).
+
+        Returns
+        -------
+        dict
+            "ground", "input", "coupler", "output"; empty with a prismatic output.
+        """
         out = self.output
         if out.type != "RR":
             return {}
@@ -129,6 +186,12 @@ class FourBar:
                 "coupler": abs(out.moving_pivot - self.input.moving_pivot), "output": out.length}
 
     def input_turns_fully(self) -> bool:
+        """Whether the input turns fully (its first circuit is a full turn).
+
+        Returns
+        -------
+        bool
+        """
         circuits = self.circuits()
         return bool(circuits) and circuits[0].arc is None
 
@@ -139,6 +202,15 @@ class FourBar:
         "change-point" (s + l = p + q) or "triple-rocker" (non-Grashof).
         With a prismatic output: "slider-crank" / "slider-rocker" (PR) or
         "inverted slider-crank" / "inverted slider-rocker" (RP).
+
+        Parameters
+        ----------
+        tol : float
+            Relative tolerance of a change point.
+
+        Returns
+        -------
+        str
         """
         key = ("grashof", tol)
         if key not in self._cache:

@@ -257,7 +257,16 @@ class TaskCurve:
         return np.exp(1j * self.omega * np.multiply.outer(t, self.harmonics)) @ self.T
 
     def crank(self, index=None) -> np.ndarray:
-        """exp(j ω t_i) at the positions (those of ``index``): the crank's turn (Eqs. 16-17)."""
+        """exp(j ω t_i) at the positions (those of ``index``): the crank's turn (Eqs. 16-17).
+
+        Parameters
+        ----------
+        index : array of int, optional
+
+        Returns
+        -------
+        complex ndarray
+        """
         k = self.harmonics.tolist()
         if self.basis is not None and 1 in k:
             column = self.basis[:, k.index(1)]  # the same numbers: exp(j ω t · 1)
@@ -266,12 +275,30 @@ class TaskCurve:
         return np.exp(1j * self.omega * t)
 
     def descriptor(self, k: int) -> complex:
-        """P_k, zero for a k outside the fitted set."""
+        """P_k, zero for a k outside the fitted set.
+
+        Parameters
+        ----------
+        k : int
+
+        Returns
+        -------
+        complex
+        """
         hit = np.flatnonzero(self.harmonics == k)
         return complex(self.T[hit[0]]) if hit.size else 0j
 
     def sample(self, count: int = 200) -> np.ndarray:
-        """The curve at ``count`` parameters evenly spread over [0, t_max]."""
+        """The curve at ``count`` parameters evenly spread over [0, t_max].
+
+        Parameters
+        ----------
+        count : int
+
+        Returns
+        -------
+        complex ndarray (count,)
+        """
         return self(np.linspace(0.0, self.t_max, count))
 
 

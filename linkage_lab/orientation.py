@@ -73,7 +73,18 @@ class MSP:
         return 1.0 / abs(self.z1)
 
     def bracket(self, curve: TaskCurve, t) -> np.ndarray:
-        """z2 + z3 exp(jωt) + P(t): the vector A(t) -> P(t) (Eq. 16)."""
+        """z2 + z3 exp(jωt) + P(t): the vector A(t) -> P(t) (Eq. 16).
+
+        Parameters
+        ----------
+        curve : TaskCurve
+        t : array
+            Parameters.
+
+        Returns
+        -------
+        complex ndarray
+        """
         t = np.asarray(t, dtype=float)
         e = curve.crank() if t is curve.t else np.exp(1j * curve.omega * t)
         return self.z2 + self.z3 * e + curve(t)
@@ -83,6 +94,16 @@ class MSP:
 
         The modulus is 1 for data a four-bar can meet exactly; its spread is a
         measure of how compatible the data are with the relation.
+
+        Parameters
+        ----------
+        curve : TaskCurve
+        t : array
+            Parameters.
+
+        Returns
+        -------
+        zeta, modulus : ndarray
         """
         t = np.asarray(t, dtype=float)
         e = curve.crank() if t is curve.t else np.exp(1j * curve.omega * t)
