@@ -64,7 +64,7 @@ from .orientation import eq16_rhs, eq17_system, msp_from_unknowns
 from .pairing import pair_dyads
 from .parameters import chord_parameters
 from .problem import COORD_MAX, REPEAT, SAME_POINT, validate_problem
-from .quality import assess_fourbar, task_extent
+from .quality import SHORT_LINK, assess_fourbar, task_extent
 from .quaternion import to_quaternion
 from .results import rank_key, score
 
@@ -323,7 +323,7 @@ def _solve_chunk(z: np.ndarray, angles: np.ndarray, senses) -> dict:
     # RR dyads read off q (dyads.rr_from_q), then back in the problem's coordinates (as Frame.dyad_out)
     fixed, moving, length, rr, real = rr_from_q(q)
     prismatic = (ok & ~rr).sum(-1)
-    valid = ok & real & (length >= 1e-6)
+    valid = ok & real & (length >= SHORT_LINK)  # as synthesize drops them (unit-size coordinates)
     sc, ce = scale[:, None, None], center[:, None, None]
     fixed, moving, length = fixed * sc + ce, moving * sc, length * sc
     qo = q_rr(fixed, moving, length)
