@@ -11,7 +11,11 @@ canvas has stayed unchanged for a second. The drag counts only if that final
 image is the kernel's figure pixel by pixel (a true frame); it prints the
 median, the range and the kernel's part (the studio's own timing of the
 last update's synthesis and drawing, and its CPU time), the target being a median of at
-most 60 ms.
+most 60 ms. To say where the time goes it also records when the last frame's
+message (the PNG) arrived on the page's websocket: mouse-up to arrival is the
+transport both ways plus the kernel's work, arrival to the final ``drawImage``
+the browser's part (the PNG's decoding, ipympl's handling, the panel's updates
+that arrive with it).
 
 The tests' server and browser set-up is shared (``tests/browser/servers.py``).
 """
@@ -30,21 +34,47 @@ sys.path.insert(0, str(ROOT / "tests" / "browser"))  # servers.py: the browser t
 
 TARGET_MS = 60.0
 
+# Records when a websocket message holding a PNG (a frame of the studio's canvas) arrives.
+_FRAME_CLOCK = """(() => {
+  window.__studioFrames = [];
+  const Native = window.WebSocket;
+  const png = [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a];
+  function holdsPng(data) {
+    if (!(data instanceof ArrayBuffer) || data.byteLength < 1000) return false;
+    const b = new Uint8Array(data);
+    outer: for (let i = 0; i + 8 <= b.length; i++) {
+      for (let j = 0; j < 8; j++) if (b[i + j] !== png[j]) continue outer;
+      return true;
+    }
+    return false;
+  }
+  window.WebSocket = function (...args) {
+    const ws = new Native(...args);
+    ws.addEventListener('message', e => { const t = performance.now(); if (holdsPng(e.data)) window.__studioFrames.push(t); });
+    return ws;
+  };
+  window.WebSocket.prototype = Native.prototype;
+  Object.assign(window.WebSocket, {CONNECTING: 0, OPEN: 1, CLOSING: 2, CLOSED: 3});
+})();"""
+
 
 def measure(drags: int = 15) -> dict:
     """Latencies (ms) of ``drags`` drags.
 
-    ``latency`` mouse-up to final frame, ``kernel`` the last update's synthesis and drawing (wall
-    time), ``cpu`` its CPU time (synthesis, drawing, frame encoding, panel).
+    ``latency`` mouse-up to final frame, ``arrival`` mouse-up to the arrival of that frame's
+    message, ``kernel`` the last update's synthesis and drawing (wall time), ``cpu`` its CPU
+    time (synthesis, drawing, frame encoding, panel).
     """
     import servers
     from playwright.sync_api import sync_playwright
 
-    latency, kernel, cpu, untrue = [], [], [], 0
+    latency, arrival, kernel, cpu, untrue = [], [], [], [], 0
+    parts = {"synthesis": [], "draw": [], "panel": []}
     with tempfile.TemporaryDirectory() as tmp, sync_playwright() as p:
         base = Path(tmp)
         (base / "lab").mkdir()
         with servers.lab_server(base / "lab") as (url, token, served), servers.chromium(p, base / "profile") as ctx:
+            ctx.add_init_script(_FRAME_CLOCK)
             page = servers.StudioPage(ctx, url, token, served)
             for k in range(drags):
                 i = (3, 6, 9, 1)[k % 4]
@@ -57,21 +87,28 @@ def measure(drags: int = 15) -> dict:
                     page.page.mouse.move(start[0] + sign * 2 * j, start[1] + j)
                     page.page.wait_for_timeout(40)
                 page.page.wait_for_timeout(300)
-                page.page.evaluate("() => { window.__studioDraws.length = 0; window.__studioUps.length = 0; }")
+                page.page.evaluate("() => { window.__studioDraws.length = 0; window.__studioUps.length = 0;"
+                                   " window.__studioFrames.length = 0; }")
                 page.page.mouse.move(start[0] + sign * 10, start[1] + 6)
                 page.page.mouse.up()
                 page.settled(page.digest, quiet=1.0)
-                ups, draws = page.page.evaluate("() => [window.__studioUps.slice(), window.__studioDraws.slice()]")
+                ups, draws, frames = page.page.evaluate(
+                    "() => [window.__studioUps.slice(), window.__studioDraws.slice(), window.__studioFrames.slice()]")
                 after = [t for t in draws if t > ups[-1]]
                 if not after or page.differing_pixels() != 0:
                     untrue += 1
                     continue
                 latency.append(after[-1] - ups[-1])
+                came = [t for t in frames if t <= after[-1]]
+                arrival.append(came[-1] - ups[-1] if came else float("nan"))
                 timing = page.kernel_json("studio.timing")
                 kernel.append(1e3 * (timing["synthesis"] + timing["draw"]))
                 cpu.append(1e3 * timing["cpu"])
+                for part in parts:
+                    parts[part].append(1e3 * timing[part])
             page.page.close()
-    return {"latency": latency, "kernel": kernel, "cpu": cpu, "untrue": untrue, "drags": drags}
+    return {"latency": latency, "arrival": arrival, "kernel": kernel, "cpu": cpu, "parts": parts, "untrue": untrue,
+            "drags": drags}
 
 
 def main(argv=None) -> int:
@@ -88,8 +125,13 @@ def main(argv=None) -> int:
     med = statistics.median(lat)
     print(f"  mouse-up to final frame: median {med:.0f} ms, range {min(lat):.0f}-{max(lat):.0f} ms "
           f"(target <= {TARGET_MS:.0f} ms: {'met' if med <= TARGET_MS else 'NOT met'})")
+    print(f"  mouse-up to the arrival of the final frame's message: median {statistics.median(m['arrival']):.0f} ms; "
+          f"arrival to final frame drawn: median "
+          f"{statistics.median([a - b for a, b in zip(lat, m['arrival'])]):.0f} ms")
     print(f"  kernel's part (release update: synthesis + drawing): median {statistics.median(ker):.0f} ms, "
           f"range {min(ker):.0f}-{max(ker):.0f} ms")
+    print("  the last update's parts (wall, medians): " + ", ".join(
+        f"{name} {statistics.median(v):.0f} ms" for name, v in m["parts"].items()) + " (draw: with the frame's PNG)")
     print(f"  kernel's CPU time for the whole last update (synthesis, drawing, frame, panel): "
           f"median {statistics.median(m['cpu']):.0f} ms")
     print(f"  final frame equal to the kernel's figure: {len(lat)} of {m['drags']} drags")

@@ -303,13 +303,16 @@ def test_pick_a_dyad_pair_and_play(ex1):
     # play: the input link's moving pivot runs round its circle at the loop parameter
     circuit = want.fourbar.circuits()[want.circuit]
     for step in (30, 60):
-        studio.panel.phase_slider.value = step
+        studio.panel.phase_slider.index = step
         s = want.errors.parameters[0] + step / 120
         phi, sign = circuit.parameters(np.array([s]))
         conf = want.fourbar.pivots(phi, sign)
         lx, ly = studio.artists["links"].get_data()
         a = conf["moving"][0][0]
         assert (lx[1], ly[1]) == pytest.approx((a.real, a.imag), abs=1e-9)
+        # the slider's value is the crank angle of the drawn input link, in degrees
+        drawn = math.degrees(math.atan2(ly[1] - ly[0], lx[1] - lx[0])) % 360
+        assert float(studio.panel.phase_slider.label.rstrip("°")) == pytest.approx(drawn, abs=0.051)
         assert abs(complex(lx[1], ly[1]) - want.fourbar.input.fixed_pivot) == pytest.approx(want.fourbar.input.length)
         px, py = studio.artists["coupler_edge"].get_data()
         p = conf["point"][0]

@@ -62,7 +62,7 @@ class Studio(StudioModel):
         and ``cpu`` (the process's CPU time for all of it, which a busy machine inflates less).
     """
 
-    def __init__(self, problem=None, *, ui: bool = True, figsize=(6.4, 5.2), dpi=None,
+    def __init__(self, problem=None, *, ui: bool = True, figsize=(5.2, 5.2), dpi=None,
                  live_interval: float = 0.03, pick_radius: float = 10.0):
         self.view = None
         self.panel = None

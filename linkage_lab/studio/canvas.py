@@ -8,12 +8,7 @@ errors (a segment from each position to the nearest coupler point) and every
 constraint in force. It turns canvas clicks and drags into the studio's edits
 according to the chosen tool (:data:`TOOLS`).
 
-Every frame sent to the browser is a full frame. ipympl (and matplotlib's
-webagg) normally send the difference to the previous frame; the browser
-replaces an image that has not finished loading by the next one, so under fast
-drags some differences are never drawn and the canvas stays wrong for good
-(matplotlib issue 19116). A full frame depends on no earlier frame, and the
-last one sent is the one that stays on screen.
+Every frame sent to the browser is a full frame (:mod:`.frames`).
 """
 
 from __future__ import annotations
@@ -69,7 +64,7 @@ class StudioCanvas:
         How near (in pixels) a click must be to a position or handle.
     """
 
-    def __init__(self, studio, figsize=(6.4, 5.2), dpi=None, live_interval: float = 0.03, pick_radius: float = 10.0):
+    def __init__(self, studio, figsize=(5.2, 5.2), dpi=None, live_interval: float = 0.03, pick_radius: float = 10.0):
         self.studio = studio
         self.live_interval = float(live_interval)
         self.pick_radius = float(pick_radius)
@@ -88,11 +83,12 @@ class StudioCanvas:
 
         backend = matplotlib.get_backend().lower()
         if "ipympl" in backend or "widget" in backend:
-            import matplotlib.pyplot as plt
+            from matplotlib.figure import Figure
 
-            with plt.ioff():
-                self.figure = plt.figure(figsize=figsize, dpi=dpi)
-            canvas = self.figure.canvas
+            from .frames import full_frame_canvas
+
+            self.figure = Figure(figsize=figsize, dpi=dpi)
+            canvas = full_frame_canvas(self.figure)
             canvas.header_visible = False
             canvas.footer_visible = False
             canvas.resizable = False
@@ -104,7 +100,8 @@ class StudioCanvas:
             self.figure = Figure(figsize=figsize, dpi=dpi)
             FigureCanvasAgg(self.figure)
         fig = self.figure
-        ax = self.ax = fig.add_axes([0.09, 0.08, 0.89, 0.9])
+        # the view is square (fit): a square figure has no empty side margins
+        ax = self.ax = fig.add_axes([0.085, 0.075, 0.9, 0.91])
         ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel("x", labelpad=1)
         ax.set_ylabel("y", labelpad=1)
@@ -231,10 +228,7 @@ class StudioCanvas:
             return
         canvas.restore_region(self._background)
         self._draw_animated()
-        if hasattr(canvas, "send_event"):
-            # webagg's own switch to a full frame (set by its "refresh" message): see the module notes
-            canvas._force_full = True
-        canvas.blit(self.figure.bbox)
+        canvas.blit(self.figure.bbox)  # in the browser: a full frame (.frames)
 
     def redraw(self) -> None:
         """Redraw everything, axes included (after changing the view)."""

@@ -3,7 +3,7 @@
 :class:`StudioPanel` builds the ipywidgets around a studio's canvas: the tool
 buttons and the status line (the refusal, a notice, the hint for the next
 click) above the canvas, and beside it the chosen linkage (list, "best"
-button, play and the motion slider with the crank angle), the selected pose's
+button, play and the motion slider, whose value is the crank angle), the selected pose's
 angle in degrees, the chosen linkage's errors with its defects, transmission
 angle and score, the constraints in force each with its own remove button, the
 dyads, and the files (upload and download of the problem and of the result,
@@ -20,6 +20,9 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
+
+from ..circuits import frac
 from ..errors import LinkageLabError
 from ..metrics import wrap_angle
 from ..io import dyad_to_dict
@@ -66,10 +69,11 @@ class StudioPanel:
         self.tool_buttons.observe(self._on_tool, names="value")
         self.pivot_kind = w.Dropdown(options=[("fixed pivots", "fixed"), ("moving pivots", "moving")],
                                      value=s.constraint_pivot, description="MOC on",
-                                     layout=w.Layout(width="190px"), style={"description_width": "initial"})
+                                     layout=w.Layout(width="200px"), style={"description_width": "initial"})
         self.pivot_kind.observe(lambda c: setattr(s, "constraint_pivot", c["new"]), names="value")
         self.applies = w.Dropdown(options=[(f"{v} dyad{'s' if v == 'both' else ''}", v) for v in APPLIES_TO],
-                                  value=s.applies_to, description="of", layout=w.Layout(width="170px"),
+                                  value=s.applies_to, description="of", layout=w.Layout(width="150px"),
+                                  style={"description_width": "initial"},
                                   disabled=not supports_applies_to(),
                                   tooltip="which dyads a new motion constraint restricts")
         self.applies.observe(lambda c: setattr(s, "applies_to", c["new"]), names="value")
@@ -90,12 +94,14 @@ class StudioPanel:
                                     layout=w.Layout(width="60px"))
         self.best_button.on_click(lambda _: s.select_best())
         self.play = w.Play(value=0, min=0, max=STEPS - 1, step=1, interval=60, description="play")
-        self.phase_slider = w.IntSlider(value=0, min=0, max=STEPS - 1, description="motion", readout=False,
-                                        layout=w.Layout(flex="1 1 auto"))
-        w.jslink((self.play, "value"), (self.phase_slider, "value"))
-        self.phase_slider.observe(self._on_phase, names="value")
-        self.crank_label = w.HTML(layout=w.Layout(min_width="95px"))
-        self.crank_label.add_class("lls-crank")
+        # the motion slider's steps are named by the crank angle they show (degrees); step 0 is position 1
+        self.phase_slider = w.SelectionSlider(options=[("-", 0)], description="crank", readout=True,
+                                              tooltip="the motion: the input crank's angle (°) from the x axis",
+                                              layout=w.Layout(flex="1 1 auto", min_width="0"))
+        self.phase_slider.add_class("lls-motion")
+        self._motion_key = None  # the linkage and start the slider's steps were named for
+        w.jslink((self.play, "value"), (self.phase_slider, "index"))
+        self.phase_slider.observe(self._on_phase, names="index")
         self.angle_slider = w.FloatSlider(value=0.0, min=-180.0, max=180.0, step=0.5, description="pose angle (°)",
                                           readout_format=".1f", continuous_update=True,
                                           style={"description_width": "initial"}, layout=w.Layout(width="100%"))
@@ -107,7 +113,7 @@ class StudioPanel:
         dyads.selected_index = None
 
         self.upload = w.FileUpload(accept=".json", multiple=False, description="upload problem",
-                                   layout=w.Layout(width="150px"))
+                                   layout=w.Layout(width="auto"))
         self.upload.observe(self._on_upload, names="value")
         self.problem_link = w.HTML()
         self.result_button = w.Button(description="prepare result (.json)", layout=w.Layout(width="170px"),
@@ -129,9 +135,9 @@ class StudioPanel:
 
         canvas = s.figure.canvas
         side = w.VBox([w.HBox([self.linkage_picker, self.best_button]),
-                       w.HBox([self.play, self.phase_slider, self.crank_label]), self.angle_slider,
+                       w.HBox([self.play, self.phase_slider]), self.angle_slider,
                        self.solution, w.HTML("<b>constraints</b>"), self.constraint_box, dyads, files],
-                      layout=w.Layout(flex="1 1 360px", min_width="340px", max_width="520px"))
+                      layout=w.Layout(flex="1 1 360px", min_width="360px", max_width="520px"))
         if isinstance(canvas, w.DOMWidget):
             canvas.layout.flex = "0 0 auto"  # the canvas keeps its size; the panel takes the rest
             left = [canvas]
@@ -157,7 +163,7 @@ class StudioPanel:
 
     def _on_phase(self, change) -> None:
         s = self.studio
-        if self._syncing or s.linkage is None:
+        if self._syncing or s.linkage is None or change["new"] is None:
             return
         s.set_phase(s.linkage.errors.parameters[0] + change["new"] / STEPS)
 
@@ -226,7 +232,6 @@ class StudioPanel:
             self.best_button.disabled = s.choice is None
             self.undo_button.disabled = not s.can_undo
             self.redo_button.disabled = not s.can_redo
-            self.phase_slider.value = 0
             i = s.selected
             if i is not None and i < len(s.positions) and s.positions[i][2] is not None:
                 self.angle_slider.value = math.degrees(float(wrap_angle(s.positions[i][2])))
@@ -253,13 +258,28 @@ class StudioPanel:
         self.sync_motion()
 
     def sync_motion(self) -> None:
-        """The crank angle of the drawn configuration, in degrees."""
+        """The motion slider: its steps named by their crank angles (degrees), at the drawn configuration."""
         s = self.studio
-        if s.linkage is None:
-            self.crank_label.value = ""
-            return
-        phi = s.configuration(s.phase_parameter())["crank"]
-        self.crank_label.value = f"crank {math.degrees(phi) % 360:.1f}°"
+        lk = s.linkage
+        self._syncing = True
+        try:
+            if lk is None:
+                if self._motion_key is not None:
+                    self.phase_slider.options = [("-", 0)]
+                    self._motion_key = None
+                self.phase_slider.disabled = self.play.disabled = True
+                return
+            start = float(lk.errors.parameters[0])
+            key = (s.updates, s.linkage_index)  # a new synthesis or another linkage
+            if key != self._motion_key:
+                self.phase_slider.options = crank_steps(lk, start)
+                self._motion_key = key
+            self.phase_slider.disabled = self.play.disabled = False
+            step = 0 if s.phase is None else round((s.phase - start) * STEPS) % STEPS
+            if self.phase_slider.index != step:
+                self.phase_slider.index = step
+        finally:
+            self._syncing = False
 
     def _constraint_row(self, key, text):
         w = self.w
@@ -293,6 +313,33 @@ class StudioPanel:
 
     def dyad_table_html(self) -> str:
         return dyad_table_html(self.studio)
+
+
+def crank_steps(linkage, start: float) -> list[tuple[str, int]]:
+    """The motion slider's steps: (crank angle in degrees, step) at loop parameters start + k / STEPS.
+
+    The crank angle φ is the input link's direction from the x axis,
+    A(φ) = A0 + l e^{jφ}. Where the input rocks, the circuit runs its arc out
+    (one assembly sign) and back (the other), and the steps say which.
+
+    Examples
+    --------
+    >>> from linkage_lab.synthesis import synthesize
+    >>> from linkage_lab.studio import EXAMPLE1
+    >>> from linkage_lab import load_problem
+    >>> lk = synthesize(load_problem(EXAMPLE1)).best
+    >>> steps = crank_steps(lk, lk.errors.parameters[0])
+    >>> len(steps), steps[1][1]
+    (120, 1)
+    """
+    circuit = linkage.fourbar.circuits()[linkage.circuit]
+    s = start + np.arange(STEPS) / STEPS
+    phi, _ = circuit.parameters(s)
+    degrees = np.degrees(phi) % 360
+    if circuit.arc is None:
+        return [(f"{d:.1f}°", k) for k, d in enumerate(degrees)]
+    half = frac(s) < 0.5
+    return [(f"{d:.1f}° {'out' if h else 'back'}", k) for k, (d, h) in enumerate(zip(degrees, half))]
 
 
 def solution_html(s) -> str:
