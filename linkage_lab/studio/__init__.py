@@ -1,15 +1,16 @@
 """The live design studio: edit a synthesis problem on the canvas, watch it re-synthesize.
 
-Three parts, one concept each:
+One concept a module:
 
-* :mod:`.model` -- the edited problem, its synthesis, the chosen linkage kept by
-  its geometry, undo and redo (no drawing, no widgets);
-* :mod:`.canvas` -- the matplotlib drawing (ipympl in JupyterLab and Voila), the
-  mouse and the keyboard (Ctrl+Z, Ctrl+Y, Delete);
+* :mod:`.model` -- the edited problem, its synthesis, undo and redo (no drawing, no widgets);
+* :mod:`.identity` -- the chosen linkage kept by its geometry through re-synthesis;
+* :mod:`.drawing` -- the matplotlib drawing, blitted;
+* :mod:`.canvas` -- the mouse and the keyboard (tools, drags, Ctrl+Z, Ctrl+Y, Delete);
+* :mod:`.frames` -- every frame sent to the browser in full (ipympl in JupyterLab and Voila);
 * :mod:`.panel` -- the ipywidgets controls beside the canvas.
 
 :class:`Studio` (:mod:`.app`) joins them. ipywidgets and ipympl are the ``lab``
-extra; they are imported only when the controls are built.
+extra; they are imported only when the controls or the live canvas are built.
 
 Examples
 --------
@@ -22,6 +23,7 @@ Examples
 
 from .app import Studio, studio
 from .canvas import TOOLS
-from .model import EXAMPLE1, LinkageIdentity, StudioModel, insertion_index
+from .identity import LinkageIdentity
+from .model import EXAMPLE1, StudioModel, insertion_index
 
 __all__ = ["Studio", "studio", "StudioModel", "LinkageIdentity", "TOOLS", "EXAMPLE1", "insertion_index"]

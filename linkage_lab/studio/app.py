@@ -30,6 +30,8 @@ from ..errors import LinkageLabError
 from .canvas import TOOLS, StudioCanvas
 from .model import StudioModel, studio_message
 
+__all__ = ["Studio", "studio"]
+
 
 class Studio(StudioModel):
     """The live design studio over one editable problem.
@@ -60,6 +62,18 @@ class Studio(StudioModel):
     timing : dict
         Seconds spent in the last update: ``synthesis``, ``draw`` (canvas, frame sent), ``panel``
         and ``cpu`` (the process's CPU time for all of it, which a busy machine inflates less).
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> studio = Studio(ui=False)
+    >>> studio.select_linkage(1); studio.set_phase(0.25)
+    >>> conf = studio.configuration(0.25)
+    >>> x, y = studio.artists["links"].get_data()      # the input link drawn at that phase
+    >>> complex(x[1], y[1]) == conf["moving"][0]
+    True
+    >>> studio.tool = "pivot line"; studio.status
+    'click two points of the line the pivots must lie on (MOC)'
     """
 
     def __init__(self, problem=None, *, ui: bool = True, figsize=(5.2, 5.2), dpi=None,
@@ -242,5 +256,23 @@ class Studio(StudioModel):
 
 
 def studio(problem=None, **kw) -> Studio:
-    """Build a :class:`Studio` (shorthand for notebooks: ``studio("problem.json")``)."""
+    """Build a :class:`Studio` (shorthand for notebooks: ``studio("problem.json")``).
+
+    Parameters
+    ----------
+    problem : Problem, dict, str or path, optional
+        The problem to start from; by default the paper's Example 1.
+    kw
+        :class:`Studio`'s keywords (``ui``, ``figsize``, ...).
+
+    Returns
+    -------
+    Studio
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> studio({"positions": [{"x": 0, "y": 0}, {"x": 1, "y": 0}, {"x": 1, "y": 1}]}, ui=False).result is None
+    True
+    """
     return Studio(problem, **kw)

@@ -108,6 +108,16 @@ def full_frame_canvas(figure):
     -------
     ipympl.backend_nbagg.Canvas
         An ipywidgets DOMWidget, ``figure.canvas``, with its figure manager.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> figure = Figure((2, 1), dpi=50)
+    >>> canvas = full_frame_canvas(figure)
+    >>> canvas is figure.canvas, canvas.manager.web_sockets == [canvas]
+    (True, True)
+    >>> canvas.draw(); canvas.get_diff_image() is None, canvas._current_image_mode  # sent in full
+    (True, 'full')
     """
     from ipympl.backend_nbagg import FigureManager
 

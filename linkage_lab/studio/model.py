@@ -42,6 +42,10 @@ from ..errors import LinkageLabError, ProblemError, UnderconstrainedError
 from ..io import load_problem
 from ..problem import Coupler, Crank, MixedConstraints, MotionConstraint, Position, Problem
 from ..synthesis import synthesize
+from .identity import LinkageIdentity, find_linkage
+
+__all__ = ["EXAMPLE1", "APPLIES_TO", "StudioModel", "Snapshot", "insertion_index", "studio_message",
+           "supports_applies_to"]
 
 #: The paper's Example 1 (Table 3): 5 poses and 7 path points; the studio's default problem.
 EXAMPLE1 = {
@@ -57,17 +61,24 @@ EXAMPLE1 = {
 #: What ``applies_to`` of a motion constraint may say: the dyads it restricts.
 APPLIES_TO = ("both", "input", "output")
 
-#: A kept choice may have moved by at most this fraction of the task's RMS radius: the
-#: pivots of a linkage that moved further no longer sit where the designer put them.
-KEEP_REACH = 0.25
-#: ... and must be unambiguous: at most this fraction of the distance to the next candidate.
-KEEP_RATIO = 0.5
-
 _MIC_LABELS = {"fixed_pivot": "fixed pivot", "crank": "crank", "coupler": "coupler"}
 
 
 def insertion_index(z, point: complex) -> int:
     """Where a new position lengthens the closed path z_1 ... z_N z_1 least.
+
+    Parameters
+    ----------
+    z : array_like of complex
+        The positions' points, in order.
+    point : complex
+        The new position's point.
+
+    Returns
+    -------
+    int
+        The index to insert it at: after z[k - 1], the start of the edge
+        (z[k - 1], z[k]) whose detour through ``point`` is shortest.
 
     Examples
     --------
@@ -83,89 +94,39 @@ def insertion_index(z, point: complex) -> int:
 
 
 def supports_applies_to() -> bool:
-    """Whether the problem format of this version has the MOC key ``applies_to``."""
+    """Whether the problem format of this version has the MOC key ``applies_to``.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> supports_applies_to()
+    True
+    """
     return "applies_to" in MotionConstraint.__dataclass_fields__
 
 
 @dataclass(frozen=True)
-class LinkageIdentity:
-    """A linkage told apart by its geometry, which survives re-synthesis.
-
-    ``points`` are the fixed pivots, moving pivots and coupler point where the
-    linkage's own circuit passes nearest to position 1, so the two circuits
-    (assembly modes) of one dyad pair differ in the output's moving pivot; a
-    prismatic joint's missing pivot is None. Dyad numbers, circuit numbers and
-    ranks are not part of it: they change whenever the problem does.
-
-    Examples
-    --------
-    >>> a = LinkageIdentity((0j, 4 + 0j, 1j, 4 + 2j, 2 + 3j))
-    >>> b = LinkageIdentity((0.1 + 0j, 4 + 0j, 1j, 4 + 2j, 2 + 3j))
-    >>> round(a.distance(b), 6), a.distance(LinkageIdentity((0j, None, 1j, 4 + 2j, 2 + 3j)))
-    (0.02, inf)
-    """
-
-    points: tuple
-
-    @classmethod
-    def of(cls, linkage) -> "LinkageIdentity":
-        circuit = linkage.fourbar.circuits()[linkage.circuit]
-        phi, sign = circuit.parameters(np.array([linkage.errors.parameters[0]]))
-        conf = linkage.fourbar.pivots(phi, sign)
-        first = lambda v: None if v is None else complex(np.atleast_1d(v)[0])
-        pts = tuple(first(v) for v in (*conf["fixed"], *conf["moving"], conf["point"]))
-        return cls(pts)
-
-    def distance(self, other: "LinkageIdentity") -> float:
-        """The mean distance between corresponding points; infinite for different joint types."""
-        if [p is None for p in self.points] != [q is None for q in other.points]:
-            return math.inf
-        d = [abs(p - q) for p, q in zip(self.points, other.points) if p is not None]
-        return sum(d) / len(d)
-
-    def fixed_bound(self, linkage) -> float:
-        """A lower bound of ``distance(LinkageIdentity.of(linkage))`` from the fixed pivots alone (no circuit work)."""
-        fixed = linkage.configuration["fixed"]
-        if [p is None for p in self.points[:2]] != [q is None for q in fixed]:
-            return math.inf
-        count = sum(p is not None for p in self.points)
-        return sum(abs(p - complex(q)) for p, q in zip(self.points[:2], fixed) if p is not None) / count
-
-
-def find_linkage(linkages, identity: LinkageIdentity, size: float) -> int | None:
-    """Index of the linkage that is ``identity`` after a re-synthesis, or None when it is gone.
-
-    It is the nearest linkage (:meth:`LinkageIdentity.distance`), if it lies
-    within ``KEEP_REACH * size`` and at most ``KEEP_RATIO`` times as far as the
-    next nearest. Linkages whose fixed pivots alone are too far are not placed
-    on their circuits (:meth:`LinkageIdentity.fixed_bound`).
-
-    Examples
-    --------
-    >>> import matplotlib; matplotlib.use("Agg")
-    >>> from linkage_lab import load_problem
-    >>> from linkage_lab.synthesis import synthesize
-    >>> result = synthesize(load_problem(EXAMPLE1))
-    >>> find_linkage(result.linkages, LinkageIdentity.of(result.linkages[3]), 1.8)
-    3
-    """
-    reach = KEEP_REACH * size
-    d = np.array([identity.fixed_bound(lk) for lk in linkages], dtype=float)
-    near = np.flatnonzero(d <= reach)
-    if len(near) == 0:
-        return None
-    for k in near:
-        d[k] = identity.distance(LinkageIdentity.of(linkages[k]))
-    order = np.argsort(d, kind="stable")
-    k = int(order[0])
-    if d[k] > reach or (len(d) > 1 and d[k] > KEEP_RATIO * d[order[1]]):
-        return None
-    return k
-
-
-@dataclass(frozen=True)
 class Snapshot:
-    """One step of the edit history: the problem and the chosen linkage."""
+    """One step of the edit history: the problem and the chosen linkage.
+
+    Attributes
+    ----------
+    problem : Problem
+        The problem as it was.
+    choice : LinkageIdentity or None
+        The chosen linkage (None: the best).
+    selected : int or None
+        The selected position.
+
+    Examples
+    --------
+    >>> m = StudioModel()
+    >>> m.select_linkage(2); m.record(); m._undo[-1].choice == m.choice
+    True
+    """
 
     problem: Problem
     choice: LinkageIdentity | None
@@ -174,6 +135,20 @@ class Snapshot:
 
 def studio_message(exc: Exception, problem: Problem) -> str:
     """A refusal in the studio's words: positions counted from 1, the tools that fix it.
+
+    Parameters
+    ----------
+    exc : Exception
+        The package's refusal (:class:`~linkage_lab.errors.ProblemError`,
+        :class:`~linkage_lab.errors.UnderconstrainedError`).
+    problem : Problem
+        The refused problem.
+
+    Returns
+    -------
+    str
+        The message, positions and motion constraints counted from 1 as the
+        canvas labels them, followed by the studio's tools that fix it.
 
     Examples
     --------
@@ -224,6 +199,17 @@ class StudioModel:
         Index of the shown linkage in ``result.linkages``.
     timing : dict
         Seconds spent in the last update: ``synthesis``.
+
+    Examples
+    --------
+    >>> m = StudioModel({"positions": [{"x": 0, "y": 0}, {"x": 1, "y": 0}, {"x": 1, "y": 1}]})
+    >>> m.result is None, m.message.startswith("0 poses and 3 path points")
+    (True, True)
+    >>> m = StudioModel(); m.select_linkage(3)
+    >>> m.move_position(3, -2.12, -2.03); m.linkage_index, m.notice is None   # the same linkage, found again
+    (3, True)
+    >>> m.undo(); m.problem.positions[3].x, m.linkage_index
+    (-2.11, 3)
     """
 
     def __init__(self, problem=None):

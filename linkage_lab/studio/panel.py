@@ -29,6 +29,8 @@ from ..io import dyad_to_dict
 from .canvas import TOOLS
 from .model import APPLIES_TO, supports_applies_to
 
+__all__ = ["STEPS", "StudioPanel", "crank_steps", "data_link", "dyad_table_html", "solution_html"]
+
 STEPS = 120  # motion slider steps over one loop of the circuit
 
 
@@ -44,6 +46,22 @@ def _require_widgets():
 def data_link(data: bytes, filename: str, label: str, mime: str = "application/json") -> str:
     """An HTML link that downloads ``data`` as ``filename`` in the browser (Voila and JupyterLab).
 
+    Parameters
+    ----------
+    data : bytes
+        The file's content (carried in the link as a base64 ``data:`` URL).
+    filename : str
+        The name the browser saves it under.
+    label : str
+        The link's text.
+    mime : str
+        The content's media type.
+
+    Returns
+    -------
+    str
+        An ``<a download>`` element of class ``lls-download``.
+
     Examples
     --------
     >>> data_link(b"{}", "p.json", "problem")
@@ -55,7 +73,33 @@ def data_link(data: bytes, filename: str, label: str, mime: str = "application/j
 
 
 class StudioPanel:
-    """The ipywidgets of a studio; :attr:`box` holds them and the canvas."""
+    """The ipywidgets of a studio; :attr:`box` holds them and the canvas.
+
+    Parameters
+    ----------
+    studio : Studio
+        The studio the controls show and edit (its canvas goes into :attr:`box`).
+
+    Attributes
+    ----------
+    box : ipywidgets.VBox
+        The tool buttons, the row of MOC settings, history and view, the status
+        line, and the canvas with the side panel beside it (below it where the
+        page is too narrow for both).
+    tool_buttons, linkage_picker, phase_slider, angle_slider, play
+        The controls (ipywidgets); the motion slider's value is the crank angle
+        in degrees (:func:`crank_steps`).
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from linkage_lab.studio import Studio
+    >>> panel = Studio().panel
+    >>> panel.linkage_picker.value, panel.phase_slider.label == panel.phase_slider.options[0][0]
+    (0, True)
+    >>> panel.tool_buttons.value = "add"; panel.studio.tool
+    'add'
+    """
 
     def __init__(self, studio):
         w = self.w = _require_widgets()
@@ -322,6 +366,18 @@ def crank_steps(linkage, start: float) -> list[tuple[str, int]]:
     A(φ) = A0 + l e^{jφ}. Where the input rocks, the circuit runs its arc out
     (one assembly sign) and back (the other), and the steps say which.
 
+    Parameters
+    ----------
+    linkage : Linkage
+        The shown linkage (its circuit :attr:`~linkage_lab.synthesis.Linkage.circuit`).
+    start : float
+        The loop parameter of step 0 (the configuration nearest position 1).
+
+    Returns
+    -------
+    list of (str, int)
+        The slider's options: the crank angle of step k in degrees on [0, 360), and k.
+
     Examples
     --------
     >>> from linkage_lab.synthesis import synthesize
@@ -343,7 +399,28 @@ def crank_steps(linkage, start: float) -> list[tuple[str, int]]:
 
 
 def solution_html(s) -> str:
-    """The problem's cell, the chosen linkage's errors on each circuit, defects, transmission angle and score."""
+    """The problem's cell, the chosen linkage's errors on each circuit, defects, transmission angle and score.
+
+    Parameters
+    ----------
+    s : Studio
+        The studio whose problem and chosen linkage are shown.
+
+    Returns
+    -------
+    str
+        HTML: the problem (``lls-case``), the linkage (``lls-solution``), its
+        defects, transmission angle and score (``lls-quality``), its errors on
+        each circuit of its dyad pair, its own in bold (``lls-errors``); or the refusal.
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from linkage_lab.studio import Studio
+    >>> studio = Studio(ui=False)
+    >>> f"{studio.linkage.mean_path_error:.4f}" in solution_html(studio)
+    True
+    """
     p = s.problem
     head = (f"<div class='lls-case'>{html.escape(p.name or 'problem')}: {p.m} pose(s), {p.n} path point(s)"
             + (f", {p.mixed_constraints.count} MIC" if p.mixed_constraints.count else "")
@@ -388,7 +465,27 @@ def _score_text(lk) -> str:
 
 
 def dyad_table_html(s) -> str:
-    """The dyads (fixed frame, configuration of position 1), the shown pair marked, as HTML."""
+    """The dyads (fixed frame, configuration of position 1), the shown pair marked, as HTML.
+
+    Parameters
+    ----------
+    s : Studio
+        The studio whose result's dyads are listed.
+
+    Returns
+    -------
+    str
+        An HTML table (``lls-dyads``): number, type, orientation set, fixed and
+        moving pivot; the shown linkage's two dyads on a blue background.
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from linkage_lab.studio import Studio
+    >>> studio = Studio(ui=False)
+    >>> dyad_table_html(studio).count("background"), len(studio.linkage.dyads)
+    (2, 2)
+    """
     if s.result is None:
         return "<table class='lls-dyads'></table>"
     result = s.result
