@@ -6,8 +6,9 @@ on matplotlib's Agg canvas, moves one position by a small step many times (each
 step a new problem, as a drag makes) and prints the median time of one update:
 synthesis, redraw (artists updated with ``set_data`` and blitted onto the kept
 background) and their sum, the latency target being 50 ms. It also prints the
-time ipympl would add to ship the frame (PNG encoding of the changed pixels),
-which is not part of the studio's update.
+time to encode the frame the browser gets: the studio's full-frame PNG
+(:func:`linkage_lab.studio.frames.png_bytes`, part of the update in the browser)
+beside Pillow's default PNG, which ipympl would use.
 
 ``measure_update_latency()`` returns the median update time in seconds, for
 other benchmark scripts.
@@ -45,12 +46,14 @@ def measure(repeats: int = 40, ui: bool = True) -> dict:
     Returns a dict with ``synthesis``, ``draw``, ``update`` (their sum, as one
     call of ``move_position`` takes), ``cpu`` (the update's CPU time, which a
     busy machine inflates less than the wall time), ``png`` (encoding the frame
-    as ipympl sends it) and ``positions``.
+    as the studio sends it), ``png_pillow`` (as ipympl's own canvas would) and ``positions``.
     """
     studio = _studio(ui)
     x0, y0 = studio.positions[3][:2]
-    synth, draw, update, png, cpu = [], [], [], [], []
+    synth, draw, update, png, png_pillow, cpu = [], [], [], [], [], []
     from PIL import Image
+
+    from linkage_lab.studio.frames import png_bytes
 
     for k in range(repeats):
         step = 0.002 * (k % 10 + 1)
@@ -60,12 +63,16 @@ def measure(repeats: int = 40, ui: bool = True) -> dict:
         cpu.append(time.process_time() - c0)
         synth.append(studio.timing["synthesis"])
         draw.append(studio.timing["draw"])
-        t1 = time.perf_counter()
         buf = np.asarray(studio.figure.canvas.buffer_rgba())
-        Image.fromarray(buf).save(io.BytesIO(), format="png", compress_level=0)
-        png.append(time.perf_counter() - t1)
+        t1 = time.perf_counter()
+        png_bytes(buf)
+        t2 = time.perf_counter()
+        Image.fromarray(buf).save(io.BytesIO(), format="png")
+        png.append(t2 - t1)
+        png_pillow.append(time.perf_counter() - t2)
     return {"synthesis": statistics.median(synth), "draw": statistics.median(draw),
-            "update": statistics.median(update), "png": statistics.median(png), "cpu": statistics.median(cpu),
+            "update": statistics.median(update), "png": statistics.median(png),
+            "png_pillow": statistics.median(png_pillow), "cpu": statistics.median(cpu),
             "positions": len(studio.positions), "repeats": repeats}
 
 
@@ -79,13 +86,14 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=40)
     args = parser.parse_args(argv)
     m = measure(args.repeats)
-    ms = {k: 1e3 * v for k, v in m.items() if k in ("synthesis", "draw", "update", "png", "cpu")}
+    ms = {k: 1e3 * v for k, v in m.items() if k in ("synthesis", "draw", "update", "png", "png_pillow", "cpu")}
     print(f"studio update latency, {m['positions']} positions, median of {m['repeats']}:")
     print(f"  synthesis  {ms['synthesis']:7.1f} ms")
     print(f"  redraw     {ms['draw']:7.1f} ms  (artists + blit)")
     print(f"  update     {ms['update']:7.1f} ms  (target <= 50 ms: {'met' if ms['update'] <= 50 else 'NOT met'})")
     print(f"  update CPU time {ms['cpu']:.1f} ms (load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
-    print(f"  + ipympl frame encoding {ms['png']:.1f} ms (PNG, not part of the update)")
+    print(f"  frame PNG for the browser {ms['png']:.1f} ms (the studio's full frame; Pillow's default PNG, "
+          f"as ipympl encodes: {ms['png_pillow']:.1f} ms)")
     return 0
 
 

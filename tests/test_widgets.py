@@ -381,6 +381,21 @@ def test_widget_box_holds_the_ipympl_canvas(ex1):
         matplotlib.use("Agg")
 
 
+@pytest.mark.parametrize("k", [0, 1, 5])
+def test_fit_view_holds_the_linkage_through_its_whole_motion(ex1, k):
+    studio = Studio(ex1, ui=False)
+    studio.select_linkage(k)
+    studio.fit_view()
+    lk = studio.linkage
+    circuit = lk.fourbar.circuits()[lk.circuit]
+    conf = lk.fourbar.pivots(*circuit.parameters(np.linspace(0, 1, 721)))
+    z = np.concatenate([np.atleast_1d(v) for v in (*conf["fixed"], *conf["moving"], conf["point"]) if v is not None])
+    z = np.concatenate([z, [complex(p[0], p[1]) for p in studio.positions]])
+    (x0, x1), (y0, y1) = studio.ax.get_xlim(), studio.ax.get_ylim()
+    assert x0 < z.real.min() and z.real.max() < x1 and y0 < z.imag.min() and z.imag.max() < y1
+    assert x1 - x0 < 1.2 * max(np.ptp(z.real), np.ptp(z.imag))  # and not much more
+
+
 def test_savefig_draws_the_blitted_artists(ex1, tmp_path):
     studio = Studio(ex1, ui=False)
     studio.savefig(tmp_path / "s.png", dpi=40)

@@ -194,7 +194,7 @@ class Studio(StudioModel):
         self.refresh()
 
     def fit_view(self, draw: bool = True) -> None:
-        """Fit the view to the positions, the constraints and every pivot of the shown linkage."""
+        """Fit the view to the positions, the constraints and the shown linkage through its whole motion."""
         self.view.fit(draw)
 
     def savefig(self, path, **kw) -> None:

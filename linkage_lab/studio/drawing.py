@@ -176,15 +176,23 @@ class StudioDrawing:
         fig.canvas.mpl_connect("draw_event", self._on_draw)
 
     def fit(self, draw: bool = True) -> None:
-        """Fit the view to the positions, every constraint and every pivot of the shown linkage."""
+        """Fit the view to the positions, every constraint and the shown linkage through its whole motion.
+
+        The linkage's pivots and coupler point are taken at 24 steps round its
+        circuit, so that playing the motion stays in view.
+        """
         s = self.studio
         z = [complex(p[0], p[1]) for p in s.positions] or [0j]
         base = np.array(z)
         spread = max(np.ptp(base.real), np.ptp(base.imag), 1e-6)
         z += self.constraint_points()
-        if s.linkage is not None:
-            conf = s.linkage.configuration
-            z += [complex(v) for v in (*conf["fixed"], *conf["moving"]) if v is not None]
+        lk = s.linkage
+        if lk is not None:
+            circuit = lk.fourbar.circuits()[lk.circuit]
+            conf = lk.fourbar.pivots(*circuit.parameters(np.arange(24) / 24))
+            for v in (*conf["fixed"], *conf["moving"], conf["point"]):
+                if v is not None:
+                    z += np.atleast_1d(v).astype(complex).tolist()
         z = np.array(z, dtype=complex)
         lo, hi = complex(z.real.min(), z.imag.min()), complex(z.real.max(), z.imag.max())
         span = max(hi.real - lo.real, hi.imag - lo.imag, 1e-6)
