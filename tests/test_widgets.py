@@ -77,7 +77,7 @@ def assert_shows(studio, problem_data, k=0):
     html = solution_html(studio)
     assert f"{want.mean_path_error:.4f}" in html
     if want.max_angle_error is not None:
-        assert f"{want.max_angle_error:.4f}" in html
+        assert f"{math.degrees(want.max_angle_error):.2f}°" in html  # the panel's angles are in degrees
     # the drawn coupler curve of the chosen circuit is the expected linkage's curve
     _, pts, _ = want.fourbar.circuits()[want.circuit].sample(360)
     x, y = studio.artists["curves"][want.circuit].get_data()

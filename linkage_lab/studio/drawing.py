@@ -86,7 +86,7 @@ class StudioDrawing:
     --------
     >>> import matplotlib; matplotlib.use("Agg")
     >>> from linkage_lab.studio import Studio
-    >>> drawing = Studio(ui=False).view
+    >>> drawing = Studio(ui=False, dpi=100).view
     >>> float(drawing.figure.bbox.width), float(drawing.figure.bbox.height)
     (520.0, 520.0)
     >>> len(drawing.artists["points"].get_xdata()), len(drawing.artists["poses"].get_xdata())

@@ -431,7 +431,7 @@ def solution_html(s) -> str:
     rows = []
     for other in s.result.linkages:
         if other.dyads == lk.dyads and other.orientation_set == lk.orientation_set:
-            ang = "-" if other.max_angle_error is None else f"{other.max_angle_error:.4f}"
+            ang = "-" if other.max_angle_error is None else f"{math.degrees(other.max_angle_error):.2f}°"
             mark = " style='font-weight:bold'" if other.circuit == lk.circuit else ""
             rows.append((other.circuit, f"<tr{mark}><td>{other.circuit}</td><td class='lls-mpe'>"
                                         f"{other.mean_path_error:.4f}</td><td class='lls-mae'>{ang}</td></tr>"))
@@ -450,7 +450,7 @@ def solution_html(s) -> str:
             f"{' (the best)' if s.linkage_index == 0 else ''}: dyads {lk.dyads[0]} + {lk.dyads[1]}, {lk.grashof}, "
             f"circuit {lk.circuit}</div>"
             f"<div class='lls-quality'>{html.escape(quality)}; {html.escape(_score_text(lk))}</div>"
-            "<table class='lls-errors'><tr><th>circuit</th><th>mean path error</th><th>max angle error (rad)</th></tr>"
+            "<table class='lls-errors'><tr><th>circuit</th><th>mean path error</th><th>max angle error</th></tr>"
             + "".join(r for _, r in rows) + "</table>")
 
 def _score_text(lk) -> str:

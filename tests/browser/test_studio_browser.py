@@ -186,6 +186,37 @@ def test_constraint_tool_changes_the_result_and_is_removed_alone(page, setup, to
     assert page.differing_pixels() == 0
 
 
+@pytest.mark.parametrize("setup, tools", [
+    (EXAMPLE3_BARE, [("fixed pivot", None, [(1.0, 2.2)]), ("crank", None, [(1.0, 2.2), (1.2, 0.3)])]),
+    (EXAMPLE4_BARE, [("pivot line", "fixed pivots", [(-1.75, 2.35), (-1.25, 2.65)]),
+                     ("pivot line", "moving pivots", [(-2.2, -0.5), (-1.5, -0.5)])]),
+])
+def test_constraint_removed_alone_leaves_the_others(page, setup, tools):
+    """Two constraints in force; the first one's own remove button takes it away and leaves the second."""
+    page.kernel(setup)
+    page.settled(page.digest, quiet=1.0)
+    for tool, pivot, clicks in tools:
+        if pivot is not None:
+            page.page.locator(".widget-dropdown", has_text="MOC on").locator("select").first.select_option(label=pivot)
+        page.tool(tool)
+        for k, xy in enumerate(clicks):
+            page.click_at(*xy)
+            if k == 0 and len(clicks) == 2:
+                page.page.wait_for_function("() => document.querySelector('.lls-status').innerText.includes('now click')")
+        page.settled(page.digest, quiet=1.0)
+    # the list's descriptions, without the MOC numbers (they count the list afresh)
+    listed = "[c[1].split(': ', 1)[1] if c[1].startswith('MOC') else c[1] for c in studio.constraints()]"
+    both = page.kernel_json(listed)
+    assert len(both) == 2 and page.page.locator(".lls-constraint-row").count() == 2
+    _remove_first_constraint(page)
+    page.settled(page.digest, quiet=1.0)
+    assert page.kernel_json(listed) == both[1:]
+    assert page.page.locator(".lls-constraint-row").count() == 1
+    shown, independent = page.kernel_json("_shown()"), page.kernel_json("_independent()")
+    assert shown[0] == independent[0] and (shown[0] == "refused" or shown == independent)
+    assert page.differing_pixels() == 0
+
+
 def test_files_download_and_upload_in_jupyterlab(page, tmp_path):
     link = page.page.locator("a.lls-download", has_text="download problem").first
     href = link.get_attribute("href")
