@@ -249,9 +249,7 @@ def test_every_module_says_what_it_is():
 
 
 #: Modules without ``__all__`` today (module -> owner).
-NO_ALL = {"linkage_lab.studio.app": "STUDIO",
-          "linkage_lab.studio.canvas": "STUDIO", "linkage_lab.studio.model": "STUDIO",
-          "linkage_lab.studio.panel": "STUDIO"}
+NO_ALL: dict[str, str] = {}
 
 #: Public functions and classes left out of their module's ``__all__`` today: (module, name) -> owner.
 NOT_EXPORTED = {("linkage_lab.refine.ranking", n): "POSE" for n in ("error_key", "sane_first", "defect_free")}
