@@ -77,7 +77,7 @@ def assert_shows(studio, problem_data, k=0):
     html = solution_html(studio)
     assert f"{want.mean_path_error:.4f}" in html
     if want.max_angle_error is not None:
-        assert f"{want.max_angle_error:.4f}" in html
+        assert f"{math.degrees(want.max_angle_error):.2f}°" in html  # the panel's angles are in degrees
     # the drawn coupler curve of the chosen circuit is the expected linkage's curve
     _, pts, _ = want.fourbar.circuits()[want.circuit].sample(360)
     x, y = studio.artists["curves"][want.circuit].get_data()
@@ -303,13 +303,16 @@ def test_pick_a_dyad_pair_and_play(ex1):
     # play: the input link's moving pivot runs round its circle at the loop parameter
     circuit = want.fourbar.circuits()[want.circuit]
     for step in (30, 60):
-        studio.panel.phase_slider.value = step
+        studio.panel.phase_slider.index = step
         s = want.errors.parameters[0] + step / 120
         phi, sign = circuit.parameters(np.array([s]))
         conf = want.fourbar.pivots(phi, sign)
         lx, ly = studio.artists["links"].get_data()
         a = conf["moving"][0][0]
         assert (lx[1], ly[1]) == pytest.approx((a.real, a.imag), abs=1e-9)
+        # the slider's value is the crank angle of the drawn input link, in degrees
+        drawn = math.degrees(math.atan2(ly[1] - ly[0], lx[1] - lx[0])) % 360
+        assert float(studio.panel.phase_slider.label.rstrip("°")) == pytest.approx(drawn, abs=0.051)
         assert abs(complex(lx[1], ly[1]) - want.fourbar.input.fixed_pivot) == pytest.approx(want.fourbar.input.length)
         px, py = studio.artists["coupler_edge"].get_data()
         p = conf["point"][0]
@@ -376,6 +379,21 @@ def test_widget_box_holds_the_ipympl_canvas(ex1):
     finally:
         plt.close("all")
         matplotlib.use("Agg")
+
+
+@pytest.mark.parametrize("k", [0, 1, 5])
+def test_fit_view_holds_the_linkage_through_its_whole_motion(ex1, k):
+    studio = Studio(ex1, ui=False)
+    studio.select_linkage(k)
+    studio.fit_view()
+    lk = studio.linkage
+    circuit = lk.fourbar.circuits()[lk.circuit]
+    conf = lk.fourbar.pivots(*circuit.parameters(np.linspace(0, 1, 721)))
+    z = np.concatenate([np.atleast_1d(v) for v in (*conf["fixed"], *conf["moving"], conf["point"]) if v is not None])
+    z = np.concatenate([z, [complex(p[0], p[1]) for p in studio.positions]])
+    (x0, x1), (y0, y1) = studio.ax.get_xlim(), studio.ax.get_ylim()
+    assert x0 < z.real.min() and z.real.max() < x1 and y0 < z.imag.min() and z.imag.max() < y1
+    assert x1 - x0 < 1.2 * max(np.ptp(z.real), np.ptp(z.imag))  # and not much more
 
 
 def test_savefig_draws_the_blitted_artists(ex1, tmp_path):
