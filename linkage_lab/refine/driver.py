@@ -14,18 +14,21 @@ from dataclasses import replace
 
 import numpy as np
 
+from ..gmanifold import fit_manifold, manifold_rows
 from ..parameters import open_chord_parameters, uniform_parameters
 from ..problem import Problem
-from ..results import score
+from ..quaternion import to_quaternion
+from ..results import OrientationSet, score
+from ..straight_line import placed_on_segment, straight_segment
 from . import budget
 from .budget import EXACT, MAX_NFEV, POLISH_COUNT, SIZE_LIMIT
-from .fit import Fit, fit_results, msp_starts, refine_linkage, run_stacked
+from .fit import Fit, Start, fit_results, msp_starts, refine_linkage, run_stacked
 from .model import Stack
 from .ranking import add_dyads, as_linkage, diagonal, extent, good, ranked, ranking, resorted, settled
 from .reparametrize import crank_parameters, reparametrize
 
 __all__ = ["refine_result", "refine_problem", "other_parameters", "partial_turns", "finish", "polish",
-           "said_against"]
+           "said_against", "straight_line"]
 
 
 def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool = False,
@@ -244,6 +247,8 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
             best = alternate(best, 1)  # a refined, defective linkage: the solve at its crank angles may have better
     if path and not (best.linkages and good(best.best, problem) and best.best.score <= budget.PATH.other_poor):
         best = other_parameters(problem, solve, best)
+    if path and not (best.linkages and settled(best.best, problem, exact)):
+        best = straight_line(problem, best)
     if not path and best.linkages and not settled(best.best, problem, exact):
         best = finish(problem, partial_turns(problem, solve, best, exact))
     return said_against(polish(problem, best), unrefined, problem)
@@ -270,6 +275,45 @@ def said_against(result, unrefined, problem: Problem | None = None):
     why = ", ".join(lacks) if lacks else "no defect"
     result.notes.append(f"the refined best linkage fits worse than the unrefined best (score {best.score:.3g} "
                         f"against {unrefined.score:.3g}), which has: {why}")
+    return result
+
+
+def straight_line(problem: Problem, result):
+    """Pure path synthesis of collinear points: refine Hoekens' straight-line linkage placed on their segment.
+
+    Six collinear points give no MSP input link, so no linkage at all to start from, and with more points the
+    algebra's candidates need not be the best starts either. Where the points are a straight-line task
+    (:func:`linkage_lab.straight_line.straight_segment`) and revolute dyads are allowed, the four placements of
+    :func:`linkage_lab.straight_line.placed_on_segment` are refined (``MAX_NFEV`` evaluations each, from their
+    own crank angles); each refined linkage comes with an orientation set of its own (the coupler angles it
+    meets the points at, no MSP or task curve) and joins the result, which is ranked again.
+    """
+    z = problem.z
+    if problem.m or (problem.dyad_types and "RR" not in problem.dyad_types) or not straight_segment(z):
+        return result
+    size = result.frame.scale
+    out = list(result.linkages)
+    for fb, phi, sign in placed_on_segment(z):
+        k = len(result.orientation_sets)
+        start = Start(fb, 0, None, k, phi, sign)
+        fit = Fit.of(problem, start, size)
+        refined = fit.run(MAX_NFEV).result() if fit is not None else None
+        if refined is None:
+            continue
+        new = as_linkage(result, start, *refined)
+        if new is None:
+            continue
+        zeta = new.errors.angles
+        local = result.frame.point_in(new.errors.points)
+        sense = "ccw" if fit.model.sense > 0 else "cw"
+        result.orientation_sets.append(OrientationSet(sense, None, None, zeta, np.ones(len(z)),
+                                                      fit_manifold(manifold_rows(to_quaternion(local.real, local.imag,
+                                                                                               zeta)))))
+        out.append(new)
+        add_dyads(result, new)
+    result.notes.append("collinear points: refined Hoekens' straight-line linkage placed on their segment "
+                        "(4 placements)")
+    result.linkages = ranked(out, problem, result.frame, result.notes, result.rank_by)
     return result
 
 

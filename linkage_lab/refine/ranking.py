@@ -116,8 +116,9 @@ def settled(linkage, problem: Problem, exact: float = EXACT) -> bool:
 
 
 def add_dyads(result, linkage) -> None:
-    """Append a refined linkage's dyads to the result (its ``dyads`` indices point there)."""
+    """Append a refined linkage's dyads to the result (its ``dyads`` indices point there), with their roles."""
     result.dyads += [linkage.fourbar.input, linkage.fourbar.output]
     result.dyad_sets += [linkage.orientation_set, linkage.orientation_set]
+    result.dyad_roles += ["mic" if linkage.mic else "input", "output"]
 
 
