@@ -14,7 +14,11 @@ classification of defects):
   runs one way over the whole motion); only when neither link can drive it is
   it a branch defect;
 * **order defect** -- along the circuit the positions are not met in their
-  input order.
+  input order. Two consecutive positions closer than ``ORDER_SPACING`` of the
+  data's median step (a near-coincident pair, as a digitizer makes them) may
+  be met the other way round: their order is within the data's own
+  resolution, so a step back between them is no order defect (the motion
+  runs the short way back there).
 
 The motion between positions is the circuit's loop parameter s (see
 :class:`linkage_lab.fourbar.Circuit`) run from the first position to the last
@@ -35,10 +39,15 @@ import numpy as np
 from .fourbar import TWO_PI, Circuit, CircuitBatch, FourBar, frac
 from .metrics import CircuitErrors, frozen_record
 
-__all__ = ["ORDER_TOL", "Defects", "loop_order", "transmission_angles", "linkage_defects",
+__all__ = ["ORDER_TOL", "ORDER_SPACING", "Defects", "loop_order", "near_pairs", "transmission_angles", "linkage_defects",
            "linkage_defects_many"]
 
 ORDER_TOL = 1e-9  # loop-parameter slack when deciding order and dead-centre crossings
+#: Two consecutive positions closer than this fraction of the median step between consecutive positions
+#: are a near-coincident pair whose order does not count. A curve is read from its points at their typical
+#: spacing; a point nearer its neighbour than half a typical step is that part of the curve entered twice
+#: (a digitizer's double click), not a new sample, and which of the two comes first is within the noise.
+ORDER_SPACING = 0.5
 
 
 @dataclass(frozen=True)
@@ -68,6 +77,9 @@ class Defects:
         Fraction of the circuit run from the first position to the last.
     transmission_angle : tuple of float or None
         (min, max) of μ in radians over that motion; None where it is not defined (RP output).
+    reversed_pairs : tuple of int
+        The steps k (positions k and k + 1, from 0) of near-coincident pairs met the other way round
+        (``ORDER_SPACING``): no order defect, but a fit that does not resolve the data at its finest spacing.
 
     Examples
     --------
@@ -90,6 +102,7 @@ class Defects:
     travel: float
     transmission_angle: tuple[float, float] | None
     driver: str | None = "input"
+    reversed_pairs: tuple[int, ...] = ()
 
     @property
     def defect_free(self) -> bool:
@@ -108,17 +121,20 @@ class Defects:
         return {"circuit": self.circuit, "position_circuits": list(self.position_circuits),
                 "one_circuit": self.one_circuit, "branch_defect": self.branch_defect,
                 "in_order": self.in_order, "defect_free": self.defect_free, "driver": self.driver,
-                "direction": self.direction, "travel": self.travel,
+                "direction": self.direction, "travel": self.travel, "reversed_pairs": list(self.reversed_pairs),
                 "transmission_angle": None if mu is None else [float(mu[0]), float(mu[1])]}
 
 
-def loop_order(s) -> tuple[bool, int, float]:
+def loop_order(s, near=None) -> tuple[bool, int, float]:
     """Whether loop parameters ``s`` (in [0, 1)) run monotonically once around, and which way.
 
     Parameters
     ----------
     s : array (N,)
         Loop parameters of the positions, in path order.
+    near : array of bool (N - 1,), optional
+        Steps between a near-coincident pair (:func:`near_pairs`): one run back the short way is
+        no step back.
 
     Returns
     -------
@@ -136,20 +152,58 @@ def loop_order(s) -> tuple[bool, int, float]:
     (True, -1)
     >>> loop_order([0.1, 0.3, 0.2, 0.6])[:2]    # out of order
     (False, 0)
+    >>> loop_order([0.1, 0.3, 0.29, 0.6], near=[False, True, False])   # a near pair met the other way round
+    (True, 1, 0.5)
     """
-    in_order, direction, travel = _loop_orders(np.atleast_1d(np.asarray(s, dtype=float))[None, :])
+    s = np.atleast_1d(np.asarray(s, dtype=float))[None, :]
+    in_order, direction, travel = _loop_orders(s, None if near is None else np.asarray(near, dtype=bool)[None, :])
     return bool(in_order[0]), int(direction[0]), travel[0]
 
 
-def _loop_orders(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[float]]:
-    """:func:`loop_order` of each row of ``s`` (linkages, positions): two arrays and a list."""
+def near_pairs(points, path_errors) -> np.ndarray:
+    """Which consecutive positions are a near-coincident pair: closer than ``ORDER_SPACING`` of the median step.
+
+    The positions are not at hand where defects are judged, only the coupler points that meet them and their
+    distances from them (:class:`linkage_lab.metrics.CircuitErrors`): two positions are at most as far apart
+    as their coupler points plus both path errors, so a pair is near when that bound is below the tolerance
+    (the median step is the coupler points'; for a linkage that meets the positions, theirs).
+
+    Parameters
+    ----------
+    points : array (..., N) complex
+        The coupler points nearest to the positions.
+    path_errors : array (..., N)
+        Their distances from the positions.
+
+    Returns
+    -------
+    ndarray of bool (..., N - 1)
+
+    Examples
+    --------
+    >>> near_pairs(np.array([0, 1, 2, 2.1, 3, 4]), np.zeros(6)).tolist()
+    [False, False, True, False, False]
+    >>> near_pairs(np.array([0, 1, 2, 2.1, 3, 4]), np.array([0, 0, 0, 0.45, 0, 0])).tolist()  # may be far apart
+    [False, False, False, False, False]
+    """
+    points, path_errors = np.asarray(points), np.asarray(path_errors, dtype=float)
+    gap = np.abs(np.diff(points, axis=-1))
+    if gap.shape[-1] == 0:
+        return np.zeros(gap.shape, dtype=bool)
+    bound = gap + path_errors[..., 1:] + path_errors[..., :-1]
+    return bound < ORDER_SPACING * np.median(gap, axis=-1, keepdims=True)
+
+
+def _loop_orders(s: np.ndarray, near: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, list[float]]:
+    """:func:`loop_order` of each row of ``s`` (linkages, positions): two arrays and a list; ``near``
+    (linkages, positions - 1) or None."""
     s = frac(s)
     if s.shape[1] < 2:
         return np.ones(len(s), dtype=bool), np.ones(len(s), dtype=int), [0.0] * len(s)
     ds = np.diff(s, axis=1)
     ahead, back = frac(ds), frac(-ds)
-    # a repeated position is no step back
-    sums = [np.where(w > 1 - ORDER_TOL, 0.0, w).sum(axis=1) for w in (ahead, back)]
+    skip = _skipped(ahead, back, near)
+    sums = [np.where(k, 0.0, w).sum(axis=1) for k, w in zip(skip, (ahead, back))]
     ok = [t < 1 - ORDER_TOL for t in sums]
     direction = np.where(ok[0], 1, np.where(ok[1], -1, 0))
     shorter = np.minimum(ahead, back).sum(axis=1)
@@ -158,24 +212,42 @@ def _loop_orders(s: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[float]]:
     return ok[0] | ok[1], direction, travel
 
 
-def _motion(s: np.ndarray, in_order: np.ndarray, direction: np.ndarray, per_step: int | None = None) -> np.ndarray:
+def _skipped(ahead: np.ndarray, back: np.ndarray, near: np.ndarray | None) -> list[np.ndarray]:
+    """The steps that are no step back, run forward (``ahead``) and backward (``back``): a repeated position,
+    and a near pair met the other way round by a step back along the loop no longer than the longest step
+    between other consecutive positions (the near pair may sit where the coupler point moves slowly, as at the
+    tip of a loop, and be far apart along the loop; a longer step back is a jump across the curve)."""
+    skip = [w > 1 - ORDER_TOL for w in (ahead, back)]
+    if near is not None:
+        short = np.max(np.where(near, 0.0, np.minimum(ahead, back)), axis=1, keepdims=True)
+        skip = [k | (near & (w > 0.5) & (1 - w <= short)) for k, w in zip(skip, (ahead, back))]
+    return skip
+
+
+def _motion(s: np.ndarray, in_order: np.ndarray, direction: np.ndarray, per_step: int | None = None,
+            near: np.ndarray | None = None) -> np.ndarray:
     """Loop parameters of the motion from each position to the next: (linkages, steps, samples).
 
     24 samples a step, fewer (at least 2) when there are so many positions that the
     motion would need more than about 4000 samples: the steps are short then.
+    Out of order, and between a near pair met the other way round (``near``), a step runs the shorter way.
     """
-    a, delta, t = _motion_steps(s, in_order, direction, per_step)
+    a, delta, t = _motion_steps(s, in_order, direction, per_step, near)
     return a[..., None] + delta[..., None] * t
 
 
-def _motion_steps(s: np.ndarray, in_order: np.ndarray, direction: np.ndarray, per_step: int | None = None):
+def _motion_steps(s: np.ndarray, in_order: np.ndarray, direction: np.ndarray, per_step: int | None = None,
+                  near: np.ndarray | None = None):
     """The motion of :func:`_motion` as a + delta t: a and delta (linkages, steps), t (samples,)."""
     s = frac(s)
     if per_step is None:
         per_step = int(np.clip(4000 // max(s.shape[1] - 1, 1), 2, 24))
     a, b = s[:, :-1], s[:, 1:]
-    d = np.where(in_order[:, None], direction[:, None].astype(float),
-                 np.where(frac(b - a) <= frac(a - b), 1.0, -1.0))
+    along = in_order[:, None]
+    if near is not None:  # a near pair met the other way round: the short way back
+        skip = _skipped(frac(b - a), frac(a - b), near)
+        along = along & ~np.where(direction[:, None] > 0, skip[0], skip[1])
+    d = np.where(along, direction[:, None].astype(float), np.where(frac(b - a) <= frac(a - b), 1.0, -1.0))
     length = frac(d * (b - a))
     return a, d * length, np.linspace(0.0, 1.0, per_step)
 
@@ -461,8 +533,14 @@ def _stacked_defects(linkages: list, sizes: np.ndarray) -> list[Defects]:
     on = own <= costs.min(axis=1) * (1 + 1e-9) + 1e-12
     position_circuits = np.where(on, index[:, None], np.argmin(costs, axis=1))
     s = np.array([errs[ci].parameters for _, ci, errs in linkages]).reshape(-1, N)
-    in_order, direction, travel = _loop_orders(s)
-    a, delta, along = _motion_steps(s, in_order, direction)
+    near = near_pairs(np.array([errs[ci].points for _, ci, errs in linkages]).reshape(-1, N),
+                      np.array([errs[ci].path_errors for _, ci, errs in linkages]).reshape(-1, N))
+    in_order, direction, travel = _loop_orders(s, near)
+    a, delta, along = _motion_steps(s, in_order, direction, near=near)
+    ds = np.diff(frac(s), axis=1)
+    forward = direction[:, None] > 0
+    skipped, repeated = (np.where(forward, *_skipped(frac(ds), frac(-ds), k)) for k in (near, None))
+    reversed_pairs = in_order[:, None] & skipped & ~repeated  # near pairs met the other way round
     steps = a[..., None] + delta[..., None] * along
     circuits = [fb.circuits()[ci] for fb, ci, _ in linkages]
     rocking = np.array([c.arc is not None for c in circuits])
@@ -517,5 +595,5 @@ def _stacked_defects(linkages: list, sizes: np.ndarray) -> list[Defects]:
         mu_range = None if mu is None or kind[i] == "RP" else tuple(mu[i])
         out.append(frozen_record(Defects, circuit=ci, position_circuits=tuple(pc), one_circuit=one, branch_defect=drv is None,
                            in_order=ordered, direction=sense, travel=travel[i], transmission_angle=mu_range,
-                           driver=drv))
+                           driver=drv, reversed_pairs=tuple(np.flatnonzero(reversed_pairs[i]).tolist())))
     return out

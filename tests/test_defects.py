@@ -201,3 +201,31 @@ def test_unwrap_is_numpys_to_the_last_bit():
         p[1, 3] = np.nan if k % 7 == 0 else p[1, 3]
         p[2, 4] = p[2, 3] + np.pi if k % 5 == 0 else p[2, 4]
         assert np.array_equal(np.diff(_unwrap(p), axis=1), np.diff(np.unwrap(p, axis=1), axis=1), equal_nan=True)
+
+
+def test_near_pairs_met_the_other_way_round_are_no_order_defect():
+    """Independent truth: a mechanism's own coupler points, in order, with one pair swapped. A pair closer
+    than ORDER_SPACING of the median step met backwards is in order (and named in reversed_pairs); a pair a
+    whole step apart swapped is an order defect; so is a near pair met across most of the loop."""
+    from linkage_lab.defects import ORDER_SPACING
+
+    fb = example1_mechanism()
+    c = fb.circuits()[0]
+    for sense in (1, -1):
+        s = 0.1 + sense * np.linspace(0, 0.7, 15)
+        for near, expected in ((0.2 * ORDER_SPACING, True), (0.9 * ORDER_SPACING, None), (1.5, False)):
+            t = s.copy()
+            t[8] = t[7] - sense * near * 0.05  # 0.05: the step between samples; met backwards by `near` steps
+            point, zeta = c.at(t % 1)
+            errs = [circuit_errors(k, point, zeta) for k in fb.circuits()]
+            d = linkage_defects(fb, 0, errs, 1.0)
+            gap = np.abs(np.diff(point))
+            close = gap[7] < ORDER_SPACING * np.median(gap)
+            assert d.in_order == close, (sense, near)  # the truth: closer than the tolerance, in space
+            assert expected is None or close == expected
+            if d.in_order:
+                assert d.reversed_pairs == (7,) and d.defect_free
+                assert d.direction == sense
+    # strict order without the tolerance (loop_order alone) still calls the swapped pair out of order
+    assert not loop_order([0.1, 0.2, 0.19, 0.3])[0]
+    assert loop_order([0.1, 0.2, 0.19, 0.3], near=[False, True, False])[0]

@@ -307,8 +307,9 @@ def test_refined_pure_path_linkages_are_sane_and_in_input_order(seed, k):
 
 @pytest.mark.parametrize("seed, k, exact", [(2024, 13, 1e-9), (7, 2, 1e-6)])
 def test_poor_pure_path_linkages_get_the_fallback(seed, k, exact, monkeypatch):
-    """Seeded (0, 12) problems whose best refined linkage ends at 4.3e-3 and 6.0e-3 diagonals (scores 0.012
-    and 0.017) without the fallback over every candidate and set: with it, the sampled mechanism is found."""
+    """Seeded (0, 12) problems whose best refined linkage ends at 1.8e-3 and 6.0e-3 diagonals (the first meets
+    a near pair the other way round, the second scores 0.017) without the fallback over every candidate and
+    set: with it, the sampled mechanism is found."""
     import linkage_lab.refine as refine
 
     assert refine.budget.PATH.poor <= 0.012
@@ -317,7 +318,7 @@ def test_poor_pure_path_linkages_get_the_fallback(seed, k, exact, monkeypatch):
     best = synthesize(p, refine=True).best
     assert best.mean_path_error < exact * d
     assert best.defects.in_order and extent(best.fourbar) <= 10 * d
-    monkeypatch.setattr(refine.budget, "PATH", replace(refine.budget.PATH, poor=np.inf))  # no fallback
+    monkeypatch.setattr(refine.driver, "poor_path", lambda linkage, problem: False)  # no fallback for a good linkage
     assert synthesize(p, refine=True).best.mean_path_error > 1e-3 * d
 
 

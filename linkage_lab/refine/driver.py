@@ -239,8 +239,8 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
         return best
 
     best = alternate(refine_result(problem, reparametrize(problem, result, solve, rr), candidates), rounds)
-    if best.linkages and (not good(best.best, problem) or (path and best.best.score > budget.PATH.poor)):
-        # no defect-free linkage yet: start from every candidate and every orientation set's input link
+    if best.linkages and (not good(best.best, problem) or (path and poor_path(best.best, problem))):
+        # no defect-free linkage yet (or a poor one): start from every candidate and every orientation set's input link
         best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True,
                              finalists=None if path else budget.POSE.fallback_finalists)
         if not path and best.linkages and best.best.refined and not good(best.best, problem):
@@ -252,6 +252,28 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
     if not path and best.linkages and not settled(best.best, problem, exact):
         best = finish(problem, partial_turns(problem, solve, best, exact))
     return said_against(polish(problem, best), unrefined, problem)
+
+
+def poor_path(linkage, problem: Problem) -> bool:
+    """Pure path synthesis: whether a good linkage is still poor, so that the fallback over every start runs.
+
+    Poor is a score above ``budget.PATH.poor``, or a near pair of points that the fit does not follow: met
+    the other way round (``Defects.reversed_pairs``, no order defect) while the step between the points
+    themselves runs across the step between the coupler points that meet them, or against it (more than 45
+    degrees off: more across the curve than along it). A faithful fit of a pair that the data has slightly
+    backwards (a digitizer's slip) meets it backwards along the data's own step; one that crosses the pair
+    passes it within about its distance, coarser than the data's finest spacing (a seeded exact (0, 12)
+    problem: path errors 1.4e-3 and 2.6e-3 diagonals at a pair 4.3e-3 apart, the steps 67 degrees apart;
+    the fallback refines it to the source mechanism).
+    """
+    if linkage.score > budget.PATH.poor:
+        return True
+    if linkage.defects is None or not linkage.defects.reversed_pairs:
+        return False
+    k = np.array(linkage.defects.reversed_pairs)
+    met, z = linkage.errors.points, problem.z
+    step, met_step = z[k + 1] - z[k], met[k + 1] - met[k]
+    return bool(np.any((step * np.conj(met_step)).real <= np.abs(step) * np.abs(met_step) * np.sqrt(0.5)))
 
 
 def said_against(result, unrefined, problem: Problem | None = None):
