@@ -6,7 +6,9 @@
 
 Rows (targets from issue 6):
   a. one full synthesis of Example 1, and its algebraic part alone (fit, MSP, SVD, pencil, dyads);
-  b. ``synthesize(..., refine=True)`` on Example 1 (if refinement is available);
+  b. ``synthesize(..., refine=True)`` on Example 1 (if refinement is available), and on pure path
+     problems of 40 exact points of random crank-rockers (seed 7; the median over the problems of
+     each one's time, and the median error over the points' diagonal);
   c. one studio update (``benchmarks/studio_latency.py``, if the studio is available);
   d. batch throughput of :func:`linkage_lab.batch.solve_batch`, on one core;
   e. the same problems solved as a user otherwise would: generic nonlinear least squares on
@@ -143,6 +145,24 @@ def refine_time(problem, repeats):
     except (NotImplementedError, TypeError) as exc:
         return None, f"not available ({type(exc).__name__}: {str(exc)[:60]})"
     return median_seconds(lambda: synthesize(problem, refine=True), repeats, warmup=1), ""
+
+
+def path_refine_time(count: int):
+    """Pure path synthesis of 40 exact points, ``refine=True``: median time over ``count`` problems (each run
+    once: the refinement is deterministic), and the median mean path error over the points' diagonal."""
+    problems = [p for _, p in random_problems(0, 40, count, np.random.default_rng(7))]
+    synthesize(problems[0])  # warm up
+    wall, cpu, errors = [], [], []
+    for p in problems:
+        t, c = time.perf_counter(), time.process_time()
+        best = synthesize(p, refine=True, rank_by="error").best
+        wall.append(time.perf_counter() - t)
+        cpu.append(time.process_time() - c)
+        diagonal = abs(complex(np.ptp(p.z.real), np.ptp(p.z.imag)))
+        errors.append(best.mean_path_error / diagonal)
+    out = Timing(np.median(wall))
+    out.cpu = float(np.median(cpu))
+    return out, float(np.median(errors))
 
 
 def studio_time(repeats):
@@ -386,6 +406,9 @@ def main(argv=None) -> int:
     t, why = refine_time(problem, 5 if args.quick else 20)
     rows.append(timed("b. Example 1, refine=True", t, "<= 50 ms", 50e-3) if t is not None else
                 ("b. Example 1, refine=True", why, "", "<= 50 ms", None, None))
+    t, error = path_refine_time(4 if args.quick else 12)
+    rows.append(timed(f"b. pure path (0, 40), refine=True (median error {error:.1e} diagonals)", t,
+                      "<= 500 ms", 0.5))
     t, why = studio_time(10 if args.quick else 40)
     rows.append(("c. studio update (re-synthesis + redraw)", fmt_time(t), "", "<= 50 ms", t <= 50e-3, None)
                 if t is not None else ("c. studio update (re-synthesis + redraw)", why, "", "<= 50 ms", None, None))

@@ -97,6 +97,17 @@ def straight_segment(z, tolerance: float = STRAIGHT) -> bool:
     The line is their least-squares (principal) line; the segment is from the first point's foot on it to
     the last's.
 
+    Parameters
+    ----------
+    z : array of complex
+        The points, in order.
+    tolerance : float
+        The largest distance from the line, in lengths of the segment.
+
+    Returns
+    -------
+    bool
+
     Examples
     --------
     >>> straight_segment(np.array([0, 1 + 1j, 2.5 + 2.5j, 3 + 3j]))

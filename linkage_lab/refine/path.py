@@ -97,6 +97,27 @@ def poor_path(linkage, problem: Problem) -> bool:
     passes it within about its distance, coarser than the data's finest spacing (a seeded exact (0, 12)
     problem: path errors 1.4e-3 and 2.6e-3 diagonals at a pair 4.3e-3 apart, the steps 67 degrees apart;
     the fallback refines it to the source mechanism).
+
+    Parameters
+    ----------
+    linkage : Linkage
+        A good linkage (:func:`~linkage_lab.refine.ranking.good`) of pure path synthesis.
+    problem : Problem
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    Exact points of a random crank-rocker, met by its own coupler curve: not poor.
+
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> from linkage_lab.synthesis import synthesize
+    >>> fb, p = next(iter(random_problems(0, 12, 1, np.random.default_rng(3))))
+    >>> best = synthesize(p, refine=True).best
+    >>> bool(best.score < 1e-9), poor_path(best, p)
+    (True, False)
     """
     if linkage.score > budget.PATH.poor:
         return True
@@ -117,6 +138,32 @@ def straight_line(problem: Problem, result):
     :func:`linkage_lab.straight_line.placed_on_segment` are refined (``MAX_NFEV`` evaluations each, from their
     own crank angles); each refined linkage comes with an orientation set of its own (the coupler angles it
     meets the points at, no MSP or task curve) and joins the result, which is ranked again.
+
+    Parameters
+    ----------
+    problem : Problem
+        Pure path synthesis.
+    result : SynthesisResult
+        The result so far (it may have no linkage).
+
+    Returns
+    -------
+    SynthesisResult
+        ``result``, with the refined straight-line linkages where the points are collinear.
+
+    Examples
+    --------
+    Six points on a line (no real dyad, so no linkage without this start):
+
+    >>> from linkage_lab.problem import Problem
+    >>> from linkage_lab.synthesis import synthesize
+    >>> p = Problem.from_dict({"positions": [{"x": x, "y": 0.5 * x} for x in range(6)], "dyad_types": ["RR"]})
+    >>> result = synthesize(p)
+    >>> len(result.linkages)
+    0
+    >>> best = straight_line(p, result).best
+    >>> bool(best.mean_path_error < 1e-9), best.defects.defect_free, best.fourbar.output.type
+    (True, True, 'RR')
     """
     z = problem.z
     if problem.m or (problem.dyad_types and "RR" not in problem.dyad_types) or not straight_segment(z):
