@@ -41,6 +41,9 @@ from .errors import ProblemError
 from .gmanifold import fit_manifold, intersect_pencil, manifold_rows
 from .quaternion import to_quaternion
 
+__all__ = ["poles", "center_point", "circle_point", "center_point_curve", "circle_point_curve",
+           "burmester_points", "cognates"]
+
 # Two poses closer than this, relative to the task's extent, are one pose: their displacement
 # (and every dyad condition it gives) is lost in the rounding of the numbers that define them.
 _SAME_POSE = 1e-9
@@ -377,7 +380,20 @@ def circle_point_curve(poses, reach: float = 10.0, spacing: float = 0.01) -> np.
     the synthesis reports dyads): the centre-point curve of the inverted motion.
     Pair a point with its fixed pivot by :func:`center_point`.
 
-    Parameters and Returns as :func:`center_point_curve`.
+    Parameters
+    ----------
+    poses : array_like (4, 3) or Problem
+        Four poses (x, y, angle).
+    reach : float
+        Points within ``reach`` task extents of the pose origins' centroid are returned.
+    spacing : float
+        Neighbouring points lie at most ``spacing * sqrt(2)`` task extents apart (as
+        :func:`center_point_curve`).
+
+    Returns
+    -------
+    ndarray (N, 2)
+        Points on the curve, not in order along it.
 
     Examples
     --------
