@@ -9,7 +9,9 @@ convergence in turn (the reference iteration,
 re-parametrize and refine (:func:`refine_result`), alternate solves at the
 refined crank angles with refinements (:func:`alternate`), a fallback over
 every candidate and orientation set where no good linkage (or only a poor
-one) was found, and solves at other parameters t_i (:func:`other_parameters`).
+one, :func:`poor_path`) was found, solves at other parameters t_i
+(:func:`other_parameters`), and for collinear points Hoekens' straight-line
+linkage placed on their segment (:func:`straight_line`).
 :func:`refit` is the polish of one linkage towards the paper's mean distance.
 """
 
@@ -17,15 +19,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..gmanifold import fit_manifold, manifold_rows
 from ..parameters import open_chord_parameters, uniform_parameters
 from ..problem import Problem
+from ..quaternion import to_quaternion
+from ..results import OrientationSet
+from ..straight_line import placed_on_segment, straight_segment
 from . import budget
 from .budget import EXACT, MAX_NFEV
-from .fit import fits_of, refine_linkage, refine_starts
-from .ranking import Kept, good, ranking, resorted
+from .fit import Fit, Start, fits_of, refine_linkage, refine_starts
+from .ranking import Kept, add_dyads, as_linkage, good, ranked, ranking, resorted, settled
 from .reparametrize import crank_parameters, reparametrize
 
-__all__ = ["refine", "refine_result", "alternate", "other_parameters", "refit"]
+__all__ = ["refine", "refine_result", "alternate", "other_parameters", "poor_path", "straight_line", "refit"]
 
 
 def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool = False,
@@ -70,12 +76,122 @@ def refine(problem: Problem, solve, result, candidates: int | None = None, round
         reparametrize_rounds = budget.PATH.reparametrize_rounds
     first = refine_result(problem, reparametrize(problem, result, solve, reparametrize_rounds), candidates)
     best = alternate(problem, solve, first, rounds, exact)
-    if best.linkages and (not good(best.best, problem) or best.best.score > budget.PATH.poor):
+    if best.linkages and (not good(best.best, problem) or poor_path(best.best, problem)):
         # no good linkage yet, or a poor one: start from every candidate and every orientation set's input link
         best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True)
     if not (best.linkages and good(best.best, problem) and best.best.score <= budget.PATH.other_poor):
         best = other_parameters(problem, solve, best)
+    if not (best.linkages and settled(best.best, problem, exact)):
+        best = straight_line(problem, best)
     return best
+
+
+def poor_path(linkage, problem: Problem) -> bool:
+    """Pure path synthesis: whether a good linkage is still poor, so that the fallback over every start runs.
+
+    Poor is a score above ``budget.PATH.poor``, or a near pair of points that the fit does not follow: met
+    the other way round (``Defects.reversed_pairs``, no order defect) while the step between the points
+    themselves runs across the step between the coupler points that meet them, or against it (more than 45
+    degrees off: more across the curve than along it). A faithful fit of a pair that the data has slightly
+    backwards (a digitizer's slip) meets it backwards along the data's own step; one that crosses the pair
+    passes it within about its distance, coarser than the data's finest spacing (a seeded exact (0, 12)
+    problem: path errors 1.4e-3 and 2.6e-3 diagonals at a pair 4.3e-3 apart, the steps 67 degrees apart;
+    the fallback refines it to the source mechanism).
+
+    Parameters
+    ----------
+    linkage : Linkage
+        A good linkage (:func:`~linkage_lab.refine.ranking.good`) of pure path synthesis.
+    problem : Problem
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    Exact points of a random crank-rocker, met by its own coupler curve: not poor.
+
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> from linkage_lab.synthesis import synthesize
+    >>> fb, p = next(iter(random_problems(0, 12, 1, np.random.default_rng(3))))
+    >>> best = synthesize(p, refine=True).best
+    >>> bool(best.score < 1e-9), poor_path(best, p)
+    (True, False)
+    """
+    if linkage.score > budget.PATH.poor:
+        return True
+    if linkage.defects is None or not linkage.defects.reversed_pairs:
+        return False
+    k = np.array(linkage.defects.reversed_pairs)
+    met, z = linkage.errors.points, problem.z
+    step, met_step = z[k + 1] - z[k], met[k + 1] - met[k]
+    return bool(np.any((step * np.conj(met_step)).real <= np.abs(step) * np.abs(met_step) * np.sqrt(0.5)))
+
+
+def straight_line(problem: Problem, result):
+    """Pure path synthesis of collinear points: refine Hoekens' straight-line linkage placed on their segment.
+
+    Six collinear points give no MSP input link, so no linkage at all to start from, and with more points the
+    algebra's candidates need not be the best starts either. Where the points are a straight-line task
+    (:func:`linkage_lab.straight_line.straight_segment`) and revolute dyads are allowed, the four placements of
+    :func:`linkage_lab.straight_line.placed_on_segment` are refined (``MAX_NFEV`` evaluations each, from their
+    own crank angles); each refined linkage comes with an orientation set of its own (the coupler angles it
+    meets the points at, no MSP or task curve) and joins the result, which is ranked again.
+
+    Parameters
+    ----------
+    problem : Problem
+        Pure path synthesis.
+    result : SynthesisResult
+        The result so far (it may have no linkage).
+
+    Returns
+    -------
+    SynthesisResult
+        ``result``, with the refined straight-line linkages where the points are collinear.
+
+    Examples
+    --------
+    Six points on a line (no real dyad, so no linkage without this start):
+
+    >>> from linkage_lab.problem import Problem
+    >>> from linkage_lab.synthesis import synthesize
+    >>> p = Problem.from_dict({"positions": [{"x": x, "y": 0.5 * x} for x in range(6)], "dyad_types": ["RR"]})
+    >>> result = synthesize(p)
+    >>> len(result.linkages)
+    0
+    >>> best = straight_line(p, result).best
+    >>> bool(best.mean_path_error < 1e-9), best.defects.defect_free, best.fourbar.output.type
+    (True, True, 'RR')
+    """
+    z = problem.z
+    if problem.m or (problem.dyad_types and "RR" not in problem.dyad_types) or not straight_segment(z):
+        return result
+    size = result.frame.scale
+    out = list(result.linkages)
+    for fb, phi, sign in placed_on_segment(z):
+        k = len(result.orientation_sets)
+        start = Start(fb, 0, None, k, phi, sign)
+        fit = Fit.of(problem, start, size)
+        refined = fit.run(MAX_NFEV).result() if fit is not None else None
+        if refined is None:
+            continue
+        new = as_linkage(result, start, *refined)
+        if new is None:
+            continue
+        zeta = new.errors.angles
+        local = result.frame.point_in(new.errors.points)
+        sense = "ccw" if fit.model.sense > 0 else "cw"
+        result.orientation_sets.append(OrientationSet(sense, None, None, zeta, np.ones(len(z)),
+                                                      fit_manifold(manifold_rows(to_quaternion(local.real, local.imag,
+                                                                                               zeta)))))
+        out.append(new)
+        add_dyads(result, new)
+    result.notes.append("collinear points: refined Hoekens' straight-line linkage placed on their segment "
+                        "(4 placements)")
+    result.linkages = ranked(out, problem, result.frame, result.notes, result.rank_by)
+    return result
 
 
 def alternate(problem: Problem, solve, best, rounds: int, exact: float = EXACT):
