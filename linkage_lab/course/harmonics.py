@@ -6,9 +6,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..fourbar import FourBar
-from ..fourier import chord_parameters, fit_task_curve
+from ..fourier import fit_task_curve
 from ..mechanisms import fourbar_from_points
 from ..orientation import solve_msp
+from ..parameters import chord_parameters, open_chord_parameters
 from .kinematics import design_msp, paper_default
 from .widgets import live, require_ipywidgets
 
@@ -108,9 +109,8 @@ def harmonic_fit(p: int, t_max: float | None = None, points: int = 12, fourbar: 
     c = fb.circuits()[circuit]
     frac = np.linspace(0.0, span, points)  # even crank steps
     z, _ = fb.coupler_pose(2 * np.pi * frac, c.sign)
-    t, t_closed = chord_parameters(z)
-    t_end = t_closed if t_max is None else float(t_max)
-    t = t * t_end / t[-1]
+    t_end = chord_parameters(z)[1] if t_max is None else float(t_max)
+    t = open_chord_parameters(z, t_end)  # chord lengths, the last position at t_end
     k = np.arange(-p, p + 1)
     if len(k) > points:
         raise ValueError(f"{len(k)} descriptors need at least {len(k)} points, got {points}")

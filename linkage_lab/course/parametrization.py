@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..fourbar import FourBar
-from ..fourier import chord_parameters, fit_task_curve
+from ..fourier import fit_task_curve
+from ..parameters import chord_parameters
 from ..orientation import solve_msp
 from .kinematics import paper_default
 from .widgets import live, require_ipywidgets
