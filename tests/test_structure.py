@@ -50,6 +50,8 @@ def import_graph() -> dict[str, set[str]]:
                 continue
             deps |= {t for t in targets if t in mods and t != name}
         graph[name] = deps
+    # the package's names load their modules on first use (linkage_lab._HOME): those are its imports too
+    graph["linkage_lab"] |= {f"linkage_lab.{home}" for home in linkage_lab._HOME.values()}
     return graph
 
 
@@ -92,6 +94,8 @@ def test_the_cycle_finder_finds_a_cycle():
 def test_no_import_circle():
     graph = import_graph()
     assert "linkage_lab.refine.driver" in graph and "linkage_lab.results" in graph["linkage_lab.synthesis"]
+    assert "linkage_lab.plotting" in graph["linkage_lab.cli"]  # imported inside _solve: function-level imports count
+    assert "linkage_lab.synthesis" in graph["linkage_lab"]  # a lazy name of the package
     assert cycles(graph) == []
 
 
