@@ -195,6 +195,19 @@ class Problem:
                                     dyad_types=types, max_size=size))
 
     def to_dict(self) -> dict:
+        """The problem as its file holds it; :meth:`from_dict` reads it back to an equal problem.
+
+        Returns
+        -------
+        dict
+
+        Examples
+        --------
+        >>> from linkage_lab.io import load_problem
+        >>> problem = load_problem("data/examples/example2.json")
+        >>> Problem.from_dict(problem.to_dict()) == problem, problem.to_dict()["positions"][0]
+        (True, {'x': -5.263, 'y': 1.441, 'angle': 0.161})
+        """
         out: dict[str, Any] = {"name": self.name}
         for key in ("description", "source"):
             if getattr(self, key):

@@ -86,6 +86,17 @@ class Quality:
     size_term: float
 
     def to_dict(self) -> dict:
+        """The terms as plain data (a linkage's ``quality`` in the result file).
+
+        Returns
+        -------
+        dict
+
+        Examples
+        --------
+        >>> sorted(quality_score(0.01, math.radians(45), 2.0).to_dict())
+        ['error', 'score', 'size_ratio', 'size_term', 'transmission_min', 'transmission_term']
+        """
         return dict(self.__dict__)
 
 

@@ -137,6 +137,17 @@ class MixedConstraints:
         return sum(c is not None for c in (self.fixed_pivot, self.crank, self.coupler))
 
     def to_dict(self) -> dict:
+        """The MIC as a problem file writes them (only those given).
+
+        Returns
+        -------
+        dict
+
+        Examples
+        --------
+        >>> MixedConstraints(fixed_pivot=(-3.0, 0.0), crank=Crank(1.5)).to_dict()
+        {'fixed_pivot': [-3.0, 0.0], 'crank': {'length': 1.5, 'theta1': 0.0, 'phi0': 0.0}}
+        """
         out: dict[str, Any] = {}
         if self.fixed_pivot is not None:
             out["fixed_pivot"] = list(self.fixed_pivot)
@@ -178,7 +189,22 @@ class MotionConstraint:
     applies_to: str = "both"
 
     def binds(self, role: str) -> bool:
-        """Whether this constraint binds the dyad of ``role`` ("input" or "output")."""
+        """Whether this constraint binds the dyad of ``role`` ("input" or "output").
+
+        Parameters
+        ----------
+        role : str
+
+        Returns
+        -------
+        bool
+
+        Examples
+        --------
+        >>> c = MotionConstraint("fixed_pivot_at", point=(0.0, 0.0), applies_to="input")
+        >>> c.binds("input"), c.binds("output")
+        (True, False)
+        """
         return self.applies_to in (role, "both")
 
     @property
@@ -187,7 +213,19 @@ class MotionConstraint:
         return 2 if self.point is not None else 1
 
     def line(self) -> tuple[float, float, float]:
-        """Coefficients (L1, L2, L3), unit normal, of the line L1 X + L2 Y + L3 = 0."""
+        """Coefficients (L1, L2, L3), unit normal, of the line L1 X + L2 Y + L3 = 0.
+
+        Returns
+        -------
+        (float, float, float)
+
+        Examples
+        --------
+        The line y = 1:
+
+        >>> MotionConstraint("moving_pivot_on_line", through=((0.0, 1.0), (2.0, 1.0)), frame="moving").line()
+        (0.0, -1.0, 1.0)
+        """
         (x1, y1), (x2, y2) = self.through
         n1, n2 = y2 - y1, x1 - x2
         norm = math.hypot(n1, n2)
@@ -195,6 +233,18 @@ class MotionConstraint:
         return n1, n2, -(n1 * x1 + n2 * y1)
 
     def to_dict(self) -> dict:
+        """The constraint as a problem file writes it.
+
+        Returns
+        -------
+        dict
+
+        Examples
+        --------
+        >>> MotionConstraint("moving_pivot_on_line", through=((0.0, 1.0), (2.0, 1.0)), frame="moving",
+        ...                  applies_to="input").to_dict()
+        {'type': 'moving_pivot_on_line', 'frame': 'moving', 'through': [[0.0, 1.0], [2.0, 1.0]], 'applies_to': 'input'}
+        """
         out: dict[str, Any] = {"type": self.type}
         if self.type.startswith("moving"):
             out["frame"] = "moving"

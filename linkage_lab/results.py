@@ -20,14 +20,15 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .defects import Defects
-from .dyads import Dyad, q_pr_values, q_rp_values, q_rr_values
+from .dyads import Dyad
 from .fourbar import FourBar
+from .frame import Frame
 from .fourier import TaskCurve
 from .gmanifold import ManifoldFit
 from .io import result_to_dict
 from .metrics import CircuitErrors
 from .orientation import MSP
-from .problem import MixedConstraints, Position, Problem
+from .problem import Problem
 from .quality import SHORT_LINK, Quality, assess_fourbar, is_degenerate, task_extent
 
 __all__ = ["Case", "Frame", "OrientationSet", "Linkage", "Refinement", "SynthesisResult", "TIE", "RANK_BY", "score",
@@ -119,86 +120,20 @@ class Case:
     motion_constraint_rows: int
 
     def to_dict(self) -> dict:
+        """The case as plain data (the result file's ``case``).
+
+        Returns
+        -------
+        dict
+
+        Examples
+        --------
+        >>> from linkage_lab import load_problem, synthesize
+        >>> result = synthesize(load_problem("data/examples/example2.json"))
+        >>> result.case.to_dict()["table1"], result.case.to_dict()["msp"]
+        ('FD', 'fully constrained')
+        """
         return dict(self.__dict__)
-
-
-@dataclass(frozen=True)
-class Frame:
-    """The similarity x -> (x - center) / scale into the computation's coordinates.
-
-    The synthesis runs on positions centred on their mean and scaled to unit RMS
-    radius, so that its answer does not depend on where the problem sits.
-
-    Attributes
-    ----------
-    center : complex
-        The positions' mean.
-    scale : float
-        Their RMS radius about it (1 for positions all at one point).
-
-    Examples
-    --------
-    >>> f = Frame.of(np.array([1 + 1j, 3 + 1j]))
-    >>> f.center, f.scale, f.point_in(3 + 1j), f.point_out(-1.0)
-    ((2+1j), 1.0, (1+0j), (1+1j))
-    """
-
-    center: complex
-    scale: float
-
-    @classmethod
-    def of(cls, z: np.ndarray) -> "Frame":
-        """The frame of positions z (complex): their mean and RMS radius."""
-        z = np.asarray(z, dtype=complex)
-        center = complex(z.sum()) / len(z)  # the mean
-        d = z - center
-        scale = math.sqrt(np.vdot(d, d).real / len(z))  # the RMS radius
-        return cls(center, scale if scale > 0 else 1.0)
-
-    def point_in(self, p):
-        """A fixed-frame point (complex, or an array) in the computation's coordinates."""
-        return (p - self.center) / self.scale
-
-    def point_out(self, p):
-        """A point of the computation's coordinates back in the problem's."""
-        return p * self.scale + self.center
-
-    def problem_in(self, problem: Problem) -> Problem:
-        """The problem in the computation's coordinates: positions, MIC and MOC moved and scaled."""
-        f = self.point_in
-        z = (problem.z - self.center) / self.scale
-        pos = tuple(Position(w.real, w.imag, p.angle) for p, w in zip(problem.positions, z.tolist()))
-        mic = problem.mixed_constraints
-        fixed = None if mic.fixed_pivot is None else (f(complex(*mic.fixed_pivot)).real, f(complex(*mic.fixed_pivot)).imag)
-        crank = None if mic.crank is None else replace(mic.crank, length=mic.crank.length / self.scale)
-        coupler = None if mic.coupler is None else replace(mic.coupler, r=mic.coupler.r / self.scale)
-        mocs = []
-        for c in problem.motion_constraints:
-            g = f if c.type.startswith("fixed") else (lambda w: w / self.scale)
-            conv = lambda pt: (g(complex(*pt)).real, g(complex(*pt)).imag)
-            mocs.append(replace(c, through=None if c.through is None else tuple(conv(p) for p in c.through),
-                                point=None if c.point is None else conv(c.point)))
-        # every other field (name, design settings) as given
-        return replace(problem, positions=pos, mixed_constraints=MixedConstraints(fixed, crank, coupler),
-                       motion_constraints=tuple(mocs))
-
-    def dyad_out(self, d: Dyad) -> Dyad:
-        """A dyad of the computation's coordinates in the problem's, its q renormalized."""
-        s = self.scale
-        fixed = moving = length = line = None
-        if d.type == "RR":
-            fixed, moving, length = self.point_out(d.fixed_pivot), d.moving_pivot * s, d.length * s
-            q = q_rr_values(fixed, moving, length)
-        elif d.type == "PR":
-            L1, L2, L3 = d.line
-            moving, line = d.moving_pivot * s, (L1, L2, L3 * s - (L1 * self.center.real + L2 * self.center.imag))
-            q = q_pr_values(line, moving)
-        else:
-            M1, M2, M3 = d.line
-            fixed, line = self.point_out(d.fixed_pivot), (M1, M2, M3 * s)
-            q = q_rp_values(fixed, line)
-        norm = math.hypot(*q)
-        return Dyad(d.type, np.array([v / norm for v in q]), fixed, moving, length, line)
 
 
 @dataclass(frozen=True)
@@ -411,7 +346,22 @@ class SynthesisResult:
         return self.orientation_sets[self.best_set].orientations
 
     def to_dict(self) -> dict:
-        """The result as plain JSON data (:func:`linkage_lab.io.result_to_dict`)."""
+        """The result as plain JSON data (:func:`linkage_lab.io.result_to_dict`).
+
+        Returns
+        -------
+        dict
+
+        Examples
+        --------
+        >>> from linkage_lab import load_problem, synthesize
+        >>> result = synthesize(load_problem("data/examples/example2.json"))
+        >>> data = result.to_dict()
+        >>> sorted(data)
+        ['case', 'dyads', 'linkages', 'name', 'notes', 'orientation_sets', 'orientations', 'rank_by']
+        >>> len(data["linkages"]), data["linkages"][0]["grashof"]
+        (9, 'crank-rocker')
+        """
         return result_to_dict(self)
 
 

@@ -431,6 +431,47 @@ def test_every_public_name_carries_numpydoc_sections():
     assert not fixed, f"documented now: drop them from PENDING_DOCS: {fixed}"
 
 
+
+def public_methods() -> dict[tuple[str, str], object]:
+    """(module, "Class.method") -> function, for every public method of every class in a module's ``__all__``."""
+    import inspect
+
+    out = {}
+    for name, m in modules().items():
+        for n in getattr(m, "__all__", ()):
+            cls = getattr(m, n, None)
+            if inspect.isclass(cls) and cls.__module__ == name:
+                out |= {(name, f"{n}.{a}"): f for a, f in vars(cls).items() if not a.startswith("_") and inspect.isfunction(f)}
+    return out
+
+
+#: Public methods whose docstrings still lack numpydoc sections: module -> (owner, "Class.method" names).
+PENDING_METHOD_DOCS: dict[str, tuple[str, set[str]]] = {
+    "linkage_lab.defects": ("PATH", {"Defects.to_dict"}),
+    "linkage_lab.batch": ("PIPELINE", {"BatchResult.dyads", "BatchResult.evaluate"}),
+    "linkage_lab.circuits": ("PIPELINE", {"Circuit.at", "Circuit.nearest", "Circuit.parameters", "Circuit.sample",
+        "CircuitBatch.at", "CircuitBatch.moving_pivots", "CircuitBatch.nearest", "CircuitBatch.parameters"}),
+    "linkage_lab.fourbar": ("PIPELINE", {"FourBar.circuits", "FourBar.coefficients", "FourBar.coupler_pose",
+        "FourBar.discriminant", "FourBar.grashof", "FourBar.input_pivot", "FourBar.input_turns_fully",
+        "FourBar.link_lengths", "FourBar.pivots"}),
+    "linkage_lab.fourier": ("PIPELINE", {"TaskCurve.crank", "TaskCurve.descriptor", "TaskCurve.sample"}),
+    "linkage_lab.orientation": ("PIPELINE", {"MSP.bracket", "MSP.orientation"}),
+    "linkage_lab.refine.fit": ("POSE", {"Fit.distances", "Fit.irls", "Fit.result", "Fit.reweight", "Fit.run"}),
+    "linkage_lab.refine.model": ("POSE", {"Model.fourbar", "Model.full", "Residuals.jacobian", "Stack.jacobian",
+        "Stack.residuals"}),
+    "linkage_lab.refine.ranking": ("POSE", {"Kept.close", "Kept.settled", "Kept.take"}),
+}
+
+
+def test_every_public_method_carries_numpydoc_sections():
+    pytest.importorskip("numpydoc")
+    gaps = {key: g for key, f in public_methods().items() if (g := numpydoc_gaps(f))}
+    pending = {(m, n) for m, (_, names) in PENDING_METHOD_DOCS.items() for n in names}
+    new = {f"{m}.{n} ({owner(m)})": g for (m, n), g in gaps.items() if (m, n) not in pending}
+    assert not new, f"numpydoc sections missing: {new}"
+    fixed = sorted(f"{m}.{n}" for m, n in pending - set(gaps))
+    assert not fixed, f"documented now: drop them from PENDING_METHOD_DOCS: {fixed}"
+
 # -- the README's table of where each part of the method lives ----------------------------------------
 
 def cited_equations(text: str) -> set[int]:
