@@ -64,7 +64,7 @@ from .orientation import eq16_rhs, eq17_system, msp_from_unknowns
 from .pairing import pair_dyads
 from .parameters import chord_parameters
 from .problem import COORD_MAX, REPEAT, SAME_POINT, validate_problem
-from .quality import assess_fourbar, task_extent
+from .quality import SHORT_LINK, assess_fourbar, task_extent
 from .quaternion import to_quaternion
 from .results import rank_key, score
 
@@ -164,10 +164,20 @@ class BatchResult:
 
     @property
     def size(self) -> int:
+        """The number of problems B."""
         return len(self.z)
 
     def dyads(self, i: int) -> list[tuple[int, "Dyad"]]:
-        """Problem ``i``'s dyads as (orientation set, :class:`~linkage_lab.dyads.Dyad`), in slot order."""
+        """Problem ``i``'s dyads as (orientation set, :class:`~linkage_lab.dyads.Dyad`), in slot order.
+
+        Parameters
+        ----------
+        i : int
+
+        Returns
+        -------
+        list of (int, Dyad)
+        """
         out = []
         for s in range(self.valid.shape[1]):
             for k in np.flatnonzero(self.valid[i, s]):
@@ -178,9 +188,9 @@ class BatchResult:
     def evaluate(self, defects: bool = False) -> "BatchEvaluation":
         """Pair the dyads into four-bars and score every circuit, as ``synthesize`` does.
 
-        All circuits of all problems are traced and scored in one stacked
-        computation (:func:`~linkage_lab.fourbar.trace_circuits`,
-        :func:`~linkage_lab.metrics.circuit_errors_many`).
+        The pairs are :func:`linkage_lab.pairing.pair_dyads`'s; all circuits of
+        all problems are traced and scored in one stacked computation
+        (:func:`linkage_lab.metrics.score_circuits`).
 
         Parameters
         ----------
@@ -192,6 +202,10 @@ class BatchResult:
             does; its best linkage is then the batch's. By default linkages are
             ranked by score alone, which is faster (no motion between positions
             is simulated).
+
+        Returns
+        -------
+        BatchEvaluation
         """
         return _evaluate(self, defects)
 
@@ -309,7 +323,7 @@ def _solve_chunk(z: np.ndarray, angles: np.ndarray, senses) -> dict:
     # RR dyads read off q (dyads.rr_from_q), then back in the problem's coordinates (as Frame.dyad_out)
     fixed, moving, length, rr, real = rr_from_q(q)
     prismatic = (ok & ~rr).sum(-1)
-    valid = ok & real & (length >= 1e-6)
+    valid = ok & real & (length >= SHORT_LINK)  # as synthesize drops them (unit-size coordinates)
     sc, ce = scale[:, None, None], center[:, None, None]
     fixed, moving, length = fixed * sc + ce, moving * sc, length * sc
     qo = q_rr(fixed, moving, length)

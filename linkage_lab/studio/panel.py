@@ -3,7 +3,7 @@
 :class:`StudioPanel` builds the ipywidgets around a studio's canvas: the tool
 buttons and the status line (the refusal, a notice, the hint for the next
 click) above the canvas, and beside it the chosen linkage (list, "best"
-button, play and the motion slider with the crank angle), the selected pose's
+button, play and the motion slider, whose value is the crank angle), the selected pose's
 angle in degrees, the chosen linkage's errors with its defects, transmission
 angle and score, the constraints in force each with its own remove button, the
 dyads, and the files (upload and download of the problem and of the result,
@@ -20,11 +20,16 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
+
+from ..circuits import frac
 from ..errors import LinkageLabError
 from ..metrics import wrap_angle
 from ..io import dyad_to_dict
 from .canvas import TOOLS
 from .model import APPLIES_TO, supports_applies_to
+
+__all__ = ["STEPS", "StudioPanel", "crank_steps", "data_link", "dyad_table_html", "solution_html"]
 
 STEPS = 120  # motion slider steps over one loop of the circuit
 
@@ -41,6 +46,22 @@ def _require_widgets():
 def data_link(data: bytes, filename: str, label: str, mime: str = "application/json") -> str:
     """An HTML link that downloads ``data`` as ``filename`` in the browser (Voila and JupyterLab).
 
+    Parameters
+    ----------
+    data : bytes
+        The file's content (carried in the link as a base64 ``data:`` URL).
+    filename : str
+        The name the browser saves it under.
+    label : str
+        The link's text.
+    mime : str
+        The content's media type.
+
+    Returns
+    -------
+    str
+        An ``<a download>`` element of class ``lls-download``.
+
     Examples
     --------
     >>> data_link(b"{}", "p.json", "problem")
@@ -52,7 +73,33 @@ def data_link(data: bytes, filename: str, label: str, mime: str = "application/j
 
 
 class StudioPanel:
-    """The ipywidgets of a studio; :attr:`box` holds them and the canvas."""
+    """The ipywidgets of a studio; :attr:`box` holds them and the canvas.
+
+    Parameters
+    ----------
+    studio : Studio
+        The studio the controls show and edit (its canvas goes into :attr:`box`).
+
+    Attributes
+    ----------
+    box : ipywidgets.VBox
+        The tool buttons, the row of MOC settings, history and view, the status
+        line, and the canvas with the side panel beside it (below it where the
+        page is too narrow for both).
+    tool_buttons, linkage_picker, phase_slider, angle_slider, play
+        The controls (ipywidgets); the motion slider's value is the crank angle
+        in degrees (:func:`crank_steps`).
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from linkage_lab.studio import Studio
+    >>> panel = Studio().panel
+    >>> panel.linkage_picker.value, panel.phase_slider.label == panel.phase_slider.options[0][0]
+    (0, True)
+    >>> panel.tool_buttons.value = "add"; panel.studio.tool
+    'add'
+    """
 
     def __init__(self, studio):
         w = self.w = _require_widgets()
@@ -66,10 +113,11 @@ class StudioPanel:
         self.tool_buttons.observe(self._on_tool, names="value")
         self.pivot_kind = w.Dropdown(options=[("fixed pivots", "fixed"), ("moving pivots", "moving")],
                                      value=s.constraint_pivot, description="MOC on",
-                                     layout=w.Layout(width="190px"), style={"description_width": "initial"})
+                                     layout=w.Layout(width="200px"), style={"description_width": "initial"})
         self.pivot_kind.observe(lambda c: setattr(s, "constraint_pivot", c["new"]), names="value")
         self.applies = w.Dropdown(options=[(f"{v} dyad{'s' if v == 'both' else ''}", v) for v in APPLIES_TO],
-                                  value=s.applies_to, description="of", layout=w.Layout(width="170px"),
+                                  value=s.applies_to, description="of", layout=w.Layout(width="150px"),
+                                  style={"description_width": "initial"},
                                   disabled=not supports_applies_to(),
                                   tooltip="which dyads a new motion constraint restricts")
         self.applies.observe(lambda c: setattr(s, "applies_to", c["new"]), names="value")
@@ -90,12 +138,14 @@ class StudioPanel:
                                     layout=w.Layout(width="60px"))
         self.best_button.on_click(lambda _: s.select_best())
         self.play = w.Play(value=0, min=0, max=STEPS - 1, step=1, interval=60, description="play")
-        self.phase_slider = w.IntSlider(value=0, min=0, max=STEPS - 1, description="motion", readout=False,
-                                        layout=w.Layout(flex="1 1 auto"))
-        w.jslink((self.play, "value"), (self.phase_slider, "value"))
-        self.phase_slider.observe(self._on_phase, names="value")
-        self.crank_label = w.HTML(layout=w.Layout(min_width="95px"))
-        self.crank_label.add_class("lls-crank")
+        # the motion slider's steps are named by the crank angle they show (degrees); step 0 is position 1
+        self.phase_slider = w.SelectionSlider(options=[("-", 0)], description="crank", readout=True,
+                                              tooltip="the motion: the input crank's angle (°) from the x axis",
+                                              layout=w.Layout(flex="1 1 auto", min_width="0"))
+        self.phase_slider.add_class("lls-motion")
+        self._motion_key = None  # the linkage and start the slider's steps were named for
+        w.jslink((self.play, "value"), (self.phase_slider, "index"))
+        self.phase_slider.observe(self._on_phase, names="index")
         self.angle_slider = w.FloatSlider(value=0.0, min=-180.0, max=180.0, step=0.5, description="pose angle (°)",
                                           readout_format=".1f", continuous_update=True,
                                           style={"description_width": "initial"}, layout=w.Layout(width="100%"))
@@ -107,7 +157,7 @@ class StudioPanel:
         dyads.selected_index = None
 
         self.upload = w.FileUpload(accept=".json", multiple=False, description="upload problem",
-                                   layout=w.Layout(width="150px"))
+                                   layout=w.Layout(width="auto"))
         self.upload.observe(self._on_upload, names="value")
         self.problem_link = w.HTML()
         self.result_button = w.Button(description="prepare result (.json)", layout=w.Layout(width="170px"),
@@ -129,9 +179,9 @@ class StudioPanel:
 
         canvas = s.figure.canvas
         side = w.VBox([w.HBox([self.linkage_picker, self.best_button]),
-                       w.HBox([self.play, self.phase_slider, self.crank_label]), self.angle_slider,
+                       w.HBox([self.play, self.phase_slider]), self.angle_slider,
                        self.solution, w.HTML("<b>constraints</b>"), self.constraint_box, dyads, files],
-                      layout=w.Layout(flex="1 1 360px", min_width="340px", max_width="520px"))
+                      layout=w.Layout(flex="1 1 360px", min_width="360px", max_width="520px"))
         if isinstance(canvas, w.DOMWidget):
             canvas.layout.flex = "0 0 auto"  # the canvas keeps its size; the panel takes the rest
             left = [canvas]
@@ -157,7 +207,7 @@ class StudioPanel:
 
     def _on_phase(self, change) -> None:
         s = self.studio
-        if self._syncing or s.linkage is None:
+        if self._syncing or s.linkage is None or change["new"] is None:
             return
         s.set_phase(s.linkage.errors.parameters[0] + change["new"] / STEPS)
 
@@ -226,7 +276,6 @@ class StudioPanel:
             self.best_button.disabled = s.choice is None
             self.undo_button.disabled = not s.can_undo
             self.redo_button.disabled = not s.can_redo
-            self.phase_slider.value = 0
             i = s.selected
             if i is not None and i < len(s.positions) and s.positions[i][2] is not None:
                 self.angle_slider.value = math.degrees(float(wrap_angle(s.positions[i][2])))
@@ -253,13 +302,28 @@ class StudioPanel:
         self.sync_motion()
 
     def sync_motion(self) -> None:
-        """The crank angle of the drawn configuration, in degrees."""
+        """The motion slider: its steps named by their crank angles (degrees), at the drawn configuration."""
         s = self.studio
-        if s.linkage is None:
-            self.crank_label.value = ""
-            return
-        phi = s.configuration(s.phase_parameter())["crank"]
-        self.crank_label.value = f"crank {math.degrees(phi) % 360:.1f}°"
+        lk = s.linkage
+        self._syncing = True
+        try:
+            if lk is None:
+                if self._motion_key is not None:
+                    self.phase_slider.options = [("-", 0)]
+                    self._motion_key = None
+                self.phase_slider.disabled = self.play.disabled = True
+                return
+            start = float(lk.errors.parameters[0])
+            key = (s.updates, s.linkage_index)  # a new synthesis or another linkage
+            if key != self._motion_key:
+                self.phase_slider.options = crank_steps(lk, start)
+                self._motion_key = key
+            self.phase_slider.disabled = self.play.disabled = False
+            step = 0 if s.phase is None else round((s.phase - start) * STEPS) % STEPS
+            if self.phase_slider.index != step:
+                self.phase_slider.index = step
+        finally:
+            self._syncing = False
 
     def _constraint_row(self, key, text):
         w = self.w
@@ -295,8 +359,68 @@ class StudioPanel:
         return dyad_table_html(self.studio)
 
 
+def crank_steps(linkage, start: float) -> list[tuple[str, int]]:
+    """The motion slider's steps: (crank angle in degrees, step) at loop parameters start + k / STEPS.
+
+    The crank angle φ is the input link's direction from the x axis,
+    A(φ) = A0 + l e^{jφ}. Where the input rocks, the circuit runs its arc out
+    (one assembly sign) and back (the other), and the steps say which.
+
+    Parameters
+    ----------
+    linkage : Linkage
+        The shown linkage (its circuit :attr:`~linkage_lab.synthesis.Linkage.circuit`).
+    start : float
+        The loop parameter of step 0 (the configuration nearest position 1).
+
+    Returns
+    -------
+    list of (str, int)
+        The slider's options: the crank angle of step k in degrees on [0, 360), and k.
+
+    Examples
+    --------
+    >>> from linkage_lab.synthesis import synthesize
+    >>> from linkage_lab.studio import EXAMPLE1
+    >>> from linkage_lab import load_problem
+    >>> lk = synthesize(load_problem(EXAMPLE1)).best
+    >>> steps = crank_steps(lk, lk.errors.parameters[0])
+    >>> len(steps), steps[1][1]
+    (120, 1)
+    """
+    circuit = linkage.fourbar.circuits()[linkage.circuit]
+    s = start + np.arange(STEPS) / STEPS
+    phi, _ = circuit.parameters(s)
+    degrees = np.degrees(phi) % 360
+    if circuit.arc is None:
+        return [(f"{d:.1f}°", k) for k, d in enumerate(degrees)]
+    half = frac(s) < 0.5
+    return [(f"{d:.1f}° {'out' if h else 'back'}", k) for k, (d, h) in enumerate(zip(degrees, half))]
+
+
 def solution_html(s) -> str:
-    """The problem's cell, the chosen linkage's errors on each circuit, defects, transmission angle and score."""
+    """The problem's cell, the chosen linkage's errors on each circuit, defects, transmission angle and score.
+
+    Parameters
+    ----------
+    s : Studio
+        The studio whose problem and chosen linkage are shown.
+
+    Returns
+    -------
+    str
+        HTML: the problem (``lls-case``), the linkage (``lls-solution``), its
+        defects, transmission angle and score (``lls-quality``), its errors on
+        each circuit of its dyad pair, its own in bold (``lls-errors``); or the refusal.
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from linkage_lab.studio import Studio
+    >>> studio = Studio(ui=False)
+    >>> f"{studio.linkage.mean_path_error:.4f}" in solution_html(studio)
+    True
+    """
     p = s.problem
     head = (f"<div class='lls-case'>{html.escape(p.name or 'problem')}: {p.m} pose(s), {p.n} path point(s)"
             + (f", {p.mixed_constraints.count} MIC" if p.mixed_constraints.count else "")
@@ -307,7 +431,7 @@ def solution_html(s) -> str:
     rows = []
     for other in s.result.linkages:
         if other.dyads == lk.dyads and other.orientation_set == lk.orientation_set:
-            ang = "-" if other.max_angle_error is None else f"{other.max_angle_error:.4f}"
+            ang = "-" if other.max_angle_error is None else f"{math.degrees(other.max_angle_error):.2f}°"
             mark = " style='font-weight:bold'" if other.circuit == lk.circuit else ""
             rows.append((other.circuit, f"<tr{mark}><td>{other.circuit}</td><td class='lls-mpe'>"
                                         f"{other.mean_path_error:.4f}</td><td class='lls-mae'>{ang}</td></tr>"))
@@ -326,7 +450,7 @@ def solution_html(s) -> str:
             f"{' (the best)' if s.linkage_index == 0 else ''}: dyads {lk.dyads[0]} + {lk.dyads[1]}, {lk.grashof}, "
             f"circuit {lk.circuit}</div>"
             f"<div class='lls-quality'>{html.escape(quality)}; {html.escape(_score_text(lk))}</div>"
-            "<table class='lls-errors'><tr><th>circuit</th><th>mean path error</th><th>max angle error (rad)</th></tr>"
+            "<table class='lls-errors'><tr><th>circuit</th><th>mean path error</th><th>max angle error</th></tr>"
             + "".join(r for _, r in rows) + "</table>")
 
 def _score_text(lk) -> str:
@@ -341,7 +465,27 @@ def _score_text(lk) -> str:
 
 
 def dyad_table_html(s) -> str:
-    """The dyads (fixed frame, configuration of position 1), the shown pair marked, as HTML."""
+    """The dyads (fixed frame, configuration of position 1), the shown pair marked, as HTML.
+
+    Parameters
+    ----------
+    s : Studio
+        The studio whose result's dyads are listed.
+
+    Returns
+    -------
+    str
+        An HTML table (``lls-dyads``): number, type, orientation set, fixed and
+        moving pivot; the shown linkage's two dyads on a blue background.
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> from linkage_lab.studio import Studio
+    >>> studio = Studio(ui=False)
+    >>> dyad_table_html(studio).count("background"), len(studio.linkage.dyads)
+    (2, 2)
+    """
     if s.result is None:
         return "<table class='lls-dyads'></table>"
     result = s.result
