@@ -407,7 +407,6 @@ PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
     "linkage_lab.refine.pose": ("POSE", {"alternate", "finish", "partial_turns", "refine", "refine_result", "refit"}),
     "linkage_lab.refine.ranking": ("POSE", {"Kept", "add_dyads", "as_linkage", "diagonal", "extent", "good",
         "ranked", "ranking", "resorted", "sane", "settled"}),
-    "linkage_lab.refine.reparametrize": ("POSE", {"crank_parameters", "reparametrize"}),
 }
 
 

@@ -29,6 +29,16 @@ def crank_parameters(linkage) -> tuple[str, np.ndarray] | None:
     the input order, as a fraction of a turn from position 1. None when the angles
     are not monotone within one turn (a rocking input, or an order defect).
 
+    Parameters
+    ----------
+    linkage : Linkage
+        Its ``fourbar``, ``circuit`` and ``errors.parameters`` (the configurations nearest the positions).
+
+    Returns
+    -------
+    (str, ndarray) or None
+        The sense ("ccw" or "cw") and t_i, t_1 = 0.
+
     Examples
     --------
     >>> from linkage_lab.mechanisms import example1_mechanism
@@ -64,6 +74,20 @@ def reparametrize(problem: Problem, result, solve, rounds: int = 4):
     -------
     SynthesisResult
         The best of the solves (by :func:`ranking`).
+
+    Examples
+    --------
+    Example 1 (12 path points on the paper's coupler curve): the best linkage's
+    error score falls from 0.086 with chord-length t_i to 0.022 with the t_i of
+    its own crank angles:
+
+    >>> from linkage_lab import load_problem, synthesize
+    >>> problem = load_problem("data/examples/example1.json")
+    >>> solve = lambda p, senses, t: synthesize(p, senses=senses, parameters=t, rank_by="error")
+    >>> first = solve(problem, ("ccw", "cw"), None)
+    >>> again = reparametrize(problem, first, solve)
+    >>> round(first.best.score, 3), round(again.best.score, 3), again.notes[-1].split(":")[0]
+    (0.086, 0.022, 're-parametrized')
     """
     if problem.n == 0:
         return result  # poses only: no task curve, nothing to re-parametrize
