@@ -256,7 +256,7 @@ def test_every_module_says_what_it_is():
 NO_ALL: dict[str, str] = {}
 
 #: Public functions and classes left out of their module's ``__all__`` today: (module, name) -> owner.
-NOT_EXPORTED = {("linkage_lab.refine.ranking", n): "POSE" for n in ("error_key", "sane_first", "defect_free")}
+NOT_EXPORTED: dict[tuple[str, str], str] = {}
 
 
 def test_every_module_declares_all():
@@ -405,8 +405,6 @@ PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
     "linkage_lab.refine.lm": ("POSE", {"levenberg_marquardt", "lm_stack"}),
     "linkage_lab.refine.model": ("POSE", {"Model", "Residuals", "Stack", "unit_q"}),
     "linkage_lab.refine.pose": ("POSE", {"alternate", "finish", "partial_turns", "refine", "refine_result", "refit"}),
-    "linkage_lab.refine.ranking": ("POSE", {"Kept", "add_dyads", "as_linkage", "diagonal", "extent", "good",
-        "ranked", "ranking", "resorted", "sane", "settled"}),
 }
 
 

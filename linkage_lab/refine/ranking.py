@@ -26,7 +26,22 @@ __all__ = ["diagonal", "extent", "ranking", "sane", "ranked", "resorted", "as_li
 
 
 def diagonal(z) -> float:
-    """The diagonal of the points' bounding box."""
+    """The diagonal of the points' bounding box.
+
+    Parameters
+    ----------
+    z : ndarray of complex
+
+    Returns
+    -------
+    float
+        0 without points.
+
+    Examples
+    --------
+    >>> diagonal(np.array([0, 3 + 0j, 3 + 4j]))
+    5.0
+    """
     return abs(complex(np.ptp(z.real), np.ptp(z.imag))) if len(z) else 0.0
 
 
@@ -34,49 +49,152 @@ def ranking(problem: Problem):
     """The sort key of the refinement: :func:`linkage_lab.results.rank_key`, and in pure path synthesis
     first whether the linkage is *sane*: meets the points in input order and is at most ``SANE_SIZE``
     diagonals of their bounding box large (:func:`extent`). The refinement seeks accuracy: it compares
-    linkages by their errors (``rank_by="error"``); :func:`ranked` orders the result as it was asked."""
+    linkages by their errors (``rank_by="error"``); :func:`ranked` orders the result as it was asked.
+
+    Parameters
+    ----------
+    problem : Problem
+
+    Returns
+    -------
+    callable
+        ``key(linkage) -> tuple``, smaller is better.
+
+    Examples
+    --------
+    In pure path synthesis the key's first element says whether a linkage is
+    insane; 16 of the 36 candidates of these 8 points are (met out of order):
+
+    >>> import numpy as np
+    >>> from linkage_lab import synthesize
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> _, problem = next(random_problems(0, 8, 1, np.random.default_rng(3)))  # 8 path points, no pose
+    >>> key = ranking(problem)
+    >>> sum(key(lk)[0] for lk in synthesize(problem).linkages)
+    16
+    """
     if problem.m:
-        return error_key
+        return _error_key
     limit = SANE_SIZE * diagonal(problem.z)
 
     def key(linkage) -> tuple:
-        return (not sane(linkage, limit), *error_key(linkage))
+        return (not sane(linkage, limit), *_error_key(linkage))
 
     return key
 
 
-def error_key(linkage) -> tuple:
+def _error_key(linkage) -> tuple:
     """:func:`linkage_lab.results.rank_key` by the errors: defect-free first, then by score."""
     return rank_key(linkage, "error")
 
 
 def sane(linkage, limit: float) -> bool:
-    """In input order (:mod:`linkage_lab.defects`) and no larger than ``limit`` (:func:`extent`)."""
+    """In input order (:mod:`linkage_lab.defects`) and no larger than ``limit`` (:func:`extent`).
+
+    Parameters
+    ----------
+    linkage : Linkage
+    limit : float
+        The largest :func:`extent` allowed (``SANE_SIZE`` diagonals of the points).
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from linkage_lab import synthesize
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> _, problem = next(random_problems(0, 8, 1, np.random.default_rng(3)))  # 8 path points, no pose
+    >>> from linkage_lab.refine.budget import SANE_SIZE
+    >>> best = synthesize(problem).best
+    >>> sane(best, SANE_SIZE * diagonal(problem.z)), sane(best, 0.5 * extent(best.fourbar))
+    (True, False)
+    """
     return linkage.defects is not None and linkage.defects.in_order and extent(linkage.fourbar) <= limit
 
 
 def ranked(linkages, problem: Problem, frame, notes, rank_by: str = "quality") -> list:
     """:func:`linkage_lab.results.rank_linkages` (by ``rank_by``), then (pure path synthesis) sane linkages first,
-    in that order."""
+    in that order.
+
+    Parameters
+    ----------
+    linkages : list of Linkage
+    problem : Problem
+    frame : Frame
+        The result's computation frame.
+    notes : list of str
+        Where the ranking notes what it dropped.
+    rank_by : {"quality", "error"}
+
+    Returns
+    -------
+    list of Linkage
+
+    Examples
+    --------
+    Example 2's linkages, given in reverse, come back in the result's own order:
+
+    >>> from linkage_lab import load_problem, synthesize
+    >>> problem = load_problem("data/examples/example2.json")
+    >>> result = synthesize(problem)
+    >>> again = ranked(result.linkages[::-1], problem, result.frame, [], result.rank_by)
+    >>> [lk.dyads for lk in again] == [lk.dyads for lk in result.linkages]
+    True
+    """
     out = rank_linkages(linkages, problem, frame, notes, rank_by)
-    return out if problem.m else sane_first(out, problem)
+    return out if problem.m else _sane_first(out, problem)
 
 
-def sane_first(linkages, problem: Problem) -> list:
+def _sane_first(linkages, problem: Problem) -> list:
     key = ranking(problem)
     return sorted(linkages, key=lambda l: key(l)[0])  # stable: the order within each kind is kept
 
 
 def resorted(result):
-    """A plain solve's linkages in the order of :func:`ranking` (pure path synthesis: sane ones first)."""
+    """A plain solve's linkages in the order of :func:`ranking` (pure path synthesis: sane ones first).
+
+    Parameters
+    ----------
+    result : SynthesisResult
+        Changed in place.
+
+    Returns
+    -------
+    SynthesisResult
+        The same result.
+
+    Examples
+    --------
+    The 20 sane candidates of these 8 points first, then the 16 insane ones:
+
+    >>> import numpy as np
+    >>> from linkage_lab import synthesize
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> _, problem = next(random_problems(0, 8, 1, np.random.default_rng(3)))  # 8 path points, no pose
+    >>> key = ranking(problem)
+    >>> insane = [key(lk)[0] for lk in resorted(synthesize(problem)).linkages]
+    >>> insane == [False] * 20 + [True] * 16
+    True
+    """
     if result.linkages and not result.problem.m:
-        result.linkages = sane_first(result.linkages, result.problem)
+        result.linkages = _sane_first(result.linkages, result.problem)
     return result
 
 
 
 def extent(fourbar: FourBar) -> float:
     """Largest link of a four-bar, or distance of its coupler point from a moving pivot (the size of ``SANE_SIZE``).
+
+    Parameters
+    ----------
+    fourbar : FourBar
+
+    Returns
+    -------
+    float
 
     Examples
     --------
@@ -89,7 +207,42 @@ def extent(fourbar: FourBar) -> float:
 
 
 def as_linkage(result, start, fb: FourBar, ci: int, errs, defects=None):
-    """A refined four-bar as a ranked Linkage (None if it grew out of all proportion); ``defects`` if known."""
+    """A refined four-bar as a ranked Linkage (None if it grew out of all proportion); ``defects`` if known.
+
+    Parameters
+    ----------
+    result : SynthesisResult
+        The result the linkage joins (its dyads are appended at the end, :func:`add_dyads`).
+    start : Linkage
+        The linkage the refinement started from (its orientation set, its size).
+    fb : FourBar
+        The refined four-bar.
+    ci : int
+        Its circuit.
+    errs : list of CircuitErrors
+        The errors of each of its circuits.
+    defects : Defects, optional
+        Computed when not given.
+
+    Returns
+    -------
+    Linkage or None
+
+    Examples
+    --------
+    Example 2's best linkage, read again as if refined: same errors, marked refined,
+    its dyads numbered after the result's four:
+
+    >>> from linkage_lab import load_problem, synthesize
+    >>> problem = load_problem("data/examples/example2.json")
+    >>> result = synthesize(problem)
+    >>> from linkage_lab.metrics import circuit_errors
+    >>> best = result.best
+    >>> errs = [circuit_errors(c, problem.z, problem.angles) for c in best.fourbar.circuits()]
+    >>> again = as_linkage(result, best, best.fourbar, best.circuit, errs)
+    >>> again.refined, again.dyads, bool(abs(again.score - best.score) < 1e-12)
+    (True, (4, 5), True)
+    """
     size = result.frame.scale
     if extent(fb) > SIZE_LIMIT * max(extent(start.fourbar), diagonal(result.problem.z)):
         return None
@@ -104,22 +257,79 @@ def as_linkage(result, start, fb: FourBar, ci: int, errs, defects=None):
                    mic=carried_mic(fb.input, result.problem.mixed_constraints, 1e-9 * size))
 
 
-def defect_free(linkage) -> bool:
+def _defect_free(linkage) -> bool:
     return linkage.defects is not None and linkage.defects.defect_free
 
 
 def good(linkage, problem: Problem) -> bool:
-    """Defect-free, and in pure path synthesis sane too (:func:`ranking`)."""
-    return defect_free(linkage) and (problem.m > 0 or sane(linkage, SANE_SIZE * diagonal(problem.z)))
+    """Defect-free, and in pure path synthesis sane too (:func:`ranking`).
+
+    Parameters
+    ----------
+    linkage : Linkage
+    problem : Problem
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from linkage_lab import load_problem, synthesize
+    >>> problem = load_problem("data/examples/example2.json")
+    >>> result = synthesize(problem)
+    >>> good(result.best, problem)
+    True
+    """
+    return _defect_free(linkage) and (problem.m > 0 or sane(linkage, SANE_SIZE * diagonal(problem.z)))
 
 
 def settled(linkage, problem: Problem, exact: float = EXACT) -> bool:
-    """Met exactly and :func:`good`: nothing left to gain."""
+    """Met exactly and :func:`good`: nothing left to gain.
+
+    Parameters
+    ----------
+    linkage : Linkage
+    problem : Problem
+    exact : float
+        The error score below which a linkage meets the positions exactly.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    Example 2's best linkage is good but not exact (its score is 0.021):
+
+    >>> from linkage_lab import load_problem, synthesize
+    >>> problem = load_problem("data/examples/example2.json")
+    >>> result = synthesize(problem)
+    >>> settled(result.best, problem), settled(result.best, problem, exact=0.05)
+    (False, True)
+    """
     return linkage.score < exact and good(linkage, problem)
 
 
 def add_dyads(result, linkage) -> None:
-    """Append a refined linkage's dyads to the result (its ``dyads`` indices point there), with their roles."""
+    """Append a refined linkage's dyads to the result (its ``dyads`` indices point there), with their roles.
+
+    Parameters
+    ----------
+    result : SynthesisResult
+        Changed in place.
+    linkage : Linkage
+
+    Examples
+    --------
+    >>> from linkage_lab import load_problem, synthesize
+    >>> problem = load_problem("data/examples/example2.json")
+    >>> result = synthesize(problem)
+    >>> before = len(result.dyads)
+    >>> add_dyads(result, result.best)
+    >>> len(result.dyads) - before, result.dyad_roles[-2:]
+    (2, ['input', 'output'])
+    """
     result.dyads += [linkage.fourbar.input, linkage.fourbar.output]
     result.dyad_sets += [linkage.orientation_set, linkage.orientation_set]
     result.dyad_roles += ["mic" if linkage.mic else "input", "output"]
@@ -133,6 +343,28 @@ class Kept:
     never where it fits worse than its start, unless ``sane_exception`` (pure
     path synthesis) and the refinement made an insane start sane. :meth:`close`
     ranks the list as the result asked and records the fits.
+
+    Parameters
+    ----------
+    problem : Problem
+    result : SynthesisResult
+        The result being refined (its linkages are the starting list).
+    sane_exception : bool
+        Keep a refinement that fits worse but made an insane start sane (pure path synthesis).
+
+    Examples
+    --------
+    Nothing refined yet: Example 2's nine linkages, not settled (none is exact);
+    closing it ranks them and says so:
+
+    >>> from linkage_lab import load_problem, synthesize
+    >>> problem = load_problem("data/examples/example2.json")
+    >>> result = synthesize(problem)
+    >>> kept = Kept(problem, result)
+    >>> len(kept.out), kept.settled()
+    (9, False)
+    >>> kept.close(0).notes[-1]
+    'refined 0 start(s) by nonlinear least squares (input order, one circuit, MIC and MOC kept)'
     """
 
     def __init__(self, problem: Problem, result, sane_exception: bool = False):

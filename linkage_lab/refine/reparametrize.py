@@ -77,9 +77,9 @@ def reparametrize(problem: Problem, result, solve, rounds: int = 4):
 
     Examples
     --------
-    Example 1 (12 path points on the paper's coupler curve): the best linkage's
-    error score falls from 0.086 with chord-length t_i to 0.022 with the t_i of
-    its own crank angles:
+    Example 1 (5 poses and 7 path points on the paper's coupler curve): the best
+    linkage's error score falls from 0.086 with chord-length t_i to 0.022 with
+    the t_i of its own crank angles:
 
     >>> from linkage_lab import load_problem, synthesize
     >>> problem = load_problem("data/examples/example1.json")
