@@ -380,6 +380,22 @@ def test_stacked_levenberg_marquardt_ends_where_each_fit_alone_does(examples_dir
             assert 0.5 * r[k] @ r[k] == pytest.approx(0.5 * rs @ rs, rel=1e-8, abs=1e-20)
 
 
+def test_stacked_levenberg_marquardt_takes_the_same_steps(examples_dir):
+    """lm_stack is the fast kernel of levenberg_marquardt: step by step, every fit's iterate is the readable
+    iteration's (to round-off, over the first evaluations, before the fits' different round-off can grow)."""
+    from linkage_lab.refine import Stack, levenberg_marquardt, lm_stack
+
+    _, fits = stacked_fits(examples_dir)
+    moved = 0.0
+    for nfev in (2, 3, 4, 6):
+        x, *_ = lm_stack(Stack(fits), np.array([f.x for f in fits]), nfev)
+        for k, f in enumerate(fits):
+            xs, _, _ = levenberg_marquardt(f._residuals, f._jacobian, f.x, nfev)
+            assert np.abs(xs - x[k]).max() <= 1e-9 * max(1.0, np.abs(xs).max())
+            moved = max(moved, float(np.abs(xs - f.x).max()))
+    assert moved > 1e-3  # the iterations did move (the comparison is not of starts)
+
+
 def test_refinement_with_poses_is_reproducible():
     """The stacked refinement (poses) gives the same linkage twice in one process, bit for bit."""
     problems = [p for _, p in random_problems(5, 7, 2, np.random.default_rng(19), noise=0.02)]

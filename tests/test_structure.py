@@ -398,13 +398,9 @@ def test_numpydoc_gaps_reads_the_sections():
 #: Public names whose docstrings still lack numpydoc sections: module -> (owner, names).
 PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
     "linkage_lab.refine.path": ("PATH", {"alternate", "other_parameters", "refine", "refine_result", "refit"}),
-    "linkage_lab.refine.budget": ("POSE", {"PathBudget", "Penalty", "PoseBudget"}),
-    "linkage_lab.refine.driver": ("POSE", {"polish", "refine_problem", "said_against"}),
     "linkage_lab.refine.fit": ("POSE", {"Fit", "Start", "fit_results", "fits_of", "msp_starts", "refine_starts",
         "run_stacked"}),
-    "linkage_lab.refine.lm": ("POSE", {"levenberg_marquardt", "lm_stack"}),
-    "linkage_lab.refine.model": ("POSE", {"Model", "Residuals", "Stack", "unit_q"}),
-    "linkage_lab.refine.pose": ("POSE", {"alternate", "finish", "partial_turns", "refine", "refine_result", "refit"}),
+    "linkage_lab.refine.model": ("POSE", {"Model", "Residuals", "Stack"}),
 }
 
 

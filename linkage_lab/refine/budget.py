@@ -37,6 +37,11 @@ class Penalty:
     order : float
         A step δ_k < 0 (positions out of input order): larger than ``assembly``
         because an order defect makes the linkage useless, not just worse.
+
+    Examples
+    --------
+    >>> PENALTY.angle, PENALTY.assembly < PENALTY.order
+    (1.0, True)
     """
 
     angle: float = 1.0
@@ -133,6 +138,14 @@ class PoseBudget:
         (ftol 1e-15) at the end: a best linkage stopped by ``nfev`` may sit a
         few steps from an exact fit, which is no answer to a designer who gave
         exact positions; a converging fit needs far fewer.
+
+    Examples
+    --------
+    A budget is a frozen value; a changed one is a new value (as the tests do):
+
+    >>> from dataclasses import replace
+    >>> replace(POSE, spans=()).spans, POSE.spans
+    ((), (0.5, 0.6, 0.7, 0.8, 0.9))
     """
 
     candidates: int = 2
@@ -179,9 +192,14 @@ class PathBudget:
         Re-solves at the crank angles before the first refinement: chord length
         is far from the crank's parameters on a path alone, so more than with poses.
     rounds : int
-        Rounds of the alternation; ``alt_candidates`` refined in each, without
-        MSP starts unless ``alt_msp``: each round refines every start in full,
+        Rounds of the alternation: each round refines every start in full,
         and the fallbacks (``poor``, ``other_poor``) search wider where it fails.
+    alt_candidates : int
+        Candidates refined in each round of the alternation and in each solve at
+        other parameters: the best two, since each is run to convergence.
+    alt_msp : bool
+        Whether those rounds refine MSP starts too: no, the first refinement
+        ran them already on the same orientation sets.
     irls_rounds : int
         Reweighted rounds of the polish: each one's least squares run to
         convergence along the valley, so a few turn the fit to the mean distance.
@@ -198,6 +216,11 @@ class PathBudget:
     spans : tuple of float
         Fractions of a turn the crank may travel over the points in those other
         parameters: an open path is met over part of the crank's turn.
+
+    Examples
+    --------
+    >>> PATH.finalists >= PATH.candidates + PATH.msp_starts   # every start is carried on
+    True
     """
 
     candidates: int = 3

@@ -32,6 +32,23 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
     senses, parameters)`` is the synthesis without refinement. A result whose
     algebraic best linkage is exact and defect-free already is returned as it is.
 
+    Parameters
+    ----------
+    problem : Problem
+    solve : callable
+        ``solve(problem, senses, parameters)``: the synthesis without refinement.
+    result : SynthesisResult
+        The algebraic solve.
+    candidates, rounds, reparametrize_rounds : int, optional
+        The strategy's settings (its budget's where None).
+    exact : float
+        The score below which a linkage meets the positions exactly.
+
+    Returns
+    -------
+    SynthesisResult
+        The refined, polished result, ranked as ``result`` asked.
+
     Examples
     --------
     Three exact poses and five path points of a random crank-rocker:
@@ -59,6 +76,30 @@ def polish(problem: Problem, result, refit, count: int | None = None):
     ``refit(problem, result, linkage, size)`` is the strategy's (:func:`pose.refit`,
     :func:`path.refit`): a refined four-bar, its circuit and errors, or None. A
     refit linkage replaces its linkage where it ranks better.
+
+    Parameters
+    ----------
+    problem : Problem
+    result : SynthesisResult
+        Changed in place and returned.
+    refit : callable
+        The strategy's polish of one linkage.
+    count : int, optional
+        Best linkages polished (``POLISH_COUNT``).
+
+    Returns
+    -------
+    SynthesisResult
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> from linkage_lab.synthesis import synthesize
+    >>> _, p = next(random_problems(5, 7, 1, np.random.default_rng(19), noise=0.02))
+    >>> r = pose.refine_result(p, synthesize(p), candidates=2)
+    >>> before = r.best.mean_path_error
+    >>> bool(polish(p, r, pose.refit).best.mean_path_error <= before)   # towards the mean distance
+    True
     """
     key = ranking(problem)
     size = result.frame.scale
@@ -82,6 +123,29 @@ def said_against(result, unrefined, problem: Problem | None = None):
     The refinement keeps a linkage only where it ranks better (defect-free first, then by error), so its best
     fits worse than the algebraic best only where that one has a defect the refined best lacks; the note names
     the defects.
+
+    Parameters
+    ----------
+    result : SynthesisResult
+        The refined result (its notes gain the reason).
+    unrefined : Linkage or None
+        The algebraic best linkage.
+    problem : Problem, optional
+        For the size test of pure path synthesis.
+
+    Returns
+    -------
+    SynthesisResult
+        ``result``.
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> from linkage_lab.synthesis import synthesize
+    >>> _, p = next(random_problems(3, 5, 1, np.random.default_rng(1)))
+    >>> r = synthesize(p)
+    >>> len(said_against(r, r.best, p).notes) == len(synthesize(p).notes)   # no worse: nothing to say
+    True
     """
     if unrefined is None or not result.linkages:
         return result

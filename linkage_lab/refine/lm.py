@@ -64,6 +64,20 @@ def levenberg_marquardt(fun, jac, x, max_nfev: int, xtol: float = 1e-13, ftol: f
     repeated calls in one process (and between processes), which the
     chaotic pure-path refinement amplified into different linkages.
 
+    Parameters
+    ----------
+    fun, jac : callable
+        The residuals r(x) and their Jacobian dr/dx.
+    x : array_like
+        The start.
+    max_nfev : int
+        Evaluations of ``fun`` allowed.
+    xtol, ftol, gtol : float
+        MINPACK's tests: relative step, relative decrease of |r|², and the
+        scaled gradient against |r|.
+    lam0 : float
+        Initial λ relative to the scaled J^T J (``LM_DAMPING``).
+
     Returns
     -------
     x, r, converged
@@ -136,13 +150,40 @@ def lm_stack(stack: Stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 
     Each round solves the damped normal equations of every fit still running,
     evaluates their trial points in one call and the Jacobians of those that
     accepted theirs in another. Per fit it is the iteration of
-    :func:`levenberg_marquardt` (same scaling, gain ratio, tolerances).
+    :func:`levenberg_marquardt` (same scaling, gain ratio, tolerances): the
+    fast kernel of that readable iteration, tested against it step by step
+    (``tests/test_refine.py``).
+
+    Parameters
+    ----------
+    stack : Stack
+        ``stack.residuals(rows, x)`` (K, residuals) and ``stack.jacobian(rows, x)``
+        (K, residuals, unknowns) of the fits ``rows`` at their unknowns ``x``.
+    x : array_like (K, unknowns)
+        The starts.
+    max_nfev, xtol, ftol, gtol, lam0
+        As :func:`levenberg_marquardt`'s, for each fit.
 
     Returns
     -------
     x, r, converged, failed
         (K, unknowns), (K, residuals), (K,), (K,): failed where the residuals were
         not finite at the start.
+
+    Examples
+    --------
+    Two starts of the Rosenbrock problem r = (10 (x2 - x1²), 1 - x1) at once:
+
+    >>> class Rosenbrock:
+    ...     def residuals(self, rows, x):
+    ...         return np.stack([10 * (x[:, 1] - x[:, 0] ** 2), 1 - x[:, 0]], axis=1)
+    ...     def jacobian(self, rows, x):
+    ...         J = np.zeros((len(x), 2, 2))
+    ...         J[:, 0, 0], J[:, 0, 1], J[:, 1, 0] = -20 * x[:, 0], 10.0, -1.0
+    ...         return J
+    >>> x, r, converged, failed = lm_stack(Rosenbrock(), np.array([[-1.2, 1.0], [3.0, -2.0]]), 200)
+    >>> x.round(10).tolist(), converged.tolist(), failed.tolist()
+    ([[1.0, 1.0], [1.0, 1.0]], [True, True], [False, False])
     """
     x = np.array(x, dtype=float)
     K, P = x.shape

@@ -155,6 +155,21 @@ class Model:
 
 
 def unit_q(q):
+    """The dyad's quaternion q scaled to unit length (the form :class:`~linkage_lab.dyads.Dyad` keeps).
+
+    Parameters
+    ----------
+    q : ndarray (4,)
+
+    Returns
+    -------
+    ndarray (4,)
+
+    Examples
+    --------
+    >>> unit_q(np.array([3.0, 0.0, 4.0, 0.0])).tolist()
+    [0.6, 0.0, 0.8, 0.0]
+    """
     return q / np.linalg.norm(q)
 
 

@@ -49,6 +49,41 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     an MSP start (:func:`~linkage_lab.refine.fit.msp_starts`, all orientation
     sets when MIC are given or ``all_sets``, the best linkage's otherwise) joins
     the list where it ranks better than the best (:class:`~linkage_lab.refine.ranking.Kept`).
+
+    Parameters
+    ----------
+    problem : Problem
+    result : SynthesisResult
+        The solve to refine (changed in place and returned).
+    candidates : int
+        Best RR-RR linkages refined, besides the MSP starts.
+    all_sets : bool
+        MSP starts of every orientation set (the best linkage's set only otherwise, unless MIC are given).
+    finalists : int, optional
+        Starts carried on after screening (``budget.POSE.finalists``).
+    msp : bool
+        Whether the MSP starts are refined.
+    bar : float
+        A start whose cost after screening is not below it is not carried on.
+    nfev : int, optional
+        Evaluations of each finalist, screening included.
+
+    Returns
+    -------
+    SynthesisResult
+        ``result``, its linkages ranked again, refined ones where they rank better.
+
+    Examples
+    --------
+    Noisy positions (5 poses, 7 path points) of a random crank-rocker:
+
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> from linkage_lab.synthesis import synthesize
+    >>> _, p = next(random_problems(5, 7, 1, np.random.default_rng(19), noise=0.02))
+    >>> before = synthesize(p).best.score
+    >>> after = refine_result(p, synthesize(p), candidates=2).best.score
+    >>> round(before, 4), round(after, 4)
+    (0.1187, 0.1122)
     """
     if finalists is None:
         finalists = budget.POSE.finalists
@@ -94,7 +129,37 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
 
 def refine(problem: Problem, solve, result, candidates: int | None = None, rounds: int | None = None,
            exact: float = EXACT, reparametrize_rounds: int | None = None):
-    """The pose strategy's stages (see the module text); ``None`` settings are ``budget.POSE``'s."""
+    """The pose strategy's stages (see the module text); ``None`` settings are ``budget.POSE``'s.
+
+    Parameters
+    ----------
+    problem : Problem
+    solve : callable
+        ``solve(problem, senses, parameters)``: the synthesis without refinement.
+    result : SynthesisResult
+        The algebraic solve to start from.
+    candidates, rounds, reparametrize_rounds : int, optional
+        Candidates refined in each refinement, rounds of :func:`alternate`, re-solves of
+        :func:`~linkage_lab.refine.reparametrize.reparametrize`.
+    exact : float
+        The score below which a linkage meets the positions exactly.
+
+    Returns
+    -------
+    SynthesisResult
+        The best refined result (before the polish of :func:`linkage_lab.refine.driver.polish`).
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+    >>> from linkage_lab.synthesis import synthesize
+    >>> rng = np.random.default_rng(2)
+    >>> p = sample_problem(random_grashof_fourbar(rng), 3, 5, rng)   # exact: 3 poses, 5 path points
+    >>> solve = lambda q, s, t: synthesize(q, senses=s, parameters=t, rank_by="error")
+    >>> best = refine(p, solve, synthesize(p)).best
+    >>> bool(best.score < 1e-12 and best.defects.defect_free)
+    True
+    """
     if candidates is None:
         candidates = budget.POSE.candidates
     if rounds is None:
@@ -233,6 +298,34 @@ def alternate(problem: Problem, solve, best, rounds: int, candidates: int, exact
     t_i already and declined the solve, that solve is refined instead of
     repeated, and its starts must be below the refined finalists' cost after
     screening (``bar``): a start above it there does not overtake them later.
+
+    Parameters
+    ----------
+    problem : Problem
+    solve : callable
+        ``solve(problem, senses, parameters)``: the synthesis without refinement.
+    best : SynthesisResult
+        The refined result to improve.
+    rounds, candidates : int
+        At most this many rounds; candidates refined in each.
+    exact : float
+        A best linkage below this score ends it.
+
+    Returns
+    -------
+    SynthesisResult
+        The best result of the rounds (``best`` where none improved).
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+    >>> from linkage_lab.synthesis import synthesize
+    >>> rng = np.random.default_rng(2)
+    >>> p = sample_problem(random_grashof_fourbar(rng), 3, 5, rng)   # exact: 3 poses, 5 path points
+    >>> solve = lambda q, s, t: synthesize(q, senses=s, parameters=t, rank_by="error")
+    >>> first = refine_result(p, synthesize(p), candidates=2)
+    >>> bool(alternate(p, solve, first, 3, 2).best.score <= first.best.score)
+    True
     """
     key = ranking(problem)
     for _ in range(rounds if problem.n else 0):
@@ -282,6 +375,21 @@ def partial_turns(problem: Problem, solve, result, exact: float = EXACT):
     ``budget.POSE.span_nfev`` evaluations), until a defect-free linkage meets
     the positions to ``exact``. The best result by :func:`ranking` is kept.
 
+    Parameters
+    ----------
+    problem : Problem
+    solve : callable
+        ``solve(problem, senses, parameters)``: the synthesis without refinement.
+    result : SynthesisResult
+        The refined result so far.
+    exact : float
+        The score below which a linkage meets the positions exactly.
+
+    Returns
+    -------
+    SynthesisResult
+        The best of ``result`` and the refined solves.
+
     Examples
     --------
     Exact positions of a random crank-rocker over 0.9 of a turn, whose
@@ -328,6 +436,28 @@ def finish(problem: Problem, result):
     evaluations; a best linkage stopped there may be a few steps from meeting
     exact positions exactly. Its fit (or a new one from it) continues; the
     result replaces it where it ranks better.
+
+    Parameters
+    ----------
+    problem : Problem
+    result : SynthesisResult
+        The refined result (changed in place and returned).
+
+    Returns
+    -------
+    SynthesisResult
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+    >>> from linkage_lab.synthesis import synthesize
+    >>> rng = np.random.default_rng(2)
+    >>> p = sample_problem(random_grashof_fourbar(rng), 3, 5, rng)   # exact: 3 poses, 5 path points
+    >>> solve = lambda q, s, t: synthesize(q, senses=s, parameters=t, rank_by="error")
+    >>> r = refine_result(p, synthesize(p), candidates=2)
+    >>> before = r.best.score
+    >>> bool(finish(p, r).best.score <= before)
+    True
     """
     link = result.best
     if link.score < EXACT or link.fourbar.output.type != "RR":
@@ -358,8 +488,37 @@ def refit(problem: Problem, result, link, size: float):
     where it has defects (the long refinement of the polish may still end at a
     defect-free one), or where ``budget.POSE.polish_algebraic`` (a defect-free
     one beat the refinements of refine_result already; on seeded and noisy
-    problems its polish lost to it again). Returns :meth:`Fit.result`, or None
-    where nothing changed.
+    problems its polish lost to it again).
+
+    Parameters
+    ----------
+    problem : Problem
+    result : SynthesisResult
+        The result the linkage belongs to (its fits: ``result.refinement.fits``).
+    link : Linkage
+    size : float
+        The positions' RMS radius.
+
+    Returns
+    -------
+    tuple (FourBar, int, list of CircuitErrors) or None
+        :meth:`~linkage_lab.refine.fit.Fit.result` of the reweighted fit, or None where nothing changed.
+
+    Examples
+    --------
+    An algebraic best linkage with a (branch) defect is refined first, then reweighted:
+
+    >>> from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+    >>> from linkage_lab.synthesis import synthesize
+    >>> rng = np.random.default_rng(2)
+    >>> p = sample_problem(random_grashof_fourbar(rng), 3, 5, rng)   # exact: 3 poses, 5 path points
+    >>> solve = lambda q, s, t: synthesize(q, senses=s, parameters=t, rank_by="error")
+    >>> plain = synthesize(p)
+    >>> plain.best.defects.defect_free, round(plain.best.mean_path_error, 4)
+    (False, 0.0469)
+    >>> fourbar, circuit, errors = refit(p, plain, plain.best, plain.frame.scale)
+    >>> round(errors[circuit].mean_path_error, 4)
+    0.0213
     """
     fit = next((f for l, f in result.refinement.fits if l is link), None)
     if fit is None:
