@@ -381,6 +381,31 @@ def test_widget_box_holds_the_ipympl_canvas(ex1):
         matplotlib.use("Agg")
 
 
+def test_motion_slider_value_is_the_drawn_crank_angle_also_where_the_input_rocks(ex1):
+    studio = Studio(ex1, ui=True)
+    slider = studio.panel.phase_slider
+    rocking = [k for k, lk in enumerate(studio.result.linkages) if lk.fourbar.circuits()[lk.circuit].arc is not None]
+    assert rocking  # Example 1 has triple-rockers
+    studio.select_linkage(rocking[0])
+    arc = studio.linkage.fourbar.circuits()[studio.linkage.circuit].arc
+    seen = set()
+    for step in range(0, 120, 7):
+        slider.index = step
+        x, y = studio.artists["links"].get_data()
+        drawn = math.degrees(math.atan2(y[1] - y[0], x[1] - x[0]))
+        angle, way = slider.label.split("° ")
+        assert float(angle) == pytest.approx(drawn % 360, abs=0.051)
+        lo, hi = sorted(arc)  # the input rocks within its arc
+        assert any(lo - 1e-9 <= math.radians(drawn) + 2 * math.pi * j <= hi + 1e-9 for j in (-1, 0, 1))
+        seen.add(way)
+    assert seen == {"out", "back"}
+    studio.select_best()  # a crank: plain angles, 3 degrees a step from position 1's
+    labels = [float(label.rstrip("°")) for label, _ in slider.options]
+    assert np.allclose(np.diff(labels) % 360, 3.0, atol=0.11)  # labels to 0.1 degree
+    assert labels[0] == pytest.approx(math.degrees(studio.configuration(studio.phase_parameter())["crank"]) % 360,
+                                      abs=0.051)
+
+
 @pytest.mark.parametrize("k", [0, 1, 5])
 def test_fit_view_holds_the_linkage_through_its_whole_motion(ex1, k):
     studio = Studio(ex1, ui=False)
