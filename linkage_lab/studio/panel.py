@@ -132,16 +132,20 @@ class StudioPanel:
         self.status = w.HTML(layout=w.Layout(min_height="22px"))
         self.status.add_class("lls-status")
 
-        self.linkage_picker = w.Dropdown(options=[], description="linkage", layout=w.Layout(flex="1 1 auto"))
+        self.linkage_picker = w.Dropdown(options=[], description="linkage", style={"description_width": "initial"},
+                                         layout=w.Layout(flex="1 1 auto", width="auto", min_width="0"))
         self.linkage_picker.observe(self._on_pick, names="value")
         self.best_button = w.Button(description="best", tooltip="show the best linkage, after every edit",
-                                    layout=w.Layout(width="60px"))
+                                    layout=w.Layout(width="60px", flex="0 0 auto"))
         self.best_button.on_click(lambda _: s.select_best())
-        self.play = w.Play(value=0, min=0, max=STEPS - 1, step=1, interval=60, description="play")
+        self.play = w.Play(value=0, min=0, max=STEPS - 1, step=1, interval=60, description="play",
+                           repeat=True, show_repeat=False,  # a circuit is a loop: play runs round it
+                           layout=w.Layout(width="100px", flex="0 0 auto"))
         # the motion slider's steps are named by the crank angle they show (degrees); step 0 is position 1
         self.phase_slider = w.SelectionSlider(options=[("-", 0)], description="crank", readout=True,
                                               tooltip="the motion: the input crank's angle (°) from the x axis",
-                                              layout=w.Layout(flex="1 1 auto", min_width="0"))
+                                              style={"description_width": "initial"},
+                                              layout=w.Layout(flex="1 1 auto", width="auto", min_width="0"))
         self.phase_slider.add_class("lls-motion")
         self._motion_key = None  # the linkage and start the slider's steps were named for
         w.jslink((self.play, "value"), (self.phase_slider, "index"))
@@ -181,7 +185,7 @@ class StudioPanel:
         side = w.VBox([w.HBox([self.linkage_picker, self.best_button]),
                        w.HBox([self.play, self.phase_slider]), self.angle_slider,
                        self.solution, w.HTML("<b>constraints</b>"), self.constraint_box, dyads, files],
-                      layout=w.Layout(flex="1 1 360px", min_width="360px", max_width="520px"))
+                      layout=w.Layout(flex="1 1 310px", min_width="310px", max_width="520px"))
         if isinstance(canvas, w.DOMWidget):
             canvas.layout.flex = "0 0 auto"  # the canvas keeps its size; the panel takes the rest
             left = [canvas]
