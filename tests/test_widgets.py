@@ -406,6 +406,24 @@ def test_motion_slider_value_is_the_drawn_crank_angle_also_where_the_input_rocks
                                       abs=0.051)
 
 
+def test_link_labels_sit_beside_their_links_away_from_the_coupler(ex1):
+    studio = Studio(ex1, ui=False)
+    for k in (0, 1, 3):
+        studio.select_linkage(k)
+        for s in (0.0, 0.3, 0.7):
+            studio.set_phase(s)
+            conf = studio.configuration(s)
+            (f1, f2), (m1, m2), point = conf["fixed"], conf["moving"], conf["point"]
+            plate = (m1 + m2 + point) / 3
+            for name, (p, q) in {"input": (f1, m1), "output": (f2, m2), "ground": (f1, f2)}.items():
+                x, y = studio.artists["link_labels"][name].get_data()
+                w = complex(x[0], y[0])
+                d = (q - p) / abs(q - p)
+                off = (w - (p + q) / 2) / d  # along the link, across it
+                assert off.real == pytest.approx(0, abs=1e-9) and abs(off.imag) == pytest.approx(studio.frame_size)
+                assert np.sign(off.imag) != np.sign((((plate - (p + q) / 2)) / d).imag)  # the other side
+
+
 @pytest.mark.parametrize("k", [0, 1, 5])
 def test_fit_view_holds_the_linkage_through_its_whole_motion(ex1, k):
     studio = Studio(ex1, ui=False)

@@ -418,13 +418,18 @@ class StudioDrawing:
         a["joints"].set_data(*_xy(joints))
         a["ground_link"].set_data(*(_segments([(f1, f2)]) if len(fixed) == 2 else ([], [])))
 
-        def beside(p, q):  # a label beside the middle of link pq, off the line by a frame size
+        def beside(p, q, away):  # beside the middle of link pq, a frame size off it, on the side away from `away`
             d = q - p
-            return (p + q) / 2 + (1j * d / abs(d) * e if abs(d) > 0 else 0)
+            if abs(d) == 0:
+                return p
+            normal = 1j * d / abs(d)
+            mid = (p + q) / 2
+            return mid + (e if ((away - mid) * np.conj(normal)).real <= 0 else -e) * normal
 
-        where = {"input": beside(f1, m1), "coupler": np.mean(tri[:-1]),
-                 "output": None if m2 is None or f2 is None else beside(f2, m2),
-                 "ground": None if len(fixed) < 2 else beside(f1, f2)}
+        plate = complex(np.mean(tri[:-1]))  # the coupler's centre: link labels go outward from it
+        where = {"input": beside(f1, m1, plate), "coupler": plate,
+                 "output": None if m2 is None or f2 is None else beside(f2, m2, plate),
+                 "ground": None if len(fixed) < 2 else beside(f1, f2, plate)}
         for name, mark in a["link_labels"].items():
             w = where[name]
             mark.set_data(*(([w.real], [w.imag]) if w is not None else ([], [])))
