@@ -11,6 +11,7 @@ worse than the unrefined best (:func:`said_against`).
 from __future__ import annotations
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from ..problem import Problem
 from . import budget, path, pose
@@ -32,6 +33,12 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
     senses, parameters)`` is the synthesis without refinement. A result whose
     algebraic best linkage is exact and defect-free already is returned as it is.
 
+    The refinement runs with BLAS on one thread (:func:`threadpoolctl.threadpool_limits`): its matrix
+    products (J^T J, J M) have a few tens of columns, far below the size where threads pay, and where other
+    work shares the cores the threads spin while they wait for each other. Pure path (0, 40) problems on a
+    loaded machine (2 cores, load 6-7): 8.0 s CPU a problem (median) with OpenBLAS's default threads, 0.4-0.5 s
+    on one thread, with the same linkages.
+
     Examples
     --------
     Three exact poses and five path points of a random crank-rocker:
@@ -49,8 +56,9 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
     key = ranking(problem)
     unrefined = min(result.linkages, key=key) if result.linkages else None
     strategy = pose if problem.m else path
-    best = strategy.refine(problem, solve, result, candidates, rounds, exact, reparametrize_rounds)
-    return said_against(polish(problem, best, strategy.refit), unrefined, problem)
+    with threadpool_limits(1, user_api="blas"):
+        best = strategy.refine(problem, solve, result, candidates, rounds, exact, reparametrize_rounds)
+        return said_against(polish(problem, best, strategy.refit), unrefined, problem)
 
 
 def polish(problem: Problem, result, refit, count: int | None = None):
