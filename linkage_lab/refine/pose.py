@@ -23,11 +23,13 @@ from ..problem import Problem
 from . import budget
 from .budget import EXACT, MAX_NFEV
 from .fit import Fit, fit_results, fits_of, refine_starts, run_stacked
+from .lm import sum_squares
 from .model import Stack
 from .ranking import Kept, add_dyads, as_linkage, good, ranked, ranking, resorted, settled
 from .reparametrize import crank_parameters, reparametrize
 
-__all__ = ["refine", "refine_result", "alternate", "partial_turns", "finish", "refit"]
+__all__ = ["refine", "refine_result", "alternate", "partial_turns", "finish", "refit", "decimals", "precision",
+           "met"]
 
 
 def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool = False,
@@ -60,7 +62,7 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         if len(msp_fits) > budget.POSE.msp_starts:
             stack = Stack([fit for _, _, fit in msp_fits])
             r = stack.residuals(np.arange(len(msp_fits)), np.array([fit.x for _, _, fit in msp_fits]))
-            cost = np.where(np.isfinite(r).all(axis=1), (r * r).sum(axis=1), np.inf)
+            cost = np.where(np.isfinite(r).all(axis=1), sum_squares(r), np.inf)
             keep = {id(msp_fits[j][2]) for j in np.argsort(cost, kind="stable")[:budget.POSE.msp_starts]}
             fits = [e for e in fits if e[0] is not None or id(e[2]) in keep]
     run_stacked([fit for _, _, fit in fits], screen)
@@ -108,9 +110,115 @@ def refine(problem: Problem, solve, result, candidates: int | None = None, round
         if best.linkages and best.best.refined and not good(best.best, problem):
             # a refined, defective linkage: the solve at its crank angles may have better
             best = alternate(problem, solve, best, 1, candidates, exact)
-    if best.linkages and not settled(best.best, problem, exact):
+    if best.linkages and not met(best.best, problem, best.frame.scale, exact):
+        # the best misses the positions by more than their precision: a better basin may exist
         best = finish(problem, partial_turns(problem, solve, best, exact))
     return best
+
+
+def decimals(value: float) -> int:
+    """Decimals of a float in its shortest decimal form that reads back as the same float (trailing zeros dropped).
+
+    Parameters
+    ----------
+    value : float
+
+    Returns
+    -------
+    int
+        Digits after the decimal point (negative for a multiple of a power of ten above 10).
+
+    Examples
+    --------
+    >>> [decimals(v) for v in (0.35, -1.585, 3.0, 1e-05, 1.5e-07, 1200.0, 2 / 3)]
+    [2, 3, 0, 5, 8, 0, 16]
+    """
+    mantissa, _, exponent = repr(abs(float(value))).partition("e")
+    whole, _, fraction = mantissa.partition(".")
+    return len(fraction.rstrip("0")) - int(exponent or 0)
+
+
+def precision(problem: Problem) -> tuple[float, float]:
+    """Half a unit in the last decimal the positions are written to: (coordinates, angles).
+
+    The decimals of a data set are the median over its coordinates (and over
+    its angles): a value that ends in zeros reads back shorter (1.0, -2.8 in a
+    table of two decimals). Positions computed in floating point carry 15-17
+    digits, and their precision is round-off.
+
+    Parameters
+    ----------
+    problem : Problem
+
+    Returns
+    -------
+    tuple of float
+        Half a unit in the median last decimal of the coordinates, and of the
+        angles (0 without poses).
+
+    Examples
+    --------
+    >>> from linkage_lab.problem import Position
+    >>> precision(Problem((Position(0.35, -1.16), Position(-1.585, -1.7, 5.853), Position(1.0, 2.25, 0.412))))
+    (0.005, 0.0005)
+    """
+    def half_unit(values) -> float:
+        return 0.5 * 10.0 ** -float(np.median([decimals(v) for v in values])) if values else 0.0
+
+    return (half_unit([v for q in problem.positions for v in (q.x, q.y)]),
+            half_unit([q.angle for q in problem.positions if q.angle is not None]))
+
+
+def met(linkage, problem: Problem, size: float, exact: float = EXACT) -> bool:
+    """:func:`~linkage_lab.refine.ranking.settled`, or defect-free and within the positions' :func:`precision`.
+
+    Within the precision: a score (:func:`linkage_lab.results.score`, path
+    errors relative to ``size``) no larger than that of a linkage missing
+    every position by the largest displacement their rounding can make, √2
+    half-units in the plane and a half-unit in angle. The data then say
+    nothing more, and the search over part of a turn (:func:`partial_turns`,
+    :func:`finish`) has nothing left to find: it is that search's goal where
+    no linkage meets the positions to ``exact``, which rounded positions do
+    not allow. (On exact positions of random crank-rockers rounded to three
+    decimals, the refinement without the search left half the problems at
+    more than twice the search's score, up to 0.17 against 1.5e-4; with this
+    goal all but one end within it, ``tests/test_refine_exact.py``.) On
+    positions computed in floating point it is :func:`settled` itself.
+
+    Parameters
+    ----------
+    linkage : Linkage
+    problem : Problem
+    size : float
+        The positions' RMS radius (the score's path errors are relative to it).
+    exact : float
+        The score below which a linkage meets the positions exactly.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    Exact positions of a random crank-rocker, and the same rounded to three
+    decimals: the linkage refined on the rounded ones meets them within
+    their rounding, not the exact ones exactly:
+
+    >>> from dataclasses import replace
+    >>> from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+    >>> from linkage_lab.synthesis import synthesize
+    >>> rng = np.random.default_rng(2)
+    >>> p = sample_problem(random_grashof_fourbar(rng), 3, 5, rng)
+    >>> q = replace(p, positions=tuple(replace(s, x=round(s.x, 3), y=round(s.y, 3),
+    ...             angle=None if s.angle is None else round(s.angle, 3)) for s in p.positions))
+    >>> result = synthesize(q, refine=True)
+    >>> met(result.best, q, result.frame.scale), met(result.best, p, result.frame.scale)
+    (True, False)
+    """
+    if settled(linkage, problem, exact):
+        return True
+    path, angle = precision(problem)
+    return bool(good(linkage, problem) and linkage.score <= np.sqrt(2) * path / size + angle)
 
 
 def alternate(problem: Problem, solve, best, rounds: int, candidates: int, exact: float = EXACT):
@@ -119,14 +227,12 @@ def alternate(problem: Problem, solve, best, rounds: int, candidates: int, exact
     A best linkage at a least-squares minimum that is defect-free ends it (solved
     again at its crank angles, it is refined back to itself; a defective one goes
     on: the solve may have defect-free candidates), and so does an algebraic best
-    linkage (no refinement beat it, and it came from the re-parametrized solve:
-    solving again at its crank angles gained 2 small steps in 10 on seeded
-    (3, 5), (5, 7) and noisy (5, 7) problems). Where
+    linkage (no refinement beat it, and its crank angles are nearly the
+    parameters it was solved at, so the solve would repeat itself). Where
     :func:`~linkage_lab.refine.reparametrize.reparametrize` solved at these
-    t_i already and declined the solve, that solve's starts race the refined
-    finalists (their cost after screening is the bar): on seeded (2, 4)
-    problems with a fixed pivot and noisy (5, 7) ones, the declined solve
-    gained only where one of its starts was below it.
+    t_i already and declined the solve, that solve is refined instead of
+    repeated, and its starts must be below the refined finalists' cost after
+    screening (``bar``): a start above it there does not overtake them later.
     """
     key = ranking(problem)
     for _ in range(rounds if problem.n else 0):
@@ -210,7 +316,7 @@ def partial_turns(problem: Problem, solve, result, exact: float = EXACT):
         if key(new.best) < key(best.best):
             new.notes.append(f"solved again at parameters t_i by {rule} over {span:g} of a turn, and refined")
             best = new
-        if settled(best.best, problem, exact):
+        if met(best.best, problem, best.frame.scale, exact):
             break
     return best
 
