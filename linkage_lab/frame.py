@@ -44,7 +44,27 @@ class Frame:
 
     @classmethod
     def of(cls, z: np.ndarray) -> "Frame":
-        """The frame of positions z (complex): their mean and RMS radius."""
+        """The frame of positions z (complex): their mean and RMS radius.
+
+        Parameters
+        ----------
+        z : array_like of complex
+            The positions.
+
+        Returns
+        -------
+        Frame
+            Scale 1 for positions all at one point.
+
+        Examples
+        --------
+        Example 2's eight positions: centre (-1.543, 1.115), RMS radius 2.371:
+
+        >>> from linkage_lab import load_problem
+        >>> f = Frame.of(load_problem("data/examples/example2.json").z)
+        >>> complex(round(f.center.real, 3), round(f.center.imag, 3)), round(f.scale, 3)
+        ((-1.543+1.115j), 2.371)
+        """
         z = np.asarray(z, dtype=complex)
         center = complex(z.sum()) / len(z)  # the mean
         d = z - center

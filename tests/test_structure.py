@@ -436,12 +436,16 @@ def public_methods() -> dict[tuple[str, str], object]:
         for n in getattr(m, "__all__", ()):
             cls = getattr(m, n, None)
             if inspect.isclass(cls) and cls.__module__ == name:
-                out |= {(name, f"{n}.{a}"): f for a, f in vars(cls).items() if not a.startswith("_") and inspect.isfunction(f)}
+                for a, f in vars(cls).items():
+                    f = f.__func__ if isinstance(f, (classmethod, staticmethod)) else f
+                    if not a.startswith("_") and inspect.isfunction(f):
+                        out[(name, f"{n}.{a}")] = f
     return out
 
 
 #: Public methods whose docstrings still lack numpydoc sections: module -> (owner, "Class.method" names).
 PENDING_METHOD_DOCS: dict[str, tuple[str, set[str]]] = {
+    "linkage_lab.problem": ("DOCS", {"Problem.from_dict"}),
     "linkage_lab.defects": ("PATH", {"Defects.to_dict"}),
     "linkage_lab.batch": ("PIPELINE", {"BatchResult.dyads", "BatchResult.evaluate"}),
     "linkage_lab.circuits": ("PIPELINE", {"Circuit.at", "Circuit.nearest", "Circuit.parameters", "Circuit.sample",
@@ -451,7 +455,8 @@ PENDING_METHOD_DOCS: dict[str, tuple[str, set[str]]] = {
         "FourBar.link_lengths", "FourBar.pivots"}),
     "linkage_lab.fourier": ("PIPELINE", {"TaskCurve.crank", "TaskCurve.descriptor", "TaskCurve.sample"}),
     "linkage_lab.orientation": ("PIPELINE", {"MSP.bracket", "MSP.orientation"}),
-    "linkage_lab.refine.fit": ("POSE", {"Fit.distances", "Fit.irls", "Fit.result", "Fit.reweight", "Fit.run"}),
+    "linkage_lab.refine.fit": ("POSE", {"Fit.distances", "Fit.irls", "Fit.of", "Fit.result", "Fit.reweight",
+        "Fit.run"}),
     "linkage_lab.refine.model": ("POSE", {"Model.fourbar", "Model.full", "Residuals.jacobian", "Stack.jacobian",
         "Stack.residuals"}),
     "linkage_lab.refine.ranking": ("POSE", {"Kept.close", "Kept.settled", "Kept.take"}),
@@ -464,7 +469,8 @@ PENDING_METHOD_DOCS: dict[str, tuple[str, set[str]]] = {
         "StudioDrawing.constraint_points", "StudioDrawing.draw_all", "StudioDrawing.draw_constraints",
         "StudioDrawing.draw_linkage", "StudioDrawing.draw_positions", "StudioDrawing.fit", "StudioDrawing.redraw",
         "StudioDrawing.savefig", "StudioDrawing.show"}),
-    "linkage_lab.studio.identity": ("STUDIO", {"LinkageIdentity.distance", "LinkageIdentity.fixed_bound"}),
+    "linkage_lab.studio.identity": ("STUDIO", {"LinkageIdentity.distance", "LinkageIdentity.fixed_bound",
+        "LinkageIdentity.of"}),
     "linkage_lab.studio.model": ("STUDIO", {"StudioModel.add_line_constraint", "StudioModel.add_motion_constraint",
         "StudioModel.add_position", "StudioModel.clear_mixed_constraints", "StudioModel.clear_motion_constraints",
         "StudioModel.constraints", "StudioModel.coupler_pivot", "StudioModel.discard_record", "StudioModel.load",
