@@ -48,6 +48,7 @@ from .quality import SHORT_LINK, assess_fourbar, task_extent
 from .quaternion import to_quaternion
 from .refine import refine_problem
 from .refine.ranking import ranked
+from .straight_line import straight_segment
 from .results import (RANK_BY, Case, Frame, Linkage, OrientationSet, SynthesisResult, plural, rank_linkages,
                       score)
 
@@ -397,6 +398,8 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
                                 synthesize(problem, senses=senses, parameters=parameters, rank_by="error"))
         result.linkages = ranked(result.linkages, problem, result.frame, result.notes, rank_by)
         result.rank_by = rank_by
+        if result.linkages:  # the refinement found what the algebra did not (collinear points)
+            result.notes = [n for n in result.notes if not n.startswith("no linkage:")]
         return result
     validate_problem(problem)  # a hand-built Problem gets the loader's checks (NaN, repeats, ...)
     if isinstance(senses, str) or not senses or any(s not in SENSES for s in senses):
@@ -495,7 +498,14 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
                                        quality=assess_fourbar(fb, error, d.transmission_angle, extent),
                                        mic=mic if dyad_roles[ia] == "mic" else ()))
     linkages = rank_linkages(linkages, problem, frame, notes, rank_by)
-    if not linkages:
+    revolute = not problem.dyad_types or "RR" in problem.dyad_types
+    if not linkages and problem.m == 0 and revolute and straight_segment(problem.z):
+        # the algebra has nothing to offer a straight line (six points: no input link at all); the
+        # refinement's straight-line start has (refine.path.straight_line)
+        notes.append(f"no linkage: {plural(len(dyads), 'real dyad')} found; the points are collinear, a "
+                     "straight-line task: solve with refine=True (--refine), which starts from Hoekens' "
+                     "straight-line linkage placed on their segment")
+    elif not linkages:
         notes.append(f"no linkage: {plural(len(dyads), 'real dyad')} found, and no two of them assemble "
                      "into a four-bar; add positions or change the constraints")
     return SynthesisResult(problem, case, sets, dyads, dyad_sets, linkages, notes, frame, dyad_roles=dyad_roles,

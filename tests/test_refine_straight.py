@@ -70,8 +70,11 @@ def test_six_collinear_points_give_an_rr_rr_straight_line(seed):
     rng = np.random.default_rng(100 + seed)
     z = random_segment(rng, 6, uniform=seed % 2 == 0, backwards=seed % 4 >= 2)
     p = Problem.from_dict({"positions": [{"x": w.real, "y": w.imag} for w in z], "dyad_types": ["RR"]})
-    assert not synthesize(p).linkages  # the algebra alone finds none
+    algebra = synthesize(p)
+    assert not algebra.linkages  # the algebra alone finds none, and says what does
+    assert any("collinear" in n and "refine=True" in n for n in algebra.notes)
     result = synthesize(p, refine=True, rank_by="error")
+    assert not any(n.startswith("no linkage") for n in result.notes)
     rel = check_on_segment(result, p.z)
     assert extent(result.best.fourbar) <= 3 * abs(z[-1] - z[0])  # compact, like Hoekens' own (1.25 lengths)
     assert rel < 1e-9  # six points on the sextic coupler curve: met exactly
