@@ -373,6 +373,12 @@ class CircuitBatch:
         return Closure(*(c[:, None] for c in _coefficient_arrays([c.linkage for c in self.circuits])))
 
     @cached_property
+    def _b_m(self) -> np.ndarray:
+        """The output's moving pivot (moving frame) of each circuit's linkage, NaN for an RP output: (circuits, 1)."""
+        return np.array([np.nan if c.linkage.output.moving_pivot is None else c.linkage.output.moving_pivot
+                         for c in self.circuits], dtype=complex)[:, None]
+
+    @cached_property
     def _full_of(self) -> np.ndarray:
         """For each full-turn circuit, its linkage's row in :attr:`_full_k`."""
         first: dict[int, int] = {}  # the full-turn circuits' linkages, each once, by their first circuit
@@ -448,9 +454,7 @@ class CircuitBatch:
 
     def _pivots(self, u, sign):
         """:meth:`moving_pivots` at u = exp(jφ) and assembly signs, φ and signs from :meth:`parameters`."""
-        k = self._k
-        b_m = np.array([np.nan if c.linkage.output.moving_pivot is None else c.linkage.output.moving_pivot
-                        for c in self.circuits], dtype=complex)[:, None]
+        k, b_m = self._k, self._b_m
         A = k.A0 + k.l * u
         rot = np.exp(1j * coupler_angle(*closure(k, A), sign))
         point = A - k.a_m * rot

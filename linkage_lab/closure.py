@@ -277,7 +277,7 @@ def closure_slope(k: Closure, phi):
     return (K.real, -K.imag, G), (dK.real, -dK.imag, dG)
 
 
-def coupler_angle(E, F, G, sign):
+def coupler_angle(E, F, G, sign, R=None):
     """ζ = atan2(F, E) ± acos(G / √(E²+F²)) on assembly sign ±1 (clipped where the linkage cannot assemble).
 
     Parameters
@@ -286,6 +286,8 @@ def coupler_angle(E, F, G, sign):
         Of :func:`closure`.
     sign : int or array of ±1
         The assembly mode.
+    R : array, optional
+        √(E² + F²), where the caller has it.
 
     Returns
     -------
@@ -299,5 +301,6 @@ def coupler_angle(E, F, G, sign):
     ...                                                                       coupler_angle(E, F, G, -1))]
     [0.0, 0.0]
     """
-    R = np.hypot(E, F)
-    return np.arctan2(F, E) + sign * np.arccos(np.clip(G / np.where(R > 0, R, 1), -1, 1))
+    R = np.hypot(E, F) if R is None else R
+    # np.minimum(np.maximum(.)) is np.clip's value with less overhead per call on small arrays
+    return np.arctan2(F, E) + sign * np.arccos(np.minimum(np.maximum(G / np.where(R > 0, R, 1), -1.0), 1.0))

@@ -193,7 +193,9 @@ def eq17_system(e, P, E, mic: MixedConstraints = MixedConstraints()):
         else:
             c3 = c3 + z3 * e
         columns.append(c3); names.append("w3")
-    M = np.stack(columns, axis=-1) if columns else np.zeros(np.shape(e) + (0,), dtype=complex)
+    M = np.empty(np.shape(e) + (len(columns),), dtype=complex)
+    for j, column in enumerate(columns):
+        M[..., j] = column
     return M, rhs, tuple(names)
 
 
@@ -210,8 +212,8 @@ def msp_from_unknowns(w, names, mic: MixedConstraints = MixedConstraints()):
 
     Returns
     -------
-    z1, z2, z3 : complex arrays (...)
-    ok : bool array (...)
+    z1, z2, z3 : complex (one problem) or complex arrays (...)
+    ok : bool or bool array (...)
         |z1| >= 1e-12 (a finite coupler distance r = 1 / |z1|); z2, z3 are
         divided by 1 where it is not.
 
@@ -222,12 +224,18 @@ def msp_from_unknowns(w, names, mic: MixedConstraints = MixedConstraints()):
     ((0.5+0j), (2+0j), 4j, True)
     """
     w = np.asarray(w)
-    sol = {name: w[..., i] for i, name in enumerate(names)}
-    z1 = sol["w3"] if mic.z1 is None else np.asarray(complex(mic.z1))
-    ok = np.abs(z1) >= 1e-12
-    safe = np.where(ok, z1, 1.0)
-    z2 = sol["w1"] / safe if mic.z2 is None else np.asarray(complex(mic.z2))
-    z3 = sol["w2"] / safe if mic.z3 is None else np.asarray(complex(mic.z3))
+    if w.ndim == 1:  # one problem: three complex numbers, in Python's arithmetic (numpy's per call is many times it)
+        sol = dict(zip(names, w.tolist()))
+        z1 = sol["w3"] if mic.z1 is None else complex(mic.z1)
+        ok = abs(z1) >= 1e-12
+        safe = z1 if ok else 1.0
+    else:
+        sol = {name: w[..., i] for i, name in enumerate(names)}
+        z1 = sol["w3"] if mic.z1 is None else np.asarray(complex(mic.z1))
+        ok = np.abs(z1) >= 1e-12
+        safe = np.where(ok, z1, 1.0)
+    z2 = sol["w1"] / safe if mic.z2 is None else complex(mic.z2)
+    z3 = sol["w2"] / safe if mic.z3 is None else complex(mic.z3)
     return z1, z2, z3, ok
 
 

@@ -193,7 +193,7 @@ def _closure_terms(A0, la, B0, lb, c, e, sign):
     E, F, G = closure(rr_closure(A0, la, None, B0, c, lb), A)
     R = np.hypot(E, F)
     ratio = G / np.where(R > 0, R, 1e-300)
-    return A, w, E, F, G, R, ratio, coupler_angle(E, F, G, sign)
+    return A, w, E, F, G, R, ratio, coupler_angle(E, F, G, sign, R)
 
 
 class Residuals:
