@@ -50,6 +50,8 @@ def import_graph() -> dict[str, set[str]]:
                 continue
             deps |= {t for t in targets if t in mods and t != name}
         graph[name] = deps
+    # the package's names load their modules on first use (linkage_lab._HOME): those are its imports too
+    graph["linkage_lab"] |= {f"linkage_lab.{home}" for home in linkage_lab._HOME.values()}
     return graph
 
 
@@ -92,6 +94,8 @@ def test_the_cycle_finder_finds_a_cycle():
 def test_no_import_circle():
     graph = import_graph()
     assert "linkage_lab.refine.driver" in graph and "linkage_lab.results" in graph["linkage_lab.synthesis"]
+    assert "linkage_lab.plotting" in graph["linkage_lab.cli"]  # imported inside _solve: function-level imports count
+    assert "linkage_lab.synthesis" in graph["linkage_lab"]  # a lazy name of the package
     assert cycles(graph) == []
 
 
@@ -252,7 +256,7 @@ def test_every_module_says_what_it_is():
 NO_ALL: dict[str, str] = {}
 
 #: Public functions and classes left out of their module's ``__all__`` today: (module, name) -> owner.
-NOT_EXPORTED = {("linkage_lab.refine.ranking", n): "POSE" for n in ("error_key", "sane_first", "defect_free")}
+NOT_EXPORTED: dict[tuple[str, str], str] = {}
 
 
 def test_every_module_declares_all():
@@ -401,9 +405,6 @@ PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
     "linkage_lab.refine.lm": ("POSE", {"levenberg_marquardt", "lm_stack"}),
     "linkage_lab.refine.model": ("POSE", {"Model", "Residuals", "Stack", "unit_q"}),
     "linkage_lab.refine.pose": ("POSE", {"alternate", "finish", "partial_turns", "refine", "refine_result", "refit"}),
-    "linkage_lab.refine.ranking": ("POSE", {"Kept", "add_dyads", "as_linkage", "diagonal", "extent", "good",
-        "ranked", "ranking", "resorted", "sane", "settled"}),
-    "linkage_lab.refine.reparametrize": ("POSE", {"crank_parameters", "reparametrize"}),
 }
 
 
@@ -424,6 +425,75 @@ def test_every_public_name_carries_numpydoc_sections():
     fixed = sorted(f"{m}.{n}" for m, n in pending - set(gaps))
     assert not fixed, f"documented now: drop them from PENDING_DOCS: {fixed}"
 
+
+
+def public_methods() -> dict[tuple[str, str], object]:
+    """(module, "Class.method") -> function, for every public method of every class in a module's ``__all__``."""
+    import inspect
+
+    out = {}
+    for name, m in modules().items():
+        for n in getattr(m, "__all__", ()):
+            cls = getattr(m, n, None)
+            if inspect.isclass(cls) and cls.__module__ == name:
+                for a, f in vars(cls).items():
+                    f = f.__func__ if isinstance(f, (classmethod, staticmethod)) else f
+                    if not a.startswith("_") and inspect.isfunction(f):
+                        out[(name, f"{n}.{a}")] = f
+    return out
+
+
+#: Public methods whose docstrings still lack numpydoc sections: module -> (owner, "Class.method" names).
+PENDING_METHOD_DOCS: dict[str, tuple[str, set[str]]] = {
+    "linkage_lab.problem": ("DOCS", {"Problem.from_dict"}),
+    "linkage_lab.defects": ("PATH", {"Defects.to_dict"}),
+    "linkage_lab.batch": ("PIPELINE", {"BatchResult.dyads", "BatchResult.evaluate"}),
+    "linkage_lab.circuits": ("PIPELINE", {"Circuit.at", "Circuit.nearest", "Circuit.parameters", "Circuit.sample",
+        "CircuitBatch.at", "CircuitBatch.moving_pivots", "CircuitBatch.nearest", "CircuitBatch.parameters"}),
+    "linkage_lab.fourbar": ("PIPELINE", {"FourBar.circuits", "FourBar.coefficients", "FourBar.coupler_pose",
+        "FourBar.discriminant", "FourBar.grashof", "FourBar.input_pivot", "FourBar.input_turns_fully",
+        "FourBar.link_lengths", "FourBar.pivots"}),
+    "linkage_lab.fourier": ("PIPELINE", {"TaskCurve.crank", "TaskCurve.descriptor", "TaskCurve.sample"}),
+    "linkage_lab.orientation": ("PIPELINE", {"MSP.bracket", "MSP.orientation"}),
+    "linkage_lab.refine.fit": ("POSE", {"Fit.distances", "Fit.irls", "Fit.of", "Fit.result", "Fit.reweight",
+        "Fit.run"}),
+    "linkage_lab.refine.model": ("POSE", {"Model.fourbar", "Model.full", "Residuals.jacobian", "Stack.jacobian",
+        "Stack.residuals"}),
+    "linkage_lab.refine.ranking": ("POSE", {"Kept.close", "Kept.settled", "Kept.take"}),
+    "linkage_lab.studio.app": ("STUDIO", {"Studio.canvas_fraction", "Studio.configuration", "Studio.fit_view",
+        "Studio.guard", "Studio.handle_fractions", "Studio.load", "Studio.phase_parameter", "Studio.refresh",
+        "Studio.save", "Studio.savefig", "Studio.select_best", "Studio.select_linkage", "Studio.set_phase",
+        "Studio.update"}),
+    "linkage_lab.studio.canvas": ("STUDIO", {"StudioCanvas.end_drag"}),
+    "linkage_lab.studio.drawing": ("STUDIO", {"StudioDrawing.animated", "StudioDrawing.canvas_fraction",
+        "StudioDrawing.constraint_points", "StudioDrawing.draw_all", "StudioDrawing.draw_constraints",
+        "StudioDrawing.draw_linkage", "StudioDrawing.draw_positions", "StudioDrawing.fit", "StudioDrawing.redraw",
+        "StudioDrawing.savefig", "StudioDrawing.show"}),
+    "linkage_lab.studio.identity": ("STUDIO", {"LinkageIdentity.distance", "LinkageIdentity.fixed_bound",
+        "LinkageIdentity.of"}),
+    "linkage_lab.studio.model": ("STUDIO", {"StudioModel.add_line_constraint", "StudioModel.add_motion_constraint",
+        "StudioModel.add_position", "StudioModel.clear_mixed_constraints", "StudioModel.clear_motion_constraints",
+        "StudioModel.constraints", "StudioModel.coupler_pivot", "StudioModel.discard_record", "StudioModel.load",
+        "StudioModel.move_position", "StudioModel.position_one_angle", "StudioModel.record", "StudioModel.redo",
+        "StudioModel.remove_constraint", "StudioModel.remove_position", "StudioModel.remove_selected",
+        "StudioModel.select_best", "StudioModel.select_linkage", "StudioModel.set_coupler",
+        "StudioModel.set_coupler_by_point", "StudioModel.set_crank", "StudioModel.set_crank_by_points",
+        "StudioModel.set_fixed_pivot", "StudioModel.toggle_pose", "StudioModel.turn_pose", "StudioModel.undo",
+        "StudioModel.update"}),
+    "linkage_lab.studio.panel": ("STUDIO", {"StudioPanel.dyad_table_html", "StudioPanel.label",
+        "StudioPanel.prepare_result", "StudioPanel.solution_html", "StudioPanel.status_html", "StudioPanel.sync",
+        "StudioPanel.sync_motion"}),
+}
+
+
+def test_every_public_method_carries_numpydoc_sections():
+    pytest.importorskip("numpydoc")
+    gaps = {key: g for key, f in public_methods().items() if (g := numpydoc_gaps(f))}
+    pending = {(m, n) for m, (_, names) in PENDING_METHOD_DOCS.items() for n in names}
+    new = {f"{m}.{n} ({owner(m)})": g for (m, n), g in gaps.items() if (m, n) not in pending}
+    assert not new, f"numpydoc sections missing: {new}"
+    fixed = sorted(f"{m}.{n}" for m, n in pending - set(gaps))
+    assert not fixed, f"documented now: drop them from PENDING_METHOD_DOCS: {fixed}"
 
 # -- the README's table of where each part of the method lives ----------------------------------------
 
