@@ -34,7 +34,7 @@ import numpy as np
 from .dyads import Dyad, q_from_dyad
 from .fourbar import FourBar
 
-__all__ = ["STRAIGHT", "STROKE", "hoekens_linkage", "straight_segment", "placed_on_segment"]
+__all__ = ["STRAIGHT", "STROKE", "hoekens_linkage", "straight_segment", "straight_line_task", "placed_on_segment"]
 
 #: Points are a straight-line task where every one lies within this fraction of the segment's length from
 #: their line: the straightness of a line drawn or digitized by hand. A target bent more than that is a curve,
@@ -126,6 +126,31 @@ def straight_segment(z, tolerance: float = STRAIGHT) -> bool:
     length = abs(along[-1] - along[0])
     steps = np.diff(along) * np.sign(along[-1] - along[0])
     return bool(length > 0 and np.abs(across).max() <= tolerance * length and np.all(steps > 0))
+
+
+def straight_line_task(problem) -> bool:
+    """Whether a problem is one the straight-line start serves: pure path synthesis of collinear points
+    (:func:`straight_segment`). Every problem allows RR dyads (its input link is one), and Hoekens'
+    linkage is RR-RR.
+
+    Parameters
+    ----------
+    problem : Problem
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from linkage_lab.problem import Problem
+    >>> line = [{"x": x, "y": 0.5 * x} for x in range(6)]
+    >>> straight_line_task(Problem.from_dict({"positions": line, "dyad_types": ["RR"]}))
+    True
+    >>> straight_line_task(Problem.from_dict({"positions": [{**line[0], "angle": 0.3}, *line[1:]]}))
+    False
+    """
+    return problem.m == 0 and straight_segment(problem.z)
 
 
 def placed_on_segment(z) -> list[tuple[FourBar, np.ndarray, int]]:

@@ -48,7 +48,7 @@ from .quality import SHORT_LINK, assess_fourbar, task_extent
 from .quaternion import to_quaternion
 from .refine import refine_problem
 from .refine.ranking import ranked
-from .straight_line import straight_segment
+from .straight_line import straight_line_task
 from .results import (RANK_BY, Case, Frame, Linkage, OrientationSet, SynthesisResult, plural, rank_linkages,
                       score)
 
@@ -498,8 +498,7 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
                                        quality=assess_fourbar(fb, error, d.transmission_angle, extent),
                                        mic=mic if dyad_roles[ia] == "mic" else ()))
     linkages = rank_linkages(linkages, problem, frame, notes, rank_by)
-    revolute = not problem.dyad_types or "RR" in problem.dyad_types
-    if not linkages and problem.m == 0 and revolute and straight_segment(problem.z):
+    if not linkages and straight_line_task(problem):
         # the algebra has nothing to offer a straight line (six points: no input link at all); the
         # refinement's straight-line start has (refine.path.straight_line)
         notes.append(f"no linkage: {plural(len(dyads), 'real dyad')} found; the points are collinear, a "

@@ -24,7 +24,7 @@ from ..parameters import open_chord_parameters, uniform_parameters
 from ..problem import Problem
 from ..quaternion import to_quaternion
 from ..results import OrientationSet
-from ..straight_line import placed_on_segment, straight_segment
+from ..straight_line import placed_on_segment, straight_line_task
 from . import budget
 from .budget import EXACT, MAX_NFEV
 from .fit import Fit, Start, fits_of, refine_linkage, refine_starts
@@ -134,7 +134,7 @@ def straight_line(problem: Problem, result):
 
     Six collinear points give no MSP input link, so no linkage at all to start from, and with more points the
     algebra's candidates need not be the best starts either. Where the points are a straight-line task
-    (:func:`linkage_lab.straight_line.straight_segment`) and revolute dyads are allowed, the four placements of
+    (:func:`linkage_lab.straight_line.straight_line_task`), the four placements of
     :func:`linkage_lab.straight_line.placed_on_segment` are refined (``MAX_NFEV`` evaluations each, from their
     own crank angles); each refined linkage comes with an orientation set of its own (the coupler angles it
     meets the points at, no MSP or task curve) and joins the result, which is ranked again.
@@ -166,7 +166,7 @@ def straight_line(problem: Problem, result):
     (True, True, 'RR')
     """
     z = problem.z
-    if problem.m or (problem.dyad_types and "RR" not in problem.dyad_types) or not straight_segment(z):
+    if not straight_line_task(problem):
         return result
     size = result.frame.scale
     out = list(result.linkages)
