@@ -14,8 +14,11 @@ last update's synthesis and drawing, and its CPU time), the target being a media
 most 60 ms. To say where the time goes it also records when the last frame's
 message (the PNG) arrived on the page's websocket: mouse-up to arrival is the
 transport both ways plus the kernel's work, arrival to the final ``drawImage``
-the browser's part (the PNG's decoding, ipympl's handling, the panel's updates
-that arrive with it).
+the browser's part (ipympl's handling: it encodes the previous frame as a
+PNG for the notebook file, then decodes the new one and copies it onto the
+canvas). Nothing is read from the page in the first 0.6 s after the release:
+reading the canvas takes the page's main thread for a few milliseconds and
+would hold up the very frames being timed.
 
 The tests' server and browser set-up is shared (``tests/browser/servers.py``).
 """
@@ -68,7 +71,7 @@ def measure(drags: int = 15) -> dict:
     import servers
     from playwright.sync_api import sync_playwright
 
-    latency, arrival, kernel, cpu, untrue = [], [], [], [], 0
+    latency, arrival, kernel, cpu, untrue, sent = [], [], [], [], 0, []
     parts = {"synthesis": [], "draw": [], "panel": []}
     with tempfile.TemporaryDirectory() as tmp, sync_playwright() as p:
         base = Path(tmp)
@@ -91,6 +94,7 @@ def measure(drags: int = 15) -> dict:
                                    " window.__studioFrames.length = 0; }")
                 page.page.mouse.move(start[0] + sign * 10, start[1] + 6)
                 page.page.mouse.up()
+                page.page.wait_for_timeout(600)  # hands off the page while the frames come
                 page.settled(page.digest, quiet=1.0)
                 ups, draws, frames = page.page.evaluate(
                     "() => [window.__studioUps.slice(), window.__studioDraws.slice(), window.__studioFrames.slice()]")
@@ -100,6 +104,7 @@ def measure(drags: int = 15) -> dict:
                     continue
                 latency.append(after[-1] - ups[-1])
                 came = [t for t in frames if t <= after[-1]]
+                sent.append(sum(t > ups[-1] for t in frames))
                 arrival.append(came[-1] - ups[-1] if came else float("nan"))
                 timing = page.kernel_json("studio.timing")
                 kernel.append(1e3 * (timing["synthesis"] + timing["draw"]))
@@ -108,7 +113,7 @@ def measure(drags: int = 15) -> dict:
                     parts[part].append(1e3 * timing[part])
             page.page.close()
     return {"latency": latency, "arrival": arrival, "kernel": kernel, "cpu": cpu, "parts": parts, "untrue": untrue,
-            "drags": drags}
+            "drags": drags, "frames": sent}
 
 
 def main(argv=None) -> int:
@@ -134,7 +139,8 @@ def main(argv=None) -> int:
         f"{name} {statistics.median(v):.0f} ms" for name, v in m["parts"].items()) + " (draw: with the frame's PNG)")
     print(f"  kernel's CPU time for the whole last update (synthesis, drawing, frame, panel): "
           f"median {statistics.median(m['cpu']):.0f} ms")
-    print(f"  final frame equal to the kernel's figure: {len(lat)} of {m['drags']} drags")
+    print(f"  final frame equal to the kernel's figure: {len(lat)} of {m['drags']} drags; frames arriving after "
+          f"the mouse-up: {min(m['frames'])}-{max(m['frames'])}")
     return 0 if m["untrue"] == 0 else 1
 
 

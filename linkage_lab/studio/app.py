@@ -22,6 +22,7 @@ True
 
 from __future__ import annotations
 
+import asyncio
 import time
 
 import numpy as np
@@ -30,7 +31,13 @@ from ..errors import LinkageLabError
 from .canvas import TOOLS, StudioCanvas
 from .model import StudioModel, studio_message
 
-__all__ = ["Studio", "studio"]
+__all__ = ["PANEL_DELAY", "Studio", "studio"]
+
+#: Seconds between a drag's canvas frame and the panel catching up with it (in a kernel). The browser
+#: draws a frame 10-25 ms after it arrives (it first encodes the previous one, then decodes and copies
+#: the new one); the panel's ten or so widget messages, sent after that, no longer hold it up, and
+#: 50 ms is still well under the 0.1 s at which a person sees two parts of a picture change apart.
+PANEL_DELAY = 0.05
 
 
 class Studio(StudioModel):
@@ -61,7 +68,9 @@ class Studio(StudioModel):
         The file the problem came from, if any (the panel's load and save default).
     timing : dict
         Seconds spent in the last update: ``synthesis``, ``draw`` (canvas, frame sent), ``panel``
-        and ``cpu`` (the process's CPU time for all of it, which a busy machine inflates less).
+        (its last update: after the frame, and :data:`PANEL_DELAY` later in a drag) and ``cpu``
+        (the process's CPU time for the update up to the frame, with the panel where it is updated
+        at once; a busy machine inflates it less than the wall times).
 
     Examples
     --------
@@ -87,6 +96,7 @@ class Studio(StudioModel):
         self.applies_to = "both"
         self.error: str | None = None
         self.path = problem if isinstance(problem, str) else None
+        self._panel_due = None  # the panel's pending catch-up (asyncio.TimerHandle) after a drag's frame
         super().__init__(problem)
         self.view = StudioCanvas(self, figsize, dpi, live_interval, pick_radius)
         if ui:
@@ -146,17 +156,49 @@ class Studio(StudioModel):
             self.refresh(resynthesized=False)
 
     # -- updates -----------------------------------------------------------------------
-    def update(self) -> None:
-        """Re-synthesize the edited problem, then redraw and refresh the panel."""
+    def update(self, panel_later: bool = False) -> None:
+        """Re-synthesize the edited problem, then redraw and bring the panel up to date.
+
+        Parameters
+        ----------
+        panel_later : bool
+            Send the canvas's frame now and update the panel :data:`PANEL_DELAY`
+            later (as a drag does, see :meth:`sync_panel`).
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> studio.positions[3][:2] = [-2.2, -2.0]; studio.update()
+        >>> studio.result.problem.positions[3].x, sorted(studio.timing)
+        (-2.2, ['cpu', 'draw', 'panel', 'synthesis'])
+        """
         cpu = time.process_time()
         super().update()
         self.phase = None
         self.error = None
-        self.refresh()
+        self.refresh(panel_later=panel_later)
         self.timing["cpu"] = time.process_time() - cpu
 
-    def refresh(self, resynthesized: bool = True) -> None:
-        """Redraw the canvas and bring the panel up to date (no re-synthesis)."""
+    def refresh(self, resynthesized: bool = True, panel_later: bool = False) -> None:
+        """Redraw the canvas, send its frame and bring the panel up to date (no re-synthesis).
+
+        Parameters
+        ----------
+        resynthesized : bool
+            Whether the result changed (redraw the linkage too) or only the
+            positions, constraints and hints.
+        panel_later : bool
+            Update the panel :data:`PANEL_DELAY` after the frame (:meth:`sync_panel`).
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> studio.positions[0][:2] = [0.4, -1.2]; studio.refresh(resynthesized=False)
+        >>> x, y = studio.artists["points"].get_data(); float(x[0]), float(y[0])
+        (0.4, -1.2)
+        """
         if self.view is None:
             return
         t0 = time.perf_counter()
@@ -166,10 +208,54 @@ class Studio(StudioModel):
             self.view.draw_positions()
             self.view.draw_constraints()
         self.view.show()
-        t1 = time.perf_counter()
+        self.timing = {**self.timing, "draw": time.perf_counter() - t0, "panel": 0.0}
         if self.panel is not None:
-            self.panel.sync()
-        self.timing = {**self.timing, "draw": t1 - t0, "panel": time.perf_counter() - t1}
+            self.sync_panel(later=panel_later)
+
+    def sync_panel(self, later: bool = False) -> None:
+        """Bring the panel up to date with the studio, at once or :data:`PANEL_DELAY` from now.
+
+        ``later`` is for drags: the canvas's frame goes to the browser first,
+        and the panel follows once the browser has drawn it (in a kernel,
+        whose asyncio loop runs the catch-up; without a running loop, as in a
+        script, at once). Several requests within the delay make one update,
+        so a fast drag updates the panel at most once per :data:`PANEL_DELAY`;
+        an update at once supersedes a pending one.
+
+        Parameters
+        ----------
+        later : bool
+            Update :data:`PANEL_DELAY` from now (where an asyncio loop runs).
+
+        Examples
+        --------
+        >>> import asyncio, matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio()
+        >>> async def drag():
+        ...     studio.positions[3][:2] = [-2.2, -2.0]; studio.update(panel_later=True)
+        ...     before = studio.panel.solution.value == studio.panel.solution_html()
+        ...     await asyncio.sleep(2 * PANEL_DELAY)
+        ...     return before, studio.panel.solution.value == studio.panel.solution_html()
+        >>> asyncio.run(drag())   # the panel follows the frame
+        (False, True)
+        """
+        if self.panel is None:
+            return
+        if later:
+            try:
+                loop = asyncio.get_running_loop()
+            except RuntimeError:  # no loop runs (a script, a test): nothing could run a later update
+                loop = None
+            if loop is not None:
+                if self._panel_due is None:
+                    self._panel_due = loop.call_later(PANEL_DELAY, self.sync_panel)
+                return
+        if self._panel_due is not None:
+            self._panel_due.cancel()
+            self._panel_due = None
+        t0 = time.perf_counter()
+        self.panel.sync()
+        self.timing = {**self.timing, "panel": time.perf_counter() - t0}
 
     def guard(self, action) -> bool:
         """Run an edit; a refused one (bad input) leaves the studio as it was and says why in :attr:`error`."""

@@ -214,7 +214,7 @@ class StudioCanvas(StudioDrawing):
 
     def _resynthesize(self) -> None:
         start = time.perf_counter()
-        self.studio.update()
+        self.studio.update(panel_later=True)  # the frame first: the panel follows when the browser has drawn it
         self._stale = False
         self._last_update = time.perf_counter()
         self._update_seconds = self._last_update - start

@@ -91,6 +91,13 @@ def _full_frame_class():
             self._png_is_old = False
             return png_bytes(pixels)
 
+        def send_json(self, content):
+            # the toolbar's "x=..., y=..." under the mouse shows only in the footer: hidden, it need not
+            # travel to the browser on every mouse move, ahead of the frame the move makes
+            if content["type"] == "message" and not self.footer_visible:
+                return
+            super().send_json(content)
+
     return FullFrameCanvas
 
 
