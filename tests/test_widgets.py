@@ -664,3 +664,60 @@ def test_messages_count_positions_from_one(ex1):
     x, y = studio.artists["labels"][4].get_data()
     assert (x[0], y[0]) == (p["x"], p["y"])
     assert studio.artists["labels"][4].get_marker() == "$5$"
+
+
+def test_savefig_at_another_size_leaves_the_screen_frame_true(ex1, tmp_path):
+    """Saving draws the figure at the file's dpi (or on another canvas, SVG); the next frame is the screen's."""
+    studio = Studio(ex1, ui=False)
+    studio.view.show()
+    before = np.asarray(studio.figure.canvas.buffer_rgba()).copy()
+    studio.savefig(tmp_path / "small.png", dpi=40)
+    studio.savefig(tmp_path / "s.svg")
+    assert (tmp_path / "s.svg").read_text().count("<path") > 50
+    studio.view.show()
+    assert np.array_equal(np.asarray(studio.figure.canvas.buffer_rgba()), before)
+
+
+# -- the frame first, the panel after it (a drag in a kernel) -----------------------------
+def test_a_drag_sends_its_frame_before_the_panel_follows(ex1):
+    """In a running asyncio loop (a kernel's) a drag's panel update comes PANEL_DELAY after its frame.
+
+    The frame shows the new synthesis at once; the panel still shows the last one until the
+    delay has passed, and then what an independent synthesis of the dragged problem gives.
+    An edit made at once (a button) brings the panel up to date at once and drops the pending update.
+    """
+    import asyncio
+
+    from linkage_lab.studio.app import PANEL_DELAY
+
+    studio = Studio(ex1, ui=True)
+    p = ex1["positions"][3]
+
+    async def run():
+        shown_before = studio.panel.solution.value
+        drag(studio, (p["x"], p["y"]), (p["x"] + 0.05, p["y"] - 0.04))
+        moved = studio.problem
+        truth = synthesize(moved).best
+        frame_now = studio.artists["links"].get_data()
+        at_once = studio.panel.solution.value
+        await asyncio.sleep(3 * PANEL_DELAY)
+        return shown_before, moved, truth, frame_now, at_once, studio.panel.solution.value
+
+    before, moved, truth, (lx, ly), at_once, after = asyncio.run(run())
+    assert moved.positions[3].x == pytest.approx(p["x"] + 0.05)
+    assert studio.linkage.mean_path_error == truth.mean_path_error
+    assert complex(lx[0], ly[0]) == studio.linkage.configuration["fixed"][0]  # the frame: the new linkage
+    assert at_once == before != after  # the panel: the old text until the delay has passed
+    assert f"{truth.mean_path_error:.4f}" in after and after == solution_html(studio)
+
+    async def button_after_drag():
+        drag(studio, (p["x"] + 0.05, p["y"] - 0.04), (p["x"], p["y"]))
+        pending = studio._panel_due is not None
+        studio.select_linkage(1)  # at once: the panel follows now, nothing stays pending
+        return pending, studio._panel_due, studio.panel.linkage_picker.value
+
+    pending, left, picked = asyncio.run(button_after_drag())
+    assert pending and left is None and picked == 1
+    # without a running loop (a script) the panel follows at once
+    drag(studio, (p["x"], p["y"]), (p["x"] + 0.03, p["y"]))
+    assert studio.panel.solution.value == solution_html(studio) and studio._panel_due is None

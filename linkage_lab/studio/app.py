@@ -258,7 +258,27 @@ class Studio(StudioModel):
         self.timing = {**self.timing, "panel": time.perf_counter() - t0}
 
     def guard(self, action) -> bool:
-        """Run an edit; a refused one (bad input) leaves the studio as it was and says why in :attr:`error`."""
+        """Run an edit; a refused one (bad input) leaves the studio as it was and says why in :attr:`error`.
+
+        Parameters
+        ----------
+        action : callable
+            The edit, called without arguments (a click's tool action).
+
+        Returns
+        -------
+        bool
+            True when the edit was made; False when the package refused it
+            (:class:`~linkage_lab.errors.LinkageLabError`), the message in the
+            studio's words (:func:`~.model.studio_message`) in :attr:`error`.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> studio.guard(lambda: studio.set_crank_by_points(1j, 1j)), studio.error
+        (False, 'the crank has zero length: click two different points')
+        """
         try:
             action()
             return True
@@ -268,33 +288,117 @@ class Studio(StudioModel):
             return False
 
     def select_linkage(self, k: int) -> None:
-        """Show linkage ``k`` of the ranked list; the choice is kept by its geometry through later edits."""
+        """Show linkage ``k`` of the ranked list; the choice is kept by its geometry through later edits.
+
+        Parameters
+        ----------
+        k : int
+            Index into ``result.linkages`` (0: the best).
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> studio.select_linkage(2); studio.linkage is studio.result.linkages[2]
+        True
+        """
         super().select_linkage(k)
         self.phase = None
         self.refresh()
 
     def select_best(self) -> None:
-        """Show the best linkage, and the best after every later edit."""
+        """Show the best linkage, and the best after every later edit.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> studio.select_linkage(2); studio.select_best()
+        >>> studio.linkage_index, studio.choice is None
+        (0, True)
+        """
         super().select_best()
         self.phase = None
         self.refresh()
 
     def fit_view(self, draw: bool = True) -> None:
-        """Fit the view to the positions, the constraints and the shown linkage through its whole motion."""
+        """Fit the view to the positions, the constraints and the shown linkage through its whole motion.
+
+        Parameters
+        ----------
+        draw : bool
+            Redraw the axes and send the frame (False: only set the limits).
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> _ = studio.ax.set_xlim(0, 1); studio.fit_view()
+        >>> x0, x1 = studio.ax.get_xlim(); bool(x0 < -2.8 and x1 > 1.9)   # every position in view
+        True
+        """
         self.view.fit(draw)
 
     def savefig(self, path, **kw) -> None:
-        """Save the figure as shown."""
+        """Save the figure as shown, with the title the panel shows (:meth:`~.drawing.StudioDrawing.savefig`).
+
+        Parameters
+        ----------
+        path : str or path-like
+            The file; its extension chooses the format (any matplotlib writes).
+        **kw
+            ``Figure.savefig``'s keywords (``dpi``, ...).
+
+        Examples
+        --------
+        >>> import matplotlib, os, tempfile; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> path = os.path.join(tempfile.mkdtemp(), "studio.png")
+        >>> studio.savefig(path, dpi=40); os.path.getsize(path) > 1000
+        True
+        """
         self.view.savefig(path, **kw)
 
     def save(self, path) -> None:
-        """Save the edited problem as JSON (the README's problem format) on the kernel's machine."""
+        """Save the edited problem as JSON (the README's problem format) on the kernel's machine.
+
+        Parameters
+        ----------
+        path : str or path-like
+            The file to write.
+
+        Examples
+        --------
+        >>> import matplotlib, os, tempfile; matplotlib.use("Agg")
+        >>> from linkage_lab import load_problem
+        >>> studio = Studio(ui=False)
+        >>> studio.remove_position(0)
+        >>> path = os.path.join(tempfile.mkdtemp(), "edited.json")
+        >>> studio.save(path); len(load_problem(path).positions)
+        11
+        """
         from ..io import save_problem
 
         save_problem(self.problem, path)
 
     def load(self, source) -> None:
-        """Load a problem (file, dict, JSON bytes or Problem), re-synthesize and fit the view."""
+        """Load a problem (file, dict, JSON bytes or Problem), re-synthesize and fit the view; one undo step.
+
+        Parameters
+        ----------
+        source : str, path-like, dict, bytes or Problem
+            A problem file in the README's JSON format (its path, its parsed
+            dict or its bytes, as uploaded) or a :class:`~linkage_lab.problem.Problem`.
+            A path becomes :attr:`path`.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> studio.load(b'{"positions": [{"x": 0, "y": 0}, {"x": 1, "y": 0}, {"x": 1, "y": 1}]}')
+        >>> len(studio.positions), studio.result is None
+        (3, True)
+        """
         super().load(source)
         if isinstance(source, str):
             self.path = source
@@ -303,11 +407,41 @@ class Studio(StudioModel):
 
     # -- motion ------------------------------------------------------------------------
     def phase_parameter(self) -> float:
-        """The loop parameter the shown linkage is drawn at."""
+        """The loop parameter the shown linkage is drawn at.
+
+        Returns
+        -------
+        float
+            :attr:`phase`, or with it None the loop parameter nearest to
+            position 1 (the first of the linkage's error parameters).
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> bool(studio.phase_parameter() == studio.linkage.errors.parameters[0])
+        True
+        >>> studio.set_phase(0.25); studio.phase_parameter()
+        0.25
+        """
         return self.linkage.errors.parameters[0] if self.phase is None else self.phase
 
     def set_phase(self, s: float | None) -> None:
-        """Place the shown linkage at loop parameter ``s`` in [0, 1) of its circuit (None: nearest position 1)."""
+        """Place the shown linkage at loop parameter ``s`` in [0, 1) of its circuit (None: nearest position 1).
+
+        Parameters
+        ----------
+        s : float or None
+            The loop parameter (taken modulo 1); None for the configuration
+            nearest to position 1.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> studio.set_phase(1.5); studio.phase
+        0.5
+        """
         self.phase = None if s is None else float(s) % 1.0
         if self.linkage is not None:
             self.view.draw_linkage()
@@ -316,7 +450,30 @@ class Studio(StudioModel):
             self.panel.sync_motion()
 
     def configuration(self, s: float) -> dict:
-        """Pivots, coupler point, coupler angle and crank angle φ of the shown linkage at loop parameter ``s``."""
+        """Pivots, coupler point, coupler angle and crank angle φ of the shown linkage at loop parameter ``s``.
+
+        Parameters
+        ----------
+        s : float
+            Loop parameter of the shown linkage's circuit.
+
+        Returns
+        -------
+        dict
+            ``fixed`` and ``moving``: (input, output) pivots as complex (None
+            for a prismatic joint's missing one); ``point``: the coupler point;
+            ``angle``: the coupler's angle; ``crank``: the input link's
+            direction φ (radians), all at ``s``.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> conf = studio.configuration(0.3)
+        >>> (f1, _), (m1, _) = conf["fixed"], conf["moving"]
+        >>> bool(abs(m1 - f1 - abs(m1 - f1) * np.exp(1j * conf["crank"])) < 1e-9)   # A = A0 + l e^{jφ}
+        True
+        """
         lk = self.linkage
         circuit = lk.fourbar.circuits()[lk.circuit]
         phi, sign = circuit.parameters(np.array([s]))
@@ -328,11 +485,46 @@ class Studio(StudioModel):
 
     # -- for driving the canvas from a browser ----------------------------------------
     def canvas_fraction(self, x: float, y: float) -> tuple[float, float]:
-        """Where the data point (x, y) is on the canvas, as fractions of its width and height from the top left."""
+        """Where the data point (x, y) is on the canvas, as fractions of its width and height from the top left.
+
+        Parameters
+        ----------
+        x, y : float
+            A point in data coordinates.
+
+        Returns
+        -------
+        (float, float)
+            Its fractions of the canvas's width (from the left) and height
+            (from the top), as a browser places the mouse.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> fx, fy = studio.canvas_fraction(*studio.positions[0][:2]); bool(0 < fx < 1 and 0 < fy < 1)
+        True
+        """
         return self.view.canvas_fraction(x, y)
 
     def handle_fractions(self) -> dict:
-        """Canvas fractions of every position and pose handle (for driving the canvas from a browser)."""
+        """Canvas fractions of every position and pose handle (for driving the canvas from a browser).
+
+        Returns
+        -------
+        dict
+            ``positions``: a list of (x, y) fractions (:meth:`canvas_fraction`),
+            one a position; ``handles``: position index -> the fractions of that
+            pose's round handle.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> out = studio.handle_fractions()
+        >>> len(out["positions"]), sorted(out["handles"])   # Example 1: poses at positions 3, 6, 9, 10, 12
+        (12, [2, 5, 8, 9, 11])
+        """
         out = {"positions": [self.canvas_fraction(p[0], p[1]) for p in self.positions], "handles": {}}
         for i, p in enumerate(self.positions):
             if p[2] is not None:

@@ -220,7 +220,26 @@ class StudioCanvas(StudioDrawing):
         self._update_seconds = self._last_update - start
 
     def end_drag(self) -> None:
-        """Finish a drag: re-synthesize, unless the last live update already showed where it ended."""
+        """Finish a drag: re-synthesize, unless the last live update already showed where it ended.
+
+        A drag that moved nothing (a click of the move tool) leaves no undo step.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from matplotlib.backend_bases import MouseButton, MouseEvent
+        >>> from linkage_lab.studio import Studio
+        >>> studio = Studio(ui=False)
+        >>> canvas, fc = studio.view, studio.figure.canvas
+        >>> x, y = studio.ax.transData.transform(studio.positions[3][:2])
+        >>> before = studio.updates
+        >>> fc.callbacks.process("button_press_event", MouseEvent("button_press_event", fc, x, y, button=1))
+        >>> fc.callbacks.process("motion_notify_event", MouseEvent("motion_notify_event", fc, x, y + 8,
+        ...                                                        buttons=[MouseButton.LEFT]))
+        >>> canvas.end_drag()   # the move's live update showed where the drag ended: no second synthesis
+        >>> canvas.drag, studio.updates - before, studio.can_undo
+        (None, 1, True)
+        """
         self.drag = None
         if not self._moved:  # a click without a move: no edit, no undo step
             self.studio.discard_record()

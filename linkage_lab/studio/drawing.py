@@ -173,13 +173,32 @@ class StudioDrawing:
         for artist in self.animated():
             artist.set_animated(True)
         self._background = None
+        self._saving = False
         fig.canvas.mpl_connect("draw_event", self._on_draw)
 
     def fit(self, draw: bool = True) -> None:
         """Fit the view to the positions, every constraint and the shown linkage through its whole motion.
 
         The linkage's pivots and coupler point are taken at 24 steps round its
-        circuit, so that playing the motion stays in view.
+        circuit, so that playing the motion stays in view. The view is square
+        (as the figure), with room for markers and labels at the edges; a
+        pose's axis is drawn 6 % of the positions' spread long (:attr:`frame_size`).
+
+        Parameters
+        ----------
+        draw : bool
+            Redraw the axes and every artist and send the frame (False: only
+            set the limits and the frame size).
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> drawing = Studio(ui=False).view
+        >>> drawing.fit(draw=False)
+        >>> (x0, x1), (y0, y1) = drawing.ax.get_xlim(), drawing.ax.get_ylim()
+        >>> bool(abs((x1 - x0) - (y1 - y0)) < 1e-12), bool(x0 < min(p[0] for p in drawing.studio.positions))
+        (True, True)
         """
         s = self.studio
         z = [complex(p[0], p[1]) for p in s.positions] or [0j]
@@ -207,7 +226,22 @@ class StudioDrawing:
             self.redraw()
 
     def constraint_points(self) -> list[complex]:
-        """The fixed-frame points of every constraint drawn (for fitting the view)."""
+        """The fixed-frame points of every constraint drawn (for fitting the view).
+
+        Returns
+        -------
+        list of complex
+            The fixed-pivot MIC, the input moving pivot the coupler MIC implies,
+            and the points (or the two points of the line) of every fixed-frame MOC.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> drawing = Studio(ui=False).view
+        >>> drawing.studio.set_fixed_pivot(0.5, 3.0); drawing.constraint_points()
+        [(0.5+3j)]
+        """
         s = self.studio
         out = []
         if s.mixed.fixed_pivot is not None:
@@ -223,12 +257,30 @@ class StudioDrawing:
     # Blitting: a full draw (first show, zoom, pan, resize) renders the axes and keeps
     # them as the background; every update then restores that background and draws
     # only the studio's own (animated) artists on it.
-    def animated(self):
+    def animated(self) -> list:
+        """The studio's own artists, which only blitting draws (all but the axes).
+
+        Returns
+        -------
+        list of matplotlib.artist.Artist
+            Every artist of :attr:`artists`, the coupler curves, position
+            numbers and link names included.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> drawing = Studio(ui=False).view
+        >>> all(a.get_animated() for a in drawing.animated()), len(drawing.animated()) > 30
+        (True, True)
+        """
         a = self.artists
         out = [v for k, v in a.items() if k not in ("curves", "labels", "link_labels")]
         return out + a["curves"] + a["labels"] + list(a["link_labels"].values())
 
     def _on_draw(self, event) -> None:
+        if self._saving:  # a draw into a file, not onto the screen
+            return
         self._background = self.figure.canvas.copy_from_bbox(self.figure.bbox)
         self._draw_animated()
 
@@ -239,7 +291,22 @@ class StudioDrawing:
                 fig.draw_artist(artist)
 
     def show(self) -> None:
-        """Send the updated artists to the screen as one full frame (blitted onto the background)."""
+        """Send the updated artists to the screen as one full frame (blitted onto the background).
+
+        Before the first full draw there is no background: the canvas is drawn
+        whole (in the browser: at the browser's request).
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> drawing = Studio(ui=False).view
+        >>> drawing.studio.positions[0][:2] = [0.0, 0.0]; drawing.draw_positions(); drawing.show()
+        >>> px = np.asarray(drawing.figure.canvas.buffer_rgba())
+        >>> x, y = drawing.ax.transData.transform((0.0, 0.0))
+        >>> px[int(drawing.figure.bbox.height - y), int(x)].tolist()   # the black dot of a path point
+        [0, 0, 0, 255]
+        """
         canvas = self.figure.canvas
         if self._background is None:
             if hasattr(canvas, "send_event"):  # ipympl: the browser asks for the full draw
@@ -252,30 +319,86 @@ class StudioDrawing:
         canvas.blit(self.figure.bbox)  # in the browser: a full frame (.frames)
 
     def redraw(self) -> None:
-        """Redraw everything, axes included (after changing the view)."""
+        """Redraw everything, axes included (after changing the view), and send the frame.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> drawing = Studio(ui=False).view
+        >>> _ = drawing.ax.set_xlim(-10, 10); drawing.redraw()
+        >>> drawing.ax.get_xlim()
+        (np.float64(-10.0), np.float64(10.0))
+        """
         self._background = None
         self.show()
 
     def savefig(self, path, **kw) -> None:
-        """Save the figure as shown (``Figure.savefig`` leaves out blitted artists)."""
+        """Save the figure as shown (``Figure.savefig`` leaves out blitted artists), with the title.
+
+        Parameters
+        ----------
+        path : str or path-like
+            The file; its extension chooses the format.
+        **kw
+            ``Figure.savefig``'s keywords.
+
+        Examples
+        --------
+        >>> import io
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> drawing = Studio(ui=False).view
+        >>> out = io.BytesIO(); drawing.savefig(out, format="svg")
+        >>> out.getvalue().count(b"<path") > 50   # the blitted artists are in the picture
+        True
+        """
         animated = self.animated()
         for artist in animated:
             artist.set_animated(False)
         self.artists["title"].set_visible(True)
+        self._saving = True
         try:
             self.figure.savefig(path, **kw)
         finally:
+            self._saving = False
             self.artists["title"].set_visible(False)
             for artist in animated:
                 artist.set_animated(True)
+            self.redraw()  # the file's draw (its own size, dpi or canvas) is no background for the screen
 
     # -- drawing ---------------------------------------------------------------------
     def draw_all(self) -> None:
+        """Set every artist's data from the studio: positions, constraints and the shown linkage.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> drawing = Studio(ui=False).view
+        >>> drawing.studio.result = None; drawing.studio.linkage_index = 0; drawing.draw_all()
+        >>> len(drawing.artists["links"].get_xdata()), len(drawing.artists["points"].get_xdata())
+        (0, 7)
+        """
         self.draw_positions()
         self.draw_constraints()
         self.draw_linkage()
 
     def draw_positions(self) -> None:
+        """Set the positions' artists: path points, poses with their axes and handles, numbers, selection.
+
+        A path point's orientation from Eq. 16 for the shown linkage is drawn
+        as a dotted frame; the numbers count from 1.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> drawing = Studio(ui=False).view
+        >>> drawing.studio.positions[0][2] = 0.5; drawing.draw_positions()   # position 1 becomes a pose
+        >>> len(drawing.artists["poses"].get_xdata()), len(drawing.artists["handles"].get_xdata())
+        (6, 6)
+        """
         s, a, ax = self.studio, self.artists, self.ax
         z = np.array([complex(p[0], p[1]) for p in s.positions], dtype=complex)
         pose = np.array([p[2] is not None for p in s.positions], dtype=bool)
@@ -308,6 +431,21 @@ class StudioDrawing:
         a["selected"].set_data(*(([z[i].real], [z[i].imag]) if i is not None and i < len(z) else ([], [])))
 
     def draw_constraints(self) -> None:
+        """Set the constraints' artists: the MIC star, crank and coupler, every MOC, a first click.
+
+        A moving-frame MOC is drawn where it lies at position 1 (coupler frame
+        of position 1, :meth:`~.model.StudioModel.position_one_angle`); lines
+        run past the view's edges.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> drawing = Studio(ui=False).view
+        >>> drawing.studio.mixed = drawing.studio.mixed.__class__(fixed_pivot=(1.0, 2.0))
+        >>> drawing.draw_constraints(); drawing.artists["mic"].get_data()
+        ([1.0], [2.0])
+        """
         s, a = self.studio, self.artists
         fp = s.mixed.fixed_pivot
         a["mic"].set_data(*(([fp[0]], [fp[1]]) if fp is not None else ([], [])))
@@ -363,6 +501,22 @@ class StudioDrawing:
             mark.set_data([], [])
 
     def draw_linkage(self) -> None:
+        """Set the shown linkage's artists at the studio's phase: links, coupler, curves, errors, names.
+
+        The coupler curve of the linkage's own circuit is solid, its other
+        circuits dashed; a segment joins each position to its nearest coupler
+        point (the path error); without a linkage everything of it is cleared.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> drawing = Studio(ui=False).view
+        >>> conf = drawing.studio.configuration(drawing.studio.phase_parameter())
+        >>> drawing.draw_linkage(); x, y = drawing.artists["links"].get_data()
+        >>> complex(x[0], y[0]) == conf["fixed"][0], complex(x[1], y[1]) == conf["moving"][0]   # the input link
+        (True, True)
+        """
         s, a = self.studio, self.artists
         lk = s.linkage
         if lk is None:
@@ -439,7 +593,27 @@ class StudioDrawing:
 
     # -- canvas events ---------------------------------------------------------------
     def canvas_fraction(self, x: float, y: float) -> tuple[float, float]:
-        """Where the data point (x, y) is on the canvas, as fractions of its width and height from the top left."""
+        """Where the data point (x, y) is on the canvas, as fractions of its width and height from the top left.
+
+        Parameters
+        ----------
+        x, y : float
+            A point in data coordinates.
+
+        Returns
+        -------
+        (float, float)
+            Fractions of the figure's width from the left and height from the top.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> drawing = Studio(ui=False).view
+        >>> fx, fy = drawing.canvas_fraction(*drawing.ax.get_xlim()[:1], drawing.ax.get_ylim()[1])
+        >>> bool(0 < fx < 0.2 and 0 < fy < 0.1)   # the top left corner of the axes
+        True
+        """
         self.ax.apply_aspect()  # the axes box of equal aspect, even before the first draw
         dx, dy = self.ax.transData.transform((x, y))
         bbox = self.figure.bbox

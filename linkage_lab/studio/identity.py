@@ -57,7 +57,29 @@ class LinkageIdentity:
 
     @classmethod
     def of(cls, linkage) -> "LinkageIdentity":
-        """The identity of a :class:`~linkage_lab.synthesis.Linkage`, at the loop parameter nearest position 1."""
+        """The identity of a :class:`~linkage_lab.synthesis.Linkage`, at the loop parameter nearest position 1.
+
+        Parameters
+        ----------
+        linkage : Linkage
+            A linkage of a synthesis result (its four-bar, its circuit and the
+            loop parameters of its errors, the first being position 1's).
+
+        Returns
+        -------
+        LinkageIdentity
+            Its pivots and coupler point there (:meth:`FourBar.pivots`).
+
+        Examples
+        --------
+        >>> from linkage_lab import load_problem
+        >>> from linkage_lab.studio import EXAMPLE1
+        >>> from linkage_lab.synthesis import synthesize
+        >>> best = synthesize(load_problem(EXAMPLE1)).best
+        >>> ident = LinkageIdentity.of(best)
+        >>> ident.points[0] == best.fourbar.input.fixed_pivot, len(ident.points)
+        (True, 5)
+        """
         circuit = linkage.fourbar.circuits()[linkage.circuit]
         phi, sign = circuit.parameters(np.array([linkage.errors.parameters[0]]))
         conf = linkage.fourbar.pivots(phi, sign)
@@ -66,14 +88,57 @@ class LinkageIdentity:
         return cls(pts)
 
     def distance(self, other: "LinkageIdentity") -> float:
-        """The mean distance between corresponding points; infinite for different joint types."""
+        """The mean distance between corresponding points; infinite for different joint types.
+
+        Parameters
+        ----------
+        other : LinkageIdentity
+            The linkage to compare with.
+
+        Returns
+        -------
+        float
+            The mean of |p - q| over the points both have (fixed frame units);
+            ``inf`` where one has a pivot the other lacks (a prismatic joint).
+
+        Examples
+        --------
+        >>> a = LinkageIdentity((0j, 4 + 0j, 1j, 4 + 2j, 2 + 3j))
+        >>> a.distance(LinkageIdentity((0j, 4 + 0j, 1j, 4 + 2j, 2 + 3.5j)))
+        0.1
+        """
         if [p is None for p in self.points] != [q is None for q in other.points]:
             return math.inf
         d = [abs(p - q) for p, q in zip(self.points, other.points) if p is not None]
         return sum(d) / len(d)
 
     def fixed_bound(self, linkage) -> float:
-        """A lower bound of ``distance(LinkageIdentity.of(linkage))`` from the fixed pivots alone (no circuit work)."""
+        """A lower bound of ``distance(LinkageIdentity.of(linkage))`` from the fixed pivots alone (no circuit work).
+
+        The fixed pivots do not move with the configuration, so their share of
+        the mean distance needs no circuit; the moving points add to it.
+
+        Parameters
+        ----------
+        linkage : Linkage
+            A candidate of the new result.
+
+        Returns
+        -------
+        float
+            The fixed pivots' distances summed over the count of all points, or
+            ``inf`` for a different joint type of a fixed pivot.
+
+        Examples
+        --------
+        >>> from linkage_lab import load_problem
+        >>> from linkage_lab.studio import EXAMPLE1
+        >>> from linkage_lab.synthesis import synthesize
+        >>> result = synthesize(load_problem(EXAMPLE1))
+        >>> a, b = LinkageIdentity.of(result.linkages[0]), result.linkages[1]
+        >>> a.fixed_bound(b) <= a.distance(LinkageIdentity.of(b)), a.fixed_bound(result.linkages[0])
+        (True, 0.0)
+        """
         fixed = linkage.configuration["fixed"]
         if [p is None for p in self.points[:2]] != [q is None for q in fixed]:
             return math.inf
