@@ -24,7 +24,7 @@ from linkage_lab import load_problem  # noqa: E402
 from linkage_lab.synthesis import classify, synthesize  # noqa: E402
 from linkage_lab.errors import LinkageLabError, UnderconstrainedError  # noqa: E402
 from linkage_lab.studio import Studio, insertion_index  # noqa: E402
-from linkage_lab.studio.panel import solution_html  # noqa: E402
+from linkage_lab.studio.report import solution_html  # noqa: E402
 
 
 def data(examples_dir, name):

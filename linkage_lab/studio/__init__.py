@@ -3,11 +3,13 @@
 One concept a module:
 
 * :mod:`.model` -- the edited problem, its synthesis, undo and redo (no drawing, no widgets);
+* :mod:`.constraints` -- the model's MIC and MOC edits, each a tool of the canvas;
 * :mod:`.identity` -- the chosen linkage kept by its geometry through re-synthesis;
 * :mod:`.drawing` -- the matplotlib drawing, blitted;
 * :mod:`.canvas` -- the mouse and the keyboard (tools, drags, Ctrl+Z, Ctrl+Y, Delete);
 * :mod:`.frames` -- every frame sent to the browser in full (ipympl in JupyterLab and Voila);
-* :mod:`.panel` -- the ipywidgets controls beside the canvas.
+* :mod:`.panel` -- the ipywidgets controls beside the canvas;
+* :mod:`.report` -- the chosen linkage and the dyads as HTML for the panel.
 
 :class:`Studio` (:mod:`.app`) joins them. ipywidgets and ipympl are the ``lab``
 extra; they are imported only when the controls or the live canvas are built.

@@ -98,6 +98,40 @@ class StudioCanvas(StudioDrawing):
         canvas.mpl_connect("figure_leave_event", self._on_leave)
         canvas.mpl_connect("key_press_event", self._on_key)
 
+    # -- where things are on the canvas ------------------------------------------------
+    def canvas_fraction(self, x: float, y: float) -> tuple[float, float]:
+        """Where the data point (x, y) is on the canvas, as fractions of its width and height from the top left.
+
+        Parameters
+        ----------
+        x, y : float
+            A point in data coordinates.
+
+        Returns
+        -------
+        (float, float)
+            Fractions of the figure's width from the left and height from the top.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> canvas = Studio(ui=False).view
+        >>> fx, fy = canvas.canvas_fraction(*canvas.ax.get_xlim()[:1], canvas.ax.get_ylim()[1])
+        >>> bool(0 < fx < 0.2 and 0 < fy < 0.1)   # the top left corner of the axes
+        True
+        """
+        self.ax.apply_aspect()  # the axes box of equal aspect, even before the first draw
+        dx, dy = self.ax.transData.transform((x, y))
+        bbox = self.figure.bbox
+        return float(dx / bbox.width), float(1 - dy / bbox.height)
+
+    def _pixels(self, pts) -> np.ndarray:
+        pts = np.asarray(pts, dtype=complex).reshape(-1)
+        if pts.size == 0:
+            return np.zeros((0, 2))
+        return self.ax.transData.transform(np.column_stack([pts.real, pts.imag]))
+
     def _nearest(self, event, pts) -> int | None:
         px = self._pixels(pts)
         if len(px) == 0:

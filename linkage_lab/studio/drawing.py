@@ -590,37 +590,3 @@ class StudioDrawing:
         err = lk.max_angle_error
         a["title"].set_text(f"linkage {s.linkage_index + 1}/{len(result.linkages)}: path error {lk.mean_path_error:.4f}"
                             + ("" if err is None else f", angle error {err:.4f}"))
-
-    # -- canvas events ---------------------------------------------------------------
-    def canvas_fraction(self, x: float, y: float) -> tuple[float, float]:
-        """Where the data point (x, y) is on the canvas, as fractions of its width and height from the top left.
-
-        Parameters
-        ----------
-        x, y : float
-            A point in data coordinates.
-
-        Returns
-        -------
-        (float, float)
-            Fractions of the figure's width from the left and height from the top.
-
-        Examples
-        --------
-        >>> import matplotlib; matplotlib.use("Agg")
-        >>> from linkage_lab.studio import Studio
-        >>> drawing = Studio(ui=False).view
-        >>> fx, fy = drawing.canvas_fraction(*drawing.ax.get_xlim()[:1], drawing.ax.get_ylim()[1])
-        >>> bool(0 < fx < 0.2 and 0 < fy < 0.1)   # the top left corner of the axes
-        True
-        """
-        self.ax.apply_aspect()  # the axes box of equal aspect, even before the first draw
-        dx, dy = self.ax.transData.transform((x, y))
-        bbox = self.figure.bbox
-        return float(dx / bbox.width), float(1 - dy / bbox.height)
-
-    def _pixels(self, pts) -> np.ndarray:
-        pts = np.asarray(pts, dtype=complex).reshape(-1)
-        if pts.size == 0:
-            return np.zeros((0, 2))
-        return self.ax.transData.transform(np.column_stack([pts.real, pts.imag]))

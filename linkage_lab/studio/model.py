@@ -12,8 +12,9 @@ every edit and keeps
 * an **undo and redo history** of the problem and the choice: every edit, and
   every drag as one step.
 
-No drawing and no widgets here: :mod:`.canvas` draws the model, :mod:`.panel`
-shows and edits it.
+The constraint edits (MIC and MOC) are :class:`~.constraints.ConstraintEdits`,
+which it mixes in. No drawing and no widgets here: :mod:`.canvas` draws the
+model, :mod:`.panel` shows and edits it.
 
 Examples
 --------
@@ -31,21 +32,20 @@ Examples
 
 from __future__ import annotations
 
-import math
 import re
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import LinkageLabError, ProblemError, UnderconstrainedError
+from ..errors import LinkageLabError, UnderconstrainedError
 from ..io import load_problem
-from ..problem import Coupler, Crank, MixedConstraints, MotionConstraint, Position, Problem
+from ..problem import MotionConstraint, Position, Problem
 from ..synthesis import synthesize
+from .constraints import ConstraintEdits
 from .identity import LinkageIdentity, find_linkage
 
-__all__ = ["EXAMPLE1", "APPLIES_TO", "StudioModel", "Snapshot", "insertion_index", "studio_message",
-           "supports_applies_to"]
+__all__ = ["EXAMPLE1", "StudioModel", "Snapshot", "insertion_index", "studio_message"]
 
 #: The paper's Example 1 (Table 3): 5 poses and 7 path points; the studio's default problem.
 EXAMPLE1 = {
@@ -58,10 +58,6 @@ EXAMPLE1 = {
     ],
 }
 
-#: What ``applies_to`` of a motion constraint may say: the dyads it restricts.
-APPLIES_TO = ("both", "input", "output")
-
-_MIC_LABELS = {"fixed_pivot": "fixed pivot", "crank": "crank", "coupler": "coupler"}
 
 
 def insertion_index(z, point: complex) -> int:
@@ -91,21 +87,6 @@ def insertion_index(z, point: complex) -> int:
     nxt = np.roll(z, -1)
     detour = np.abs(point - z) + np.abs(point - nxt) - np.abs(nxt - z)
     return int(np.argmin(detour)) + 1
-
-
-def supports_applies_to() -> bool:
-    """Whether the problem format of this version has the MOC key ``applies_to``.
-
-    Returns
-    -------
-    bool
-
-    Examples
-    --------
-    >>> supports_applies_to()
-    True
-    """
-    return "applies_to" in MotionConstraint.__dataclass_fields__
 
 
 @dataclass(frozen=True)
@@ -153,6 +134,7 @@ def studio_message(exc: Exception, problem: Problem) -> str:
     Examples
     --------
     >>> p = load_problem({"positions": [{"x": 0, "y": 0}, {"x": 1, "y": 0}, {"x": 1, "y": 1}]})
+    >>> from linkage_lab.errors import ProblemError
     >>> studio_message(ProblemError("positions[2].x", "is NaN", "give a number"), p)
     'position 3 x is NaN: give a number'
     """
@@ -175,7 +157,7 @@ def studio_message(exc: Exception, problem: Problem) -> str:
     return text + ("" if not hints else " -- in the studio: " + "; ".join(hints))
 
 
-class StudioModel:
+class StudioModel(ConstraintEdits):
     """An editable synthesis problem, its synthesis and the chosen linkage, with undo and redo.
 
     Parameters
@@ -255,7 +237,22 @@ class StudioModel:
         return self.result.linkages[self.linkage_index]
 
     def position_one_angle(self) -> float:
-        """The orientation of position 1: given (a pose), from Eq. 16 for the shown linkage, else 0."""
+        """The orientation of position 1: given (a pose), from Eq. 16 for the shown linkage, else 0.
+
+        Returns
+        -------
+        float
+            ζ1 in radians: position 1's own angle if it is a pose, else the
+            angle the shown linkage's orientation set gives it, else 0 (refused).
+
+        Examples
+        --------
+        >>> m = StudioModel()   # the paper's Example 1
+        >>> m.position_one_angle() == float(m.result.orientation_sets[m.linkage.orientation_set].orientations[0])
+        True
+        >>> m.turn_pose(0, 0.3); m.position_one_angle()
+        0.3
+        """
         first = self.positions[0][2] if self.positions else None
         if first is not None:
             return float(first)
@@ -269,12 +266,26 @@ class StudioModel:
         return Snapshot(self.problem, self.choice, self.selected)
 
     def record(self) -> None:
-        """Save the present state as an undo step (before an edit); clears the redo steps."""
+        """Save the present state as an undo step (before an edit); clears the redo steps.
+
+        Examples
+        --------
+        >>> m = StudioModel()   # the paper's Example 1
+        >>> m.record(); m.can_undo, m.can_redo
+        (True, False)
+        """
         self._undo.append(self._snapshot())
         self._redo.clear()
 
     def discard_record(self) -> None:
-        """Drop the last undo step (an edit begun and not made, as a click of the move tool)."""
+        """Drop the last undo step (an edit begun and not made, as a click of the move tool).
+
+        Examples
+        --------
+        >>> m = StudioModel()   # the paper's Example 1
+        >>> m.record(); m.discard_record(); m.can_undo
+        False
+        """
         if self._undo:
             self._undo.pop()
 
@@ -293,14 +304,30 @@ class StudioModel:
         self.update()
 
     def undo(self) -> None:
-        """Go back one edit: the problem and the chosen linkage as they were."""
+        """Go back one edit: the problem and the chosen linkage as they were (nothing without one).
+
+        Examples
+        --------
+        >>> m = StudioModel()   # the paper's Example 1
+        >>> m.select_linkage(2); chosen = m.choice
+        >>> m.remove_position(5); m.undo()
+        >>> len(m.positions), m.choice == chosen, m.can_redo
+        (12, True, True)
+        """
         if not self._undo:
             return
         self._redo.append(self._snapshot())
         self._restore(self._undo.pop())
 
     def redo(self) -> None:
-        """Redo the last undone edit."""
+        """Redo the last undone edit (nothing without one).
+
+        Examples
+        --------
+        >>> m = StudioModel()   # the paper's Example 1
+        >>> m.remove_position(5); m.undo(); m.redo(); len(m.positions)
+        11
+        """
         if not self._redo:
             return
         self._undo.append(self._snapshot())
@@ -308,14 +335,42 @@ class StudioModel:
 
     # -- editing (each is one undo step and re-synthesizes at once) ---------------
     def move_position(self, i: int, x: float, y: float) -> None:
-        """Move position ``i`` (0-based) to (x, y), keeping its angle."""
+        """Move position ``i`` (0-based) to (x, y), keeping its angle; one undo step, re-synthesized.
+
+        Parameters
+        ----------
+        i : int
+            The position (0-based; the canvas numbers it ``i + 1``).
+        x, y : float
+            Its new point.
+
+        Examples
+        --------
+        >>> m = StudioModel()   # the paper's Example 1
+        >>> m.move_position(2, -1.6, -1.7); m.problem.positions[2]
+        Position(x=-1.6, y=-1.7, angle=5.853)
+        """
         self.record()
         self.positions[i][:2] = [float(x), float(y)]
         self.selected = i
         self.update()
 
     def turn_pose(self, i: int, angle: float) -> None:
-        """Give pose ``i`` the orientation ``angle`` (radians); a path point becomes a pose."""
+        """Give pose ``i`` the orientation ``angle`` (radians); a path point becomes a pose.
+
+        Parameters
+        ----------
+        i : int
+            The position (0-based).
+        angle : float
+            Its orientation in radians.
+
+        Examples
+        --------
+        >>> m = StudioModel()   # the paper's Example 1
+        >>> m.turn_pose(0, 1.0); m.problem.m, m.problem.positions[0].angle   # 6 poses now
+        (6, 1.0)
+        """
         self.record()
         self.positions[i][2] = float(angle)
         self.selected = i
@@ -326,6 +381,26 @@ class StudioModel:
 
         By default it goes where it lengthens the closed path least
         (:func:`insertion_index`).
+
+        Parameters
+        ----------
+        x, y : float
+            Its point.
+        angle : float, optional
+            Its orientation in radians: a pose; None, a path point.
+        index : int, optional
+            Where to insert it (0-based); by default :func:`insertion_index`.
+
+        Returns
+        -------
+        int
+            Its index, which is also the selected position.
+
+        Examples
+        --------
+        >>> m = StudioModel()   # the paper's Example 1
+        >>> m.add_position(0.7, -1.05), len(m.positions), m.selected   # on the closing edge, 12 to 1
+        (12, 13, 12)
         """
         if index is None:
             index = insertion_index([complex(p[0], p[1]) for p in self.positions], complex(x, y))
@@ -336,7 +411,19 @@ class StudioModel:
         return index
 
     def remove_position(self, i: int) -> None:
-        """Remove position ``i``."""
+        """Remove position ``i`` (0-based); one undo step, re-synthesized.
+
+        Parameters
+        ----------
+        i : int
+            The position.
+
+        Examples
+        --------
+        >>> m = StudioModel()   # the paper's Example 1
+        >>> m.remove_position(11); len(m.positions), m.problem.m   # the last pose is gone
+        (11, 4)
+        """
         self.record()
         del self.positions[i]
         if self.selected is not None and self.selected >= len(self.positions):
@@ -344,7 +431,16 @@ class StudioModel:
         self.update()
 
     def remove_selected(self) -> None:
-        """Remove the selected position (the Delete key)."""
+        """Remove the selected position (the Delete key); the last position is kept.
+
+        Examples
+        --------
+        >>> m = StudioModel()   # the paper's Example 1
+        >>> m.selected, m.positions[2][:2]
+        (2, [-1.585, -1.737])
+        >>> m.remove_selected(); len(m.positions), m.positions[2][:2]
+        (11, [-2.11, -2.03])
+        """
         if self.selected is not None and len(self.positions) > 1:
             self.remove_position(self.selected)
 
@@ -353,6 +449,17 @@ class StudioModel:
 
         A point becomes a pose with the orientation the shown linkage's
         orientation set gives it (Eq. 16), or 0 while the problem is refused.
+
+        Parameters
+        ----------
+        i : int
+            The position (0-based).
+
+        Examples
+        --------
+        >>> m = StudioModel()   # the paper's Example 1
+        >>> m.toggle_pose(2); m.positions[2][2] is None, m.problem.m
+        (True, 4)
         """
         self.record()
         p = self.positions[i]
@@ -364,144 +471,24 @@ class StudioModel:
         self.selected = i
         self.update()
 
-    def set_fixed_pivot(self, x: float | None, y: float | None = None) -> None:
-        """Set the input link's fixed pivot z2 = -(x + j y) (MIC); ``None`` clears it."""
-        self.record()
-        self.mixed = replace(self.mixed, fixed_pivot=None if x is None else (float(x), float(y)))
-        self.update()
-
-    def set_crank(self, length: float | None, direction: float = 0.0) -> None:
-        """Set the crank MIC: input link length l2 and its direction θ1 + φ0 at position 1 (Eq. 15).
-
-        ``None`` clears it. The direction is kept as ``theta1`` (with ``phi0`` 0),
-        so z3 = -l2 e^{j θ1}.
-        """
-        self.record()
-        crank = None if length is None else Crank(float(length), float(direction), 0.0)
-        self.mixed = replace(self.mixed, crank=crank)
-        self.update()
-
-    def set_crank_by_points(self, a0: complex, a: complex) -> None:
-        """The crank MIC drawn as the input link from fixed pivot ``a0`` to moving pivot ``a`` at position 1."""
-        d = complex(a) - complex(a0)
-        if abs(d) == 0:
-            raise ProblemError("the crank", "has zero length", "click two different points")
-        self.set_crank(abs(d), float(np.angle(d)))
-
-    def set_coupler(self, r: float | None, alpha: float = 0.0, delta: float = 0.0) -> None:
-        """Set the coupler MIC: r, α, δ with z1 = e^{j(δ-α)}/r (Eq. 13); ``None`` clears it."""
-        self.record()
-        coupler = None if r is None else Coupler(float(r), float(alpha), float(delta))
-        self.mixed = replace(self.mixed, coupler=coupler)
-        self.update()
-
-    def set_coupler_by_point(self, a: complex) -> None:
-        """The coupler MIC from the input moving pivot ``a`` at position 1.
-
-        By Eq. 16 read geometrically, |P - A| = r = 1/|z1| and
-        arg z1 = ζ1 - arg(P1 - A), ζ1 the orientation of position 1
-        (:meth:`position_one_angle`); it is stored as α = arg(P1 - A) - ζ1, δ = 0.
-        """
-        p1 = complex(self.positions[0][0], self.positions[0][1])
-        d = p1 - complex(a)
-        if abs(d) == 0:
-            raise ProblemError("the coupler", "has r = 0", "click away from position 1")
-        alpha = float(np.angle(d)) - self.position_one_angle()
-        self.set_coupler(abs(d), float(math.remainder(alpha, 2 * math.pi)), 0.0)
-
-    def coupler_pivot(self) -> complex | None:
-        """The input moving pivot at position 1 that the coupler MIC implies (inverse of set_coupler_by_point)."""
-        c = self.mixed.coupler
-        if c is None or not self.positions:
-            return None
-        p1 = complex(self.positions[0][0], self.positions[0][1])
-        return p1 - c.r * np.exp(1j * (c.alpha - c.delta + self.position_one_angle()))
-
-    def clear_mixed_constraints(self) -> None:
-        """Drop every MIC."""
-        self.record()
-        self.mixed = MixedConstraints()
-        self.update()
-
-    def add_motion_constraint(self, kind: str, points, applies_to: str = "both") -> None:
-        """Add a MOC of ``kind`` (a key of the README's motion constraints) through fixed-frame ``points``.
-
-        ``points`` are one point (``*_at``) or two of a line (``*_on_line``), as
-        (x, y) or complex, where the designer clicked. For a moving-pivot
-        constraint they are taken into the moving frame of position 1
-        (coupler point P1 turned by ζ1, :meth:`position_one_angle`).
-        ``applies_to`` restricts the input dyad, the output dyad or both.
-        """
-        pts = [complex(*p) if not isinstance(p, complex) else p for p in points]
-        if kind.startswith("moving"):
-            p1 = complex(self.positions[0][0], self.positions[0][1])
-            turn = np.exp(-1j * self.position_one_angle())
-            pts = [(w - p1) * turn for w in pts]
-        data = {"type": kind}
-        if kind.endswith("_at"):
-            data["point"] = [pts[0].real, pts[0].imag]
-        else:
-            data["through"] = [[w.real, w.imag] for w in pts[:2]]
-        if kind.startswith("moving"):
-            data["frame"] = "moving"
-        if applies_to not in APPLIES_TO:
-            raise ProblemError("applies_to", f"is {applies_to!r}", f"use one of {', '.join(APPLIES_TO)}")
-        if applies_to != "both":
-            data["applies_to"] = applies_to
-        constraint = load_problem({"positions": [{"x": 0, "y": 0}],
-                                   "motion_constraints": [data]}).motion_constraints[0]
-        self.record()
-        self.motion.append(constraint)
-        self.update()
-
-    def add_line_constraint(self, a, b, kind: str = "fixed_pivot_on_line", applies_to: str = "both") -> None:
-        """Add a line MOC through fixed-frame points ``a`` and ``b`` (see :meth:`add_motion_constraint`)."""
-        self.add_motion_constraint(kind, [a, b], applies_to)
-
-    def clear_motion_constraints(self) -> None:
-        """Drop every MOC."""
-        self.record()
-        self.motion = []
-        self.update()
-
-    def constraints(self) -> list[tuple[tuple, str]]:
-        """The constraints in force, each as (key for :meth:`remove_constraint`, description).
-
-        Lengths as given, angles in degrees, positions counted from 1.
-        """
-        out = []
-        mic = self.mixed
-        if mic.fixed_pivot is not None:
-            out.append((("mic", "fixed_pivot"), "MIC fixed pivot at ({:.3f}, {:.3f})".format(*mic.fixed_pivot)))
-        if mic.crank is not None:
-            out.append((("mic", "crank"), f"MIC crank: length {mic.crank.length:.3f}, "
-                        f"direction {math.degrees(mic.crank.theta1 + mic.crank.phi0):.1f}° at position 1"))
-        if mic.coupler is not None:
-            out.append((("mic", "coupler"), f"MIC coupler: r {mic.coupler.r:.3f}, "
-                        f"α {math.degrees(mic.coupler.alpha):.1f}°, δ {math.degrees(mic.coupler.delta):.1f}°"))
-        for i, c in enumerate(self.motion):
-            d = c.to_dict()
-            where = ("at ({:.3f}, {:.3f})".format(*d["point"]) if "point" in d else
-                     "on the line through ({:.3f}, {:.3f}), ({:.3f}, {:.3f})".format(*d["through"][0], *d["through"][1]))
-            pivot = "moving pivot (moving frame)" if c.type.startswith("moving") else "fixed pivot"
-            dyads = {"both": "both dyads", "input": "input dyad", "output": "output dyad"}[d.get("applies_to", "both")]
-            out.append((("moc", i), f"MOC {i + 1}: {pivot} {where}, {dyads}"))
-        return out
-
-    def remove_constraint(self, key: tuple) -> None:
-        """Remove one constraint, named by its key in :meth:`constraints`."""
-        kind, which = key
-        self.record()
-        if kind == "mic":
-            if which not in _MIC_LABELS:
-                raise KeyError(f"no mixed constraint {which!r}: use one of {', '.join(_MIC_LABELS)}")
-            self.mixed = replace(self.mixed, **{which: None})
-        else:
-            del self.motion[which]
-        self.update()
-
     def load(self, source) -> None:
-        """Load a problem (file, dict, JSON bytes or Problem) and re-synthesize; one undo step."""
+        """Load a problem (file, dict, JSON bytes or Problem) and re-synthesize; one undo step.
+
+        The choice of linkage goes back to the best.
+
+        Parameters
+        ----------
+        source : str, path-like, dict, bytes or Problem
+            What :func:`~linkage_lab.io.load_problem` reads, or a Problem.
+
+        Examples
+        --------
+        >>> m = StudioModel()   # the paper's Example 1
+        >>> m.load({"positions": [{"x": 0, "y": 0}, {"x": 1, "y": 0}, {"x": 1, "y": 1}]})
+        >>> len(m.positions), m.result is None; m.undo(); len(m.positions)
+        (3, True)
+        12
+        """
         problem = self._as_problem(source)
         self.record()
         self.selected = None
@@ -511,7 +498,24 @@ class StudioModel:
 
     # -- the chosen linkage --------------------------------------------------------
     def select_linkage(self, k: int) -> None:
-        """Choose linkage ``k`` of the ranked list; the choice is kept by its geometry."""
+        """Choose linkage ``k`` of the ranked list; the choice is kept by its geometry.
+
+        Parameters
+        ----------
+        k : int
+            Index into ``result.linkages``.
+
+        Raises
+        ------
+        IndexError
+            Where there is no linkage ``k`` (the message counts from 1).
+
+        Examples
+        --------
+        >>> m = StudioModel()   # the paper's Example 1
+        >>> m.select_linkage(3); m.linkage_index, m.choice == LinkageIdentity.of(m.result.linkages[3])
+        (3, True)
+        """
         if self.result is None or not 0 <= k < len(self.result.linkages):
             count = 0 if self.result is None else len(self.result.linkages)
             raise IndexError(f"no linkage {k + 1}: the studio has {count}")
@@ -520,7 +524,14 @@ class StudioModel:
         self.notice = None
 
     def select_best(self) -> None:
-        """Show the best linkage and follow the best from now on."""
+        """Show the best linkage and follow the best from now on.
+
+        Examples
+        --------
+        >>> m = StudioModel()   # the paper's Example 1
+        >>> m.select_linkage(3); m.select_best(); m.linkage_index, m.choice
+        (0, None)
+        """
         self.linkage_index = 0
         self.choice = None
         self.notice = None
@@ -531,7 +542,19 @@ class StudioModel:
 
     # -- synthesis -----------------------------------------------------------------
     def update(self) -> None:
-        """Re-synthesize the edited problem and find the chosen linkage in the new result."""
+        """Re-synthesize the edited problem and find the chosen linkage in the new result.
+
+        A refused problem leaves :attr:`result` None and says why in
+        :attr:`message`; a chosen linkage that is gone falls back to the best,
+        with a :attr:`notice`.
+
+        Examples
+        --------
+        >>> m = StudioModel()   # the paper's Example 1
+        >>> m.positions[3][:2] = [-2.2, -2.0]; m.update()
+        >>> m.result.problem.positions[3].x, m.timing["synthesis"] > 0
+        (-2.2, True)
+        """
         t0 = time.perf_counter()
         problem = self.problem
         try:

@@ -6,7 +6,7 @@ click) above the canvas, and beside it the chosen linkage (list, "best"
 button, play and the motion slider, whose value is the crank angle), the selected pose's
 angle in degrees, the chosen linkage's errors with its defects, transmission
 angle and score, the constraints in force each with its own remove button, the
-dyads, and the files (upload and download of the problem and of the result,
+dyads (the solution and the dyads as HTML: :mod:`.report`), and the files (upload and download of the problem and of the result,
 load and save on the kernel's machine).
 
 ipywidgets is the ``lab`` extra; it is imported only here.
@@ -25,11 +25,11 @@ import numpy as np
 from ..circuits import frac
 from ..errors import LinkageLabError
 from ..metrics import wrap_angle
-from ..io import dyad_to_dict
 from .canvas import TOOLS
-from .model import APPLIES_TO, supports_applies_to
+from .constraints import APPLIES_TO, supports_applies_to
+from .report import dyad_table_html, solution_html
 
-__all__ = ["STEPS", "StudioPanel", "crank_steps", "data_link", "dyad_table_html", "solution_html"]
+__all__ = ["STEPS", "StudioPanel", "crank_steps", "data_link"]
 
 STEPS = 120  # motion slider steps over one loop of the circuit
 
@@ -250,7 +250,16 @@ class StudioPanel:
         self.save_button.disabled = not name
 
     def prepare_result(self) -> None:
-        """Put the synthesis result (``--json`` format) behind a download link."""
+        """Put the synthesis result (``--json`` format) behind a download link (:func:`data_link`).
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> panel = Studio().panel
+        >>> panel.prepare_result(); panel.result_link.value.startswith('<a download="example_1-result.json"')
+        True
+        """
         s = self.studio
         if s.result is None:
             self.result_link.value = "<span style='color:#c00'>refused: no result</span>"
@@ -263,7 +272,23 @@ class StudioPanel:
 
     # -- what the panel shows --------------------------------------------------------
     def sync(self) -> None:
-        """Bring every control up to date with the studio."""
+        """Bring every control up to date with the studio.
+
+        The linkage list, the history buttons, the pose angle, the solution,
+        the dyads, the status line, the constraints (rebuilt only when they
+        changed), the problem's download link and the motion slider.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> panel = Studio().panel
+        >>> panel.studio.select_linkage(2)   # the studio syncs its panel after each change
+        >>> panel.linkage_picker.value, panel.undo_button.disabled
+        (2, True)
+        >>> panel.studio.remove_position(0); panel.undo_button.disabled, len(panel.linkage_picker.options) > 0
+        (False, True)
+        """
         s, w = self.studio, self.w
         self._syncing = True
         try:
@@ -306,7 +331,20 @@ class StudioPanel:
         self.sync_motion()
 
     def sync_motion(self) -> None:
-        """The motion slider: its steps named by their crank angles (degrees), at the drawn configuration."""
+        """The motion slider: its steps named by their crank angles (degrees), at the drawn configuration.
+
+        The steps are renamed only after a new synthesis or for another
+        linkage; without a linkage the slider and play are disabled.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> panel = Studio().panel
+        >>> panel.studio.set_phase(panel.studio.linkage.errors.parameters[0] + 10 / STEPS)   # syncs the slider
+        >>> panel.phase_slider.index
+        10
+        """
         s = self.studio
         lk = s.linkage
         self._syncing = True
@@ -340,6 +378,22 @@ class StudioPanel:
         return row
 
     def status_html(self) -> str:
+        """The status line: the refusal, an error, a notice, then the hint for the chosen tool's next click.
+
+        Returns
+        -------
+        str
+            HTML spans ``lls-refusal``, ``lls-error``, ``lls-notice`` (where
+            there is one) and ``lls-hint``.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> panel = Studio().panel
+        >>> panel.studio.tool = "add"; "add: click to add a path point" in panel.status_html()
+        True
+        """
         s = self.studio
         parts = []
         if s.message:
@@ -352,14 +406,62 @@ class StudioPanel:
         return " &nbsp; ".join(parts)
 
     def label(self, k: int) -> str:
+        """The linkage list's entry for linkage ``k``: rank from 1, Grashof type, circuit and errors.
+
+        Parameters
+        ----------
+        k : int
+            Index into the result's linkages.
+
+        Returns
+        -------
+        str
+            For example ``"1: crank-rocker, circuit 0, path 0.0845, angle 2.64°"``.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> panel = Studio().panel
+        >>> panel.label(0).startswith("1: "), "path" in panel.label(0)
+        (True, True)
+        """
         lk = self.studio.result.linkages[k]
         err = "" if lk.max_angle_error is None else f", angle {math.degrees(lk.max_angle_error):.2f}°"
         return f"{k + 1}: {lk.grashof}, circuit {lk.circuit}, path {lk.mean_path_error:.4f}{err}"
 
     def solution_html(self) -> str:
+        """The panel's solution box (:func:`solution_html` of its studio).
+
+        Returns
+        -------
+        str
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> panel = Studio().panel
+        >>> panel.solution_html() == panel.solution.value
+        True
+        """
         return solution_html(self.studio)
 
     def dyad_table_html(self) -> str:
+        """The panel's dyad table (:func:`dyad_table_html` of its studio).
+
+        Returns
+        -------
+        str
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> panel = Studio().panel
+        >>> panel.dyad_table_html() == panel.dyad_table.value
+        True
+        """
         return dyad_table_html(self.studio)
 
 
@@ -400,111 +502,3 @@ def crank_steps(linkage, start: float) -> list[tuple[str, int]]:
         return [(f"{d:.1f}°", k) for k, d in enumerate(degrees)]
     half = frac(s) < 0.5
     return [(f"{d:.1f}° {'out' if h else 'back'}", k) for k, (d, h) in enumerate(zip(degrees, half))]
-
-
-def solution_html(s) -> str:
-    """The problem's cell, the chosen linkage's errors on each circuit, defects, transmission angle and score.
-
-    Parameters
-    ----------
-    s : Studio
-        The studio whose problem and chosen linkage are shown.
-
-    Returns
-    -------
-    str
-        HTML: the problem (``lls-case``), the linkage (``lls-solution``), its
-        defects, transmission angle and score (``lls-quality``), its errors on
-        each circuit of its dyad pair, its own in bold (``lls-errors``); or the refusal.
-
-    Examples
-    --------
-    >>> import matplotlib; matplotlib.use("Agg")
-    >>> from linkage_lab.studio import Studio
-    >>> studio = Studio(ui=False)
-    >>> f"{studio.linkage.mean_path_error:.4f}" in solution_html(studio)
-    True
-    """
-    p = s.problem
-    head = (f"<div class='lls-case'>{html.escape(p.name or 'problem')}: {p.m} pose(s), {p.n} path point(s)"
-            + (f", {p.mixed_constraints.count} MIC" if p.mixed_constraints.count else "")
-            + (f", {p.motion_rows} MOC row(s)" if p.motion_constraints else "") + "</div>")
-    lk = s.linkage
-    if lk is None:
-        return head + f"<div class='lls-refusal' style='color:#c00'><b>Refused:</b> {html.escape(s.message or '')}</div>"
-    rows = []
-    for other in s.result.linkages:
-        if other.dyads == lk.dyads and other.orientation_set == lk.orientation_set:
-            ang = "-" if other.max_angle_error is None else f"{math.degrees(other.max_angle_error):.2f}°"
-            mark = " style='font-weight:bold'" if other.circuit == lk.circuit else ""
-            rows.append((other.circuit, f"<tr{mark}><td>{other.circuit}</td><td class='lls-mpe'>"
-                                        f"{other.mean_path_error:.4f}</td><td class='lls-mae'>{ang}</td></tr>"))
-    rows.sort()
-    d = lk.defects
-    if d is None:
-        quality = "defects not computed"
-    else:
-        flaws = [name for name, bad in (("circuit defect", not d.one_circuit), ("branch defect", d.branch_defect),
-                                        ("order defect", not d.in_order)) if bad]
-        quality = ", ".join(flaws) if flaws else "no circuit, branch or order defect"
-        if d.transmission_angle is not None:
-            lo, hi = (math.degrees(v) for v in d.transmission_angle)
-            quality += f"; transmission angle {lo:.1f}° to {hi:.1f}°"
-    return (head + f"<div class='lls-solution'>linkage {s.linkage_index + 1} of {len(s.result.linkages)}"
-            f"{' (the best)' if s.linkage_index == 0 else ''}: dyads {lk.dyads[0]} + {lk.dyads[1]}, {lk.grashof}, "
-            f"circuit {lk.circuit}</div>"
-            f"<div class='lls-quality'>{html.escape(quality)}; {html.escape(_score_text(lk))}</div>"
-            "<table class='lls-errors'><tr><th>circuit</th><th>mean path error</th><th>max angle error</th></tr>"
-            + "".join(r for _, r in rows) + "</table>")
-
-def _score_text(lk) -> str:
-    """The chosen linkage's score (the ranking's key) and the MIC its input dyad carries."""
-    q = lk.quality
-    text = (f"score {lk.score:.4f}" if q is None else
-            f"design score {q.score:.4f} (error {q.error:.4f} + transmission {q.transmission_term:.4f} "
-            f"+ size {q.size_term:.4f})")
-    if lk.mic:
-        text += "; the input dyad carries the MIC: " + ", ".join(m.replace("_", " ") for m in lk.mic)
-    return text
-
-
-def dyad_table_html(s) -> str:
-    """The dyads (fixed frame, configuration of position 1), the shown pair marked, as HTML.
-
-    Parameters
-    ----------
-    s : Studio
-        The studio whose result's dyads are listed.
-
-    Returns
-    -------
-    str
-        An HTML table (``lls-dyads``): number, type, orientation set, fixed and
-        moving pivot; the shown linkage's two dyads on a blue background.
-
-    Examples
-    --------
-    >>> import matplotlib; matplotlib.use("Agg")
-    >>> from linkage_lab.studio import Studio
-    >>> studio = Studio(ui=False)
-    >>> dyad_table_html(studio).count("background"), len(studio.linkage.dyads)
-    (2, 2)
-    """
-    if s.result is None:
-        return "<table class='lls-dyads'></table>"
-    result = s.result
-    z0 = result.problem.z[0] if len(result.problem.z) else 0j
-    data = [dict(dyad_to_dict(d, z0, float(result.orientation_sets[k].orientations[0])), orientation_set=k)
-            for d, k in zip(result.dyads, result.dyad_sets)]  # as in to_dict(), without the rest
-    lk = s.linkage
-    chosen = set(lk.dyads) if lk is not None else set()
-    fmt = lambda v: "-" if v is None else f"{v[0]:.3f}, {v[1]:.3f}"
-    rows = []
-    for i, d in enumerate(data):
-        fixed = fmt(d.get("fixed_pivot")) if d.get("fixed_pivot") else "line " + fmt(d["line"][0])
-        moving = fmt(d.get("moving_pivot")) if d.get("moving_pivot") else "line " + fmt(d["line"][0])
-        mark = " style='background:#dbe9f6'" if i in chosen else ""
-        rows.append(f"<tr{mark}><td>{i}</td><td>{d['type']}</td><td>{d['orientation_set']}</td>"
-                    f"<td>{fixed}</td><td>{moving}</td></tr>")
-    return ("<table class='lls-dyads'><tr><th>#</th><th>type</th><th>set</th><th>fixed pivot</th>"
-            "<th>moving pivot</th></tr>" + "".join(rows) + "</table>")
