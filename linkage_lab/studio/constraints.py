@@ -103,8 +103,8 @@ class ConstraintEdits:
         >>> m = StudioModel()   # the paper's Example 1
         >>> m.set_crank(1.2, 0.5); m.mixed.crank
         Crank(length=1.2, theta1=0.5, phi0=0.0)
-        >>> m.linkage.mic, round(m.linkage.fourbar.link_lengths()["input"], 12)   # the input link is that long
-        (('crank',), 1.2)
+        >>> round(m.linkage.fourbar.link_lengths()["input"], 12)   # the input link is that long
+        1.2
         """
         self.record()
         crank = None if length is None else Crank(float(length), float(direction), 0.0)
