@@ -455,7 +455,6 @@ PENDING_METHOD_DOCS: dict[str, tuple[str, set[str]]] = {
         "Fit.run"}),
     "linkage_lab.refine.model": ("POSE", {"Model.fourbar", "Model.full", "Residuals.jacobian", "Stack.jacobian",
         "Stack.residuals"}),
-    "linkage_lab.refine.ranking": ("POSE", {"Kept.close", "Kept.settled", "Kept.take"}),
     "linkage_lab.studio.app": ("STUDIO", {"Studio.canvas_fraction", "Studio.configuration", "Studio.fit_view",
         "Studio.guard", "Studio.handle_fractions", "Studio.load", "Studio.phase_parameter", "Studio.refresh",
         "Studio.save", "Studio.savefig", "Studio.select_best", "Studio.select_linkage", "Studio.set_phase",

@@ -377,12 +377,64 @@ class Kept:
         self.converged, self.fits = list(result.refinement.converged), list(result.refinement.fits)
 
     def settled(self) -> bool:
-        """The best linkage so far is met exactly, without defects: nothing left to gain."""
+        """Whether the best linkage so far (by :func:`ranking`) is :func:`settled`: nothing left to gain.
+
+        Returns
+        -------
+        bool
+            True where the best kept linkage meets the positions to ``EXACT`` and is :func:`good`.
+
+        Examples
+        --------
+        Five exact poses of a random crank-rocker: the algebraic best meets them exactly already:
+
+        >>> import numpy as np
+        >>> from linkage_lab import synthesize
+        >>> from linkage_lab.mechanisms import random_problems
+        >>> _, p = next(random_problems(5, 0, 1, np.random.default_rng(1)))
+        >>> Kept(p, synthesize(p)).settled()
+        True
+        """
         top = min(self.out, key=self.key) if self.out else None
         return top is not None and settled(top, self.problem)
 
     def take(self, k, link, fit, refined, defects=None) -> None:
-        """Keep a refined linkage (``refined``: :meth:`Fit.result`) where it ranks better than its start."""
+        """Keep a refined linkage where it ranks better than its start (or than all, from an MSP start).
+
+        The refined four-bar becomes a linkage of the result (:func:`as_linkage`); it is dropped
+        where it grew out of proportion, or fits worse than its start (unless ``sane_exception``
+        and it made an insane start sane). A kept one replaces the start ``k`` (``k`` None: joins
+        the list), its dyads are appended (:func:`add_dyads`) and its fit recorded, as converged
+        where the least squares converged.
+
+        Parameters
+        ----------
+        k : int or None
+            The start's index in the result's linkages; None for an MSP start.
+        link : Linkage
+            The start.
+        fit : Fit
+            Its least-squares refinement (:class:`~linkage_lab.refine.fit.Fit`).
+        refined : tuple (FourBar, int, list of CircuitErrors) or None
+            :meth:`~linkage_lab.refine.fit.Fit.result` of the fit; None: nothing to keep.
+        defects : Defects, optional
+            The refined linkage's defects, where computed already.
+
+        Examples
+        --------
+        Example 2's best linkage refined from its own start fits better, and replaces it:
+
+        >>> from linkage_lab import load_problem, synthesize
+        >>> from linkage_lab.refine.fit import Fit
+        >>> problem = load_problem("data/examples/example2.json")
+        >>> result = synthesize(problem, rank_by="error")
+        >>> kept = Kept(problem, result)
+        >>> start = result.linkages[0]
+        >>> fit = Fit.of(problem, start, result.frame.scale).run(60)
+        >>> kept.take(0, start, fit, fit.result())
+        >>> kept.out[0] is not start, kept.out[0].refined, bool(kept.out[0].score < start.score)
+        (True, True, True)
+        """
         if refined is None:
             return
         key = self.key
@@ -404,7 +456,27 @@ class Kept:
             self.converged.append(new)
 
     def close(self, starts: int):
-        """The result, its linkages ranked, the fits recorded, a note of the ``starts`` refined."""
+        """The result with the kept linkages ranked as it asked (:func:`ranked`), the fits recorded, a note.
+
+        Parameters
+        ----------
+        starts : int
+            Starts refined, for the note.
+
+        Returns
+        -------
+        SynthesisResult
+            The result given to :class:`Kept` (changed in place): its linkages, its refinement's
+            converged linkages and fits, a note of the starts refined.
+
+        Examples
+        --------
+        >>> from linkage_lab import load_problem, synthesize
+        >>> problem = load_problem("data/examples/example2.json")
+        >>> result = Kept(problem, synthesize(problem)).close(3)
+        >>> result.notes[-1]
+        'refined 3 start(s) by nonlinear least squares (input order, one circuit, MIC and MOC kept)'
+        """
         result = self.result
         result.linkages = ranked(self.out, self.problem, result.frame, result.notes, result.rank_by)
         result.refinement = replace(result.refinement, converged=tuple(self.converged), fits=tuple(self.fits))
