@@ -11,7 +11,6 @@ worse than the unrefined best (:func:`said_against`).
 from __future__ import annotations
 
 import numpy as np
-from threadpoolctl import threadpool_limits
 
 from ..problem import Problem
 from . import budget, path, pose
@@ -73,6 +72,10 @@ def refine_problem(problem: Problem, solve, result, candidates: int | None = Non
     key = ranking(problem)
     unrefined = min(result.linkages, key=key) if result.linkages else None
     strategy = pose if problem.m else path
+    # imported here: threadpoolctl sets KMP_DUPLICATE_LIB_OK in os.environ when imported, and importing the
+    # package must not change the process's state (tests/test_structure.py)
+    from threadpoolctl import threadpool_limits
+
     with threadpool_limits(1, user_api="blas"):
         best = strategy.refine(problem, solve, result, candidates, rounds, exact, reparametrize_rounds)
         return said_against(polish(problem, best, strategy.refit), unrefined, problem)
