@@ -105,3 +105,25 @@ def test_rounded_positions_over_part_of_a_turn_end_within_their_rounding(m, n, s
         within += bool(result.best.score <= goal and result.best.defects.defect_free)
     print(f"({m}, {n}) rounded to 3 decimals: {within}/{count} refined to within the rounding or the source")
     assert within >= 0.9 * count
+
+
+def test_the_tries_over_part_of_a_turn_together_end_as_one_by_one():
+    """refine.pose.partial_turns runs most of its tries together (one stacked least squares): it must return what
+    the tries one by one return, on noisy positions (every try runs) and exact ones over part of a turn (the
+    search stops at the first try that meets them)."""
+    from linkage_lab.refine.pose import partial_turns, refine_result
+
+    def solve(q, senses, parameters):
+        return synthesize(q, senses=senses, parameters=parameters, rank_by="error")
+
+    noisy = [p for _, p in random_problems(5, 7, 3, np.random.default_rng(19), noise=0.02)]
+    exact = [p for _, p in random_problems(3, 5, 3, np.random.default_rng(1), span=(0.5, 0.95))]
+    for p in noisy + exact:
+        ends = []
+        for together in (True, False):
+            first = refine_result(p, synthesize(p, rank_by="error"), candidates=2)
+            ends.append(partial_turns(p, solve, first, together=together).best)
+        a, b = ends
+        assert a.defects.defect_free == b.defects.defect_free
+        assert abs(a.score - b.score) <= 1e-9 * max(b.score, 1e-6), (a.score, b.score)
+        assert np.allclose(a.fourbar.input.fixed_pivot, b.fourbar.input.fixed_pivot, atol=1e-6)

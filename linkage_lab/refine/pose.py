@@ -28,8 +28,8 @@ from .model import Stack
 from .ranking import Kept, add_dyads, as_linkage, good, ranked, ranking, resorted, settled
 from .reparametrize import crank_parameters, reparametrize
 
-__all__ = ["refine", "refine_result", "alternate", "partial_turns", "finish", "refit", "decimals", "precision",
-           "met"]
+__all__ = ["refine", "refine_result", "screened", "carried", "alternate", "partial_turns", "finish", "refit",
+           "decimals", "precision", "met"]
 
 
 def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool = False,
@@ -85,9 +85,49 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     >>> round(before, 4), round(after, 4)
     (0.1187, 0.1122)
     """
+    kept, count, chosen = screened(problem, result, candidates, all_sets, finalists, msp, bar)
+    if chosen and not kept.settled():
+        # the fallback over every candidate and set (no defect-free linkage yet) gets the whole MAX_NFEV
+        if nfev is None:
+            nfev = MAX_NFEV if all_sets else budget.POSE.nfev
+        run_stacked([fit for _, _, fit in chosen], nfev - budget.POSE.screen_nfev)
+        carried(kept, chosen)
+    return kept.close(count)
+
+
+def screened(problem: Problem, result, candidates: int, all_sets: bool = False, finalists: int | None = None,
+             msp: bool = True, bar: float = np.inf):
+    """The screening of :func:`refine_result`: its starts, each run ``budget.POSE.screen_nfev`` evaluations,
+    and the finalists chosen to carry on.
+
+    Parameters
+    ----------
+    problem : Problem
+    result : SynthesisResult
+        The solve to refine.
+    candidates, all_sets, finalists, msp, bar
+        As :func:`refine_result`'s.
+
+    Returns
+    -------
+    kept : Kept
+        The result's linkages, to keep refined ones in (:class:`~linkage_lab.refine.ranking.Kept`).
+    count : int
+        Starts screened.
+    chosen : list of (int or None, Linkage, Fit)
+        The finalists: start index (None for an MSP start), start, and its fit after screening.
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> from linkage_lab.synthesis import synthesize
+    >>> _, p = next(random_problems(5, 7, 1, np.random.default_rng(19), noise=0.02))
+    >>> kept, count, chosen = screened(p, synthesize(p), candidates=2)
+    >>> count, len(chosen), bool(chosen[0][2].cost < np.inf)
+    (6, 1, True)
+    """
     if finalists is None:
         finalists = budget.POSE.finalists
-    screen = budget.POSE.screen_nfev
     size = result.frame.scale if result.frame is not None else 1.0
     starts = refine_starts(problem, result, candidates, msp, all_sets, scored=False)
     fits = fits_of(problem, starts, size)
@@ -100,9 +140,8 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
             cost = np.where(np.isfinite(r).all(axis=1), sum_squares(r), np.inf)
             keep = {id(msp_fits[j][2]) for j in np.argsort(cost, kind="stable")[:budget.POSE.msp_starts]}
             fits = [e for e in fits if e[0] is not None or id(e[2]) in keep]
-    run_stacked([fit for _, _, fit in fits], screen)
+    run_stacked([fit for _, _, fit in fits], budget.POSE.screen_nfev)
     fits.sort(key=lambda e: e[2].cost)
-    kept = Kept(problem, result)
     done: list[np.ndarray] = []
     chosen = []
     for k, link, fit in fits:
@@ -113,18 +152,45 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
             continue  # the same four-bar as one carried on already
         done.append(f)
         chosen.append((k, link, fit))
-    if chosen and not kept.settled():
-        # the fallback over every candidate and set (no defect-free linkage yet) gets the whole MAX_NFEV
-        if nfev is None:
-            nfev = MAX_NFEV if all_sets else budget.POSE.nfev
-        run_stacked([fit for _, _, fit in chosen], nfev - screen)
-        cost = min([fit.cost for _, _, fit in chosen if not fit.failed] + [result.refinement.cost])
-        result.refinement = replace(result.refinement, cost=cost)
-        for (k, link, fit), (refined, defects) in zip(chosen, fit_results([fit for _, _, fit in chosen], size)):
-            if kept.settled():
-                break
-            kept.take(k, link, fit, refined, defects)
-    return kept.close(len(starts))
+    return Kept(problem, result), len(starts), chosen
+
+
+def carried(kept: Kept, chosen) -> None:
+    """Keep the finalists of :func:`screened`, carried on, where they rank better (until one settles it).
+
+    Their circuits, errors and defects are computed in one stacked computation
+    (:func:`~linkage_lab.refine.fit.fit_results`); the result's refinement
+    records the least cost of the finalists.
+
+    Parameters
+    ----------
+    kept : Kept
+        Of :func:`screened` (changed in place).
+    chosen : list of (int or None, Linkage, Fit)
+        The finalists, their fits run on.
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> from linkage_lab.synthesis import synthesize
+    >>> _, p = next(random_problems(5, 7, 1, np.random.default_rng(19), noise=0.02))
+    >>> before = synthesize(p).best.score
+    >>> kept, count, chosen = screened(p, synthesize(p), candidates=2)
+    >>> run_stacked([fit for _, _, fit in chosen], 22)
+    >>> carried(kept, chosen)
+    >>> round(before, 4), round(kept.close(count).best.score, 4)   # as refine_result(p, ..., candidates=2)
+    (0.1187, 0.1122)
+    """
+    result = kept.result
+    if not chosen:
+        return
+    size = result.frame.scale if result.frame is not None else 1.0
+    cost = min([fit.cost for _, _, fit in chosen if not fit.failed] + [result.refinement.cost])
+    result.refinement = replace(result.refinement, cost=cost)
+    for (k, link, fit), (refined, defects) in zip(chosen, fit_results([fit for _, _, fit in chosen], size)):
+        if kept.settled():
+            break
+        kept.take(k, link, fit, refined, defects)
 
 
 def refine(problem: Problem, solve, result, candidates: int | None = None, rounds: int | None = None,
@@ -359,7 +425,7 @@ def alternate(problem: Problem, solve, best, rounds: int, candidates: int, exact
     return best
 
 
-def partial_turns(problem: Problem, solve, result, exact: float = EXACT):
+def partial_turns(problem: Problem, solve, result, exact: float = EXACT, together: bool = True):
     """Where no linkage meets the positions exactly yet: solve over part of a turn, refine every start.
 
     Eq. 19's chord length spreads the positions over the whole closed task
@@ -375,6 +441,18 @@ def partial_turns(problem: Problem, solve, result, exact: float = EXACT):
     ``budget.POSE.span_nfev`` evaluations), until a defect-free linkage meets
     the positions to ``exact``. The best result by :func:`ranking` is kept.
 
+    The tries run in three waves: the two at the span nearest to the best
+    linkage's crank travel one by one (on exact positions over part of a
+    turn, 56 of the 82 searches that end exact end there), then the other
+    eight together, their finalists' least squares in one stacked
+    computation (:func:`run_stacked`): it evaluates every fit still running
+    in one call a round, and with one or two fits left running per try it
+    is the calls, not the arithmetic, that cost. A try's result is
+    the same either way (but for round-off); after each try, in order, the
+    search stops where the best linkage so far meets the positions
+    (:func:`met`), so it returns what the tries one by one
+    (``together=False``, tested against it) return.
+
     Parameters
     ----------
     problem : Problem
@@ -384,6 +462,8 @@ def partial_turns(problem: Problem, solve, result, exact: float = EXACT):
         The refined result so far.
     exact : float
         The score below which a linkage meets the positions exactly.
+    together : bool
+        Run the tries after the first two together (False: one by one).
 
     Returns
     -------
@@ -412,20 +492,27 @@ def partial_turns(problem: Problem, solve, result, exact: float = EXACT):
     tries = [(span, rule, t) for span in spans for rule, t in
              (("chord length", open_chord_parameters(problem.z, span)),
               ("uniform steps", uniform_parameters(len(problem.z), span)))]
-    for span, rule, t in tries:
-        try:
-            new = resorted(solve(problem, ("ccw", "cw"), {"ccw": t, "cw": t}))
-        except Exception:  # no solve at these parameters
-            continue
-        if not new.linkages:
-            continue
-        new = refine_result(problem, new, candidates=len(new.linkages), all_sets=True,
-                            finalists=budget.POSE.span_finalists, nfev=budget.POSE.span_nfev)
-        if key(new.best) < key(best.best):
-            new.notes.append(f"solved again at parameters t_i by {rule} over {span:g} of a turn, and refined")
-            best = new
-        if met(best.best, problem, best.frame.scale, exact):
-            break
+    for wave in (tries[:1], tries[1:2], tries[2:]) if together else [[each] for each in tries]:
+        solved = []
+        for span, rule, t in wave:
+            try:
+                new = resorted(solve(problem, ("ccw", "cw"), {"ccw": t, "cw": t}))
+            except Exception:  # no solve at these parameters
+                continue
+            if new.linkages:
+                solved.append((span, rule, screened(problem, new, len(new.linkages), True,
+                                                    budget.POSE.span_finalists)))
+        run_stacked([fit for _, _, (kept, _, chosen) in solved if not kept.settled() for _, _, fit in chosen],
+                    budget.POSE.span_nfev - budget.POSE.screen_nfev)
+        for span, rule, (kept, count, chosen) in solved:
+            if not kept.settled():
+                carried(kept, chosen)
+            new = kept.close(count)
+            if key(new.best) < key(best.best):
+                new.notes.append(f"solved again at parameters t_i by {rule} over {span:g} of a turn, and refined")
+                best = new
+            if met(best.best, problem, best.frame.scale, exact):
+                return best
     return best
 
 
