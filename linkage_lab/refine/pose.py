@@ -28,8 +28,8 @@ from .model import Stack
 from .ranking import Kept, add_dyads, as_linkage, good, ranked, ranking, resorted, settled
 from .reparametrize import crank_parameters, reparametrize
 
-__all__ = ["refine", "refine_result", "screened", "carried", "alternate", "partial_turns", "finish", "refit",
-           "decimals", "precision", "met"]
+__all__ = ["refine", "refine_result", "alternate", "partial_turns", "finish", "refit", "decimals", "precision",
+           "met"]
 
 
 def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool = False,
@@ -85,47 +85,20 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     >>> round(before, 4), round(after, 4)
     (0.1187, 0.1122)
     """
-    kept, count, chosen = screened(problem, result, candidates, all_sets, finalists, msp, bar)
+    kept, count, chosen = _screened(problem, result, candidates, all_sets, finalists, msp, bar)
     if chosen and not kept.settled():
         # the fallback over every candidate and set (no defect-free linkage yet) gets the whole MAX_NFEV
         if nfev is None:
             nfev = MAX_NFEV if all_sets else budget.POSE.nfev
         run_stacked([fit for _, _, fit in chosen], nfev - budget.POSE.screen_nfev)
-        carried(kept, chosen)
+        _carried(kept, chosen)
     return kept.close(count)
 
 
-def screened(problem: Problem, result, candidates: int, all_sets: bool = False, finalists: int | None = None,
-             msp: bool = True, bar: float = np.inf):
-    """The screening of :func:`refine_result`: its starts, each run ``budget.POSE.screen_nfev`` evaluations,
-    and the finalists chosen to carry on.
-
-    Parameters
-    ----------
-    problem : Problem
-    result : SynthesisResult
-        The solve to refine.
-    candidates, all_sets, finalists, msp, bar
-        As :func:`refine_result`'s.
-
-    Returns
-    -------
-    kept : Kept
-        The result's linkages, to keep refined ones in (:class:`~linkage_lab.refine.ranking.Kept`).
-    count : int
-        Starts screened.
-    chosen : list of (int or None, Linkage, Fit)
-        The finalists: start index (None for an MSP start), start, and its fit after screening.
-
-    Examples
-    --------
-    >>> from linkage_lab.mechanisms import random_problems
-    >>> from linkage_lab.synthesis import synthesize
-    >>> _, p = next(random_problems(5, 7, 1, np.random.default_rng(19), noise=0.02))
-    >>> kept, count, chosen = screened(p, synthesize(p), candidates=2)
-    >>> count, len(chosen), bool(chosen[0][2].cost < np.inf)
-    (6, 1, True)
-    """
+def _screened(problem: Problem, result, candidates: int, all_sets: bool = False, finalists: int | None = None,
+              msp: bool = True, bar: float = np.inf):
+    """The screening of :func:`refine_result` (its arguments): ``(kept, starts screened, finalists)``, each
+    finalist ``(k, start, its Fit after screening)`` (``k`` None for an MSP start), ``kept`` a :class:`Kept`."""
     if finalists is None:
         finalists = budget.POSE.finalists
     size = result.frame.scale if result.frame is not None else 1.0
@@ -155,32 +128,9 @@ def screened(problem: Problem, result, candidates: int, all_sets: bool = False, 
     return Kept(problem, result), len(starts), chosen
 
 
-def carried(kept: Kept, chosen) -> None:
-    """Keep the finalists of :func:`screened`, carried on, where they rank better (until one settles it).
-
-    Their circuits, errors and defects are computed in one stacked computation
-    (:func:`~linkage_lab.refine.fit.fit_results`); the result's refinement
-    records the least cost of the finalists.
-
-    Parameters
-    ----------
-    kept : Kept
-        Of :func:`screened` (changed in place).
-    chosen : list of (int or None, Linkage, Fit)
-        The finalists, their fits run on.
-
-    Examples
-    --------
-    >>> from linkage_lab.mechanisms import random_problems
-    >>> from linkage_lab.synthesis import synthesize
-    >>> _, p = next(random_problems(5, 7, 1, np.random.default_rng(19), noise=0.02))
-    >>> before = synthesize(p).best.score
-    >>> kept, count, chosen = screened(p, synthesize(p), candidates=2)
-    >>> run_stacked([fit for _, _, fit in chosen], 22)
-    >>> carried(kept, chosen)
-    >>> round(before, 4), round(kept.close(count).best.score, 4)   # as refine_result(p, ..., candidates=2)
-    (0.1187, 0.1122)
-    """
+def _carried(kept: Kept, chosen) -> None:
+    """Keep the finalists of :func:`_screened`, run on, where they rank better (until one settles it); their
+    circuits, errors and defects in one stacked computation (:func:`fit_results`); record their least cost."""
     result = kept.result
     if not chosen:
         return
@@ -500,13 +450,13 @@ def partial_turns(problem: Problem, solve, result, exact: float = EXACT, togethe
             except Exception:  # no solve at these parameters
                 continue
             if new.linkages:
-                solved.append((span, rule, screened(problem, new, len(new.linkages), True,
-                                                    budget.POSE.span_finalists)))
+                solved.append((span, rule, _screened(problem, new, len(new.linkages), True,
+                                                     budget.POSE.span_finalists)))
         run_stacked([fit for _, _, (kept, _, chosen) in solved if not kept.settled() for _, _, fit in chosen],
                     budget.POSE.span_nfev - budget.POSE.screen_nfev)
         for span, rule, (kept, count, chosen) in solved:
             if not kept.settled():
-                carried(kept, chosen)
+                _carried(kept, chosen)
             new = kept.close(count)
             if key(new.best) < key(best.best):
                 new.notes.append(f"solved again at parameters t_i by {rule} over {span:g} of a turn, and refined")
