@@ -55,9 +55,10 @@ from typing import NamedTuple
 import numpy as np
 
 from .defects import linkage_defects_many
-from .dyads import Dyad, q_rr, rr_from_q
+from .dyads import Dyad, rr_from_q
 from .errors import ProblemError
 from .fourier import fit_descriptors, harmonic_set, lstsq
+from .frame import Frame
 from .gmanifold import fit_manifold, intersect_pencils, manifold_rows
 from .metrics import score_circuits
 from .orientation import eq16_rhs, eq17_system, msp_from_unknowns
@@ -303,10 +304,8 @@ def _orientation_set(zl: np.ndarray, angles: np.ndarray, pose: np.ndarray, omega
 def _solve_chunk(z: np.ndarray, angles: np.ndarray, senses) -> dict:
     B, N = z.shape
     pose = ~np.isnan(angles[0])
-    center = z.mean(axis=1)
-    scale = np.sqrt(np.mean(np.abs(z - center[:, None]) ** 2, axis=1))
-    scale = np.where(scale > 0, scale, 1.0)
-    zl = (z - center[:, None]) / scale[:, None]
+    frame = Frame.of(z)  # every problem's own computation coordinates, as synthesize() takes them
+    zl = frame.point_in(z)
     zetas, moduli, oks = [], [], []
     for sense in senses:
         if sense is None:
@@ -320,14 +319,11 @@ def _solve_chunk(z: np.ndarray, angles: np.ndarray, senses) -> dict:
     family = fit.free_directions > 3
     q, ok = intersect_pencils(fit.pencil)
     ok &= ~family[..., None] & np.stack(oks, axis=1)[..., None]
-    # RR dyads read off q (dyads.rr_from_q), then back in the problem's coordinates (as Frame.dyad_out)
+    # RR dyads read off q (dyads.rr_from_q), then back in the problem's coordinates
     fixed, moving, length, rr, real = rr_from_q(q)
     prismatic = (ok & ~rr).sum(-1)
     valid = ok & real & (length >= SHORT_LINK)  # as synthesize drops them (unit-size coordinates)
-    sc, ce = scale[:, None, None], center[:, None, None]
-    fixed, moving, length = fixed * sc + ce, moving * sc, length * sc
-    qo = q_rr(fixed, moving, length)
-    qo = qo / np.linalg.norm(qo, axis=-1, keepdims=True)
+    fixed, moving, length, qo = frame.rr_out(fixed, moving, length)
     return {"orientations": zeta, "modulus": np.stack(moduli, axis=1), "singular_values": fit.singular_values,
             "valid": valid, "q": qo, "fixed_pivot": fixed, "moving_pivot": moving, "length": length,
             "prismatic": prismatic, "family": family}
@@ -390,9 +386,7 @@ def _evaluate(result: BatchResult, defects: bool = False) -> BatchEvaluation:
     B = result.size
     m = int((~np.isnan(result.angles[0])).sum())
     extent = [task_extent(z) for z in result.z]
-    center = result.z.mean(axis=1)
-    size = np.sqrt(np.mean(np.abs(result.z - center[:, None]) ** 2, axis=1))
-    size = np.where(size > 0, size, 1.0)
+    size = Frame.of(result.z).scale  # the RMS radius that synthesize() scores with
     pairs, owner = [], []  # ((input, output), four-bar) of every problem, and its problem
     for i in range(B):
         found = result.dyads(i)

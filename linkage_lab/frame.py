@@ -2,7 +2,10 @@
 
 The synthesis runs in these coordinates, so that its answer does not depend on
 where the problem sits, how it is turned or how large it is; :class:`Frame`
-moves problems in and points and dyads back out.
+moves problems in and points and dyads back out. One frame may hold a stack of
+problems' frames (arrays of centres and scales, leading batch axes): the batch
+driver (:mod:`linkage_lab.batch`) moves its stacks with the same methods that
+:func:`~linkage_lab.synthesis.synthesize` uses for one problem.
 """
 
 from __future__ import annotations
@@ -12,7 +15,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .dyads import Dyad, q_pr_values, q_rp_values, q_rr_values
+from .dyads import Dyad, q_pr_values, q_rp_values, q_rr, q_rr_values
 from .problem import MixedConstraints, Position, Problem
 
 __all__ = ["Frame"]
@@ -27,9 +30,9 @@ class Frame:
 
     Attributes
     ----------
-    center : complex
-        The positions' mean.
-    scale : float
+    center : complex, or ndarray of complex (...)
+        The positions' mean; an array for a stack of problems.
+    scale : float, or ndarray (...)
         Their RMS radius about it (1 for positions all at one point).
 
     Examples
@@ -37,10 +40,16 @@ class Frame:
     >>> f = Frame.of(np.array([1 + 1j, 3 + 1j]))
     >>> f.center, f.scale, f.point_in(3 + 1j), f.point_out(-1.0)
     ((2+1j), 1.0, (1+0j), (1+1j))
+
+    Two problems' frames at once: points with the stack's leading axis move each by its own frame.
+
+    >>> g = Frame.of(np.array([[1 + 1j, 3 + 1j], [0j, 4j]]))
+    >>> g.center.tolist(), g.scale.tolist(), g.point_out(np.array([[1.0], [1.0]])).tolist()
+    ([(2+1j), 2j], [1.0, 2.0], [[(3+1j)], [(2+2j)]])
     """
 
-    center: complex
-    scale: float
+    center: complex | np.ndarray
+    scale: float | np.ndarray
 
     @classmethod
     def of(cls, z: np.ndarray) -> "Frame":
@@ -48,13 +57,14 @@ class Frame:
 
         Parameters
         ----------
-        z : array_like of complex
-            The positions.
+        z : array_like of complex (..., N)
+            The positions; leading axes: a stack of problems, one frame each.
 
         Returns
         -------
         Frame
-            Scale 1 for positions all at one point.
+            Scale 1 for positions all at one point. For one problem (z of one
+            axis) the centre and scale are a Python complex and float.
 
         Examples
         --------
@@ -66,10 +76,20 @@ class Frame:
         ((-1.543+1.115j), 2.371)
         """
         z = np.asarray(z, dtype=complex)
-        center = complex(z.sum()) / len(z)  # the mean
-        d = z - center
-        scale = math.sqrt(np.vdot(d, d).real / len(z))  # the RMS radius
-        return cls(center, scale if scale > 0 else 1.0)
+        center = z.mean(axis=-1)
+        d = z - center[..., None]
+        scale = np.sqrt(np.mean(d.real ** 2 + d.imag ** 2, axis=-1))  # the RMS radius
+        scale = np.where(scale > 0, scale, 1.0)
+        if z.ndim == 1:
+            return cls(complex(center), float(scale))
+        return cls(center, scale)
+
+    def _along(self, p) -> tuple:
+        """Centre and scale shaped to broadcast against ``p``, whose leading axes are the frame's."""
+        if np.ndim(self.scale) == 0:  # one problem's frame
+            return self.center, self.scale
+        tail = (1,) * (np.ndim(p) - np.ndim(self.scale))
+        return np.reshape(self.center, np.shape(self.center) + tail), np.reshape(self.scale, np.shape(self.scale) + tail)
 
     def point_in(self, p):
         """A fixed-frame point (complex, or an array) in the computation's coordinates.
@@ -77,6 +97,7 @@ class Frame:
         Parameters
         ----------
         p : complex or ndarray of complex
+            For a stack of frames, an array whose leading axes are the stack's.
 
         Returns
         -------
@@ -92,7 +113,8 @@ class Frame:
         >>> round(float(abs(w.mean())), 12), round(float(np.sqrt(np.mean(np.abs(w) ** 2))), 12)
         (0.0, 1.0)
         """
-        return (p - self.center) / self.scale
+        center, scale = self._along(p)
+        return (p - center) / scale
 
     def point_out(self, p):
         """A point of the computation's coordinates back in the problem's.
@@ -100,6 +122,7 @@ class Frame:
         Parameters
         ----------
         p : complex or ndarray of complex
+            For a stack of frames, an array whose leading axes are the stack's.
 
         Returns
         -------
@@ -111,7 +134,8 @@ class Frame:
         >>> f.point_out(f.point_in(3 - 2j))
         (3-2j)
         """
-        return p * self.scale + self.center
+        center, scale = self._along(p)
+        return p * scale + center
 
     def problem_in(self, problem: Problem) -> Problem:
         """The problem in the computation's coordinates: positions, MIC and MOC moved and scaled.
@@ -151,8 +175,47 @@ class Frame:
         return replace(problem, positions=pos, mixed_constraints=MixedConstraints(fixed, crank, coupler),
                        motion_constraints=tuple(mocs))
 
+    def rr_out(self, fixed_pivot, moving_pivot, length) -> tuple:
+        """RR dyads of the computation's coordinates in the problem's: the stacked read-out.
+
+        The fixed pivot moves back (:meth:`point_out`), the moving pivot (in the
+        moving frame) and the length scale; q is formed anew (Eq. 30's RR
+        coefficients, :func:`~linkage_lab.dyads.q_rr`) and normalized. For one
+        dyad of any type, :meth:`dyad_out` is the same read-out.
+
+        Parameters
+        ----------
+        fixed_pivot, moving_pivot : ndarray of complex (..., K)
+            Leading axes the frame's (none for one problem's frame).
+        length : ndarray (..., K)
+
+        Returns
+        -------
+        fixed_pivot, moving_pivot : ndarray of complex (..., K)
+        length : ndarray (..., K)
+        q : ndarray (..., K, 8)
+            Unit G-manifold coefficients, q1 > 0.
+
+        Examples
+        --------
+        Two problems' frames, one dyad each:
+
+        >>> f = Frame(np.array([0j, 1 + 0j]), np.array([1.0, 2.0]))
+        >>> fixed, moving, length, q = f.rr_out(np.array([[1j], [1j]]), np.array([[1 + 0j], [1 + 0j]]),
+        ...                                     np.array([[1.0], [1.0]]))
+        >>> fixed.tolist(), moving.tolist(), length.tolist(), np.linalg.norm(q, axis=-1).round(12).tolist()
+        ([[1j], [(1+2j)]], [[(1+0j)], [(2+0j)]], [[1.0], [2.0]], [[1.0], [1.0]])
+        """
+        _, scale = self._along(moving_pivot)
+        fixed, moving, length = self.point_out(fixed_pivot), moving_pivot * scale, length * scale
+        q = q_rr(fixed, moving, length)
+        return fixed, moving, length, q / np.linalg.norm(q, axis=-1, keepdims=True)
+
     def dyad_out(self, d: Dyad) -> Dyad:
         """A dyad of the computation's coordinates in the problem's, its q renormalized.
+
+        One dyad of a one-problem frame, in plain floats; for RR dyads it is the
+        fast form of :meth:`rr_out` (tests/test_stages.py compares them).
 
         Parameters
         ----------

@@ -85,3 +85,39 @@ def test_the_g_manifold_fit_and_the_pencil_on_a_stack_are_each_problems(N):
             assert all(np.abs(np.abs(slow @ f) - 1).min() < 1e-9 for f in fast)
             counts.add(len(fast))
     assert len(counts) >= 2
+
+
+def test_the_frame_of_a_stack_is_each_problems_frame_and_moves_dyads_as_dyad_out():
+    from linkage_lab.dyads import Dyad, q_from_rr
+    from linkage_lab.frame import Frame
+
+    rng = np.random.default_rng(12)
+    z = (rng.normal(size=(20, 9)) + 1j * rng.normal(size=(20, 9))) * rng.uniform(1e-3, 1e3, (20, 1)) \
+        + rng.normal(size=(20, 1)) * 50
+    z[3] = 2 - 1j  # all at one point: scale 1
+    stack = Frame.of(z)
+    for i in range(len(z)):
+        one = Frame.of(z[i])
+        assert isinstance(one.center, complex) and isinstance(one.scale, float)
+        assert one.center == stack.center[i] and one.scale == stack.scale[i]
+        d = z[i] - z[i].mean()
+        rms = np.sqrt(np.vdot(d, d).real / len(d))  # the RMS radius, written another way
+        assert one.scale == pytest.approx(rms if i != 3 else 1.0, rel=1e-14)
+        np.testing.assert_allclose(stack.point_in(z)[i], one.point_in(z[i]), rtol=0, atol=0)
+    # RR dyads of the computation's coordinates, 4 a problem: the stacked read-out is dyad_out's
+    fixed = rng.normal(size=(20, 4)) + 1j * rng.normal(size=(20, 4))
+    moving = rng.normal(size=(20, 4)) + 1j * rng.normal(size=(20, 4))
+    length = rng.uniform(0.1, 3, (20, 4))
+    F, M, L, Q = stack.rr_out(fixed, moving, length)
+    for i in range(len(z)):
+        one = Frame.of(z[i])
+        for k in range(4):
+            d = one.dyad_out(Dyad("RR", q_from_rr(fixed[i, k], moving[i, k], length[i, k]), complex(fixed[i, k]),
+                                  complex(moving[i, k]), float(length[i, k])))
+            assert abs(d.fixed_pivot - F[i, k]) <= 1e-12 * abs(F[i, k]) + 1e-300
+            assert abs(d.moving_pivot - M[i, k]) <= 1e-12 * abs(M[i, k])
+            assert d.length == pytest.approx(L[i, k], rel=1e-14)
+            np.testing.assert_allclose(d.q, Q[i, k], rtol=1e-9, atol=1e-12)
+            # and q is the unit coefficient vector of the dyad moved out (Eq. 30, independent of both forms)
+            truth = q_from_rr(d.fixed_pivot, d.moving_pivot, d.length)
+            np.testing.assert_allclose(Q[i, k], truth / np.linalg.norm(truth), rtol=1e-9, atol=1e-12)
