@@ -64,10 +64,11 @@ from .metrics import score_circuits
 from .orientation import eq16_rhs, eq17_system, msp_from_unknowns
 from .pairing import pair_dyads
 from .parameters import chord_parameters
-from .problem import COORD_MAX, REPEAT, SAME_POINT, validate_problem
+from .problem import validate_problem
 from .quality import SHORT_LINK, assess_fourbar, task_extent
 from .quaternion import to_quaternion
 from .results import rank_key, score
+from .validation import check_arrays
 
 __all__ = ["SENSE_OMEGA", "CHUNK", "stack_problems", "BatchResult", "BatchEvaluation", "solve_batch"]
 
@@ -260,34 +261,6 @@ def _check_shape(angles: np.ndarray) -> tuple[int, int]:
     return m, n
 
 
-def _check_values(z: np.ndarray, angles: np.ndarray) -> None:
-    """The checks of ``problem.validate_problem`` on raw stacked arrays, naming the entry."""
-    bad = ~np.isfinite(z) | (np.abs(z.real) > COORD_MAX) | (np.abs(z.imag) > COORD_MAX)
-    if bad.any():
-        i, j = np.argwhere(bad)[0]
-        raise ProblemError(f"z[{i}, {j}]", f"is {z[i, j]}", f"give finite positions within ±{COORD_MAX:g}")
-    bad = np.isinf(angles)
-    if bad.any():
-        i, j = np.argwhere(bad)[0]
-        raise ProblemError(f"angles[{i}, {j}]", f"is {angles[i, j]}", "give a finite angle, or NaN at a path point")
-    # _rms_radius of every row at once (scaled by the largest distance: no overflow of the squares)
-    d = np.abs(z - z.mean(axis=1, keepdims=True))
-    top = d.max(axis=1)
-    size = top * np.sqrt(np.mean((d / np.where(top > 0, top, 1.0)[:, None]) ** 2, axis=1))
-    magnitude = np.abs(z).max(axis=1)
-    one_point = (size <= SAME_POINT * magnitude) | (size < 1 / COORD_MAX)
-    step = np.abs(z - np.roll(z, -1, axis=1))  # position j to j + 1, the last back to the first
-    hit = step <= np.maximum(REPEAT * size, SAME_POINT * magnitude)[:, None]
-    bad = one_point | hit.any(axis=1)
-    if bad.any():  # the first problem that fails, as a loop over the problems would find it
-        i = int(np.flatnonzero(bad)[0])
-        if one_point[i]:
-            raise ProblemError(f"z[{i}]", "has all its positions at one point", "give positions spread along the path")
-        j = int(np.flatnonzero(hit[i])[0])
-        raise ProblemError(f"z[{i}, {(j + 1) % z.shape[1]}]", f"repeats z[{i}, {j}]",
-                           "remove the duplicate: positions are ordered along the path, each listed once")
-
-
 def _orientation_set(zl: np.ndarray, angles: np.ndarray, pose: np.ndarray, omega: float):
     """Task curve, MSP and Eq. 16 for a stack of problems in local coordinates: (zeta, modulus, ok) (B, N)."""
     t, _ = chord_parameters(zl)
@@ -363,7 +336,7 @@ def solve_batch(z, angles, senses=("ccw", "cw"), chunk: int = CHUNK) -> BatchRes
         raise ProblemError("angles", f"have shape {angles.shape}, positions {z.shape}", "give one angle per position")
     if len(z) == 0:
         raise ProblemError("batch", "is empty", "give at least one problem")
-    _check_values(z, angles)
+    check_arrays(z, angles)  # the loader's rules on every problem at once (linkage_lab.validation)
     m, n = _check_shape(angles)
     if isinstance(senses, str) or not senses or any(x not in SENSE_OMEGA for x in senses):
         raise ProblemError("senses", f"is {senses!r}", "give a tuple of crank senses out of 'ccw' and 'cw'")

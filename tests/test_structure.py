@@ -441,7 +441,6 @@ def public_methods() -> dict[tuple[str, str], object]:
 
 #: Public methods whose docstrings still lack numpydoc sections: module -> (owner, "Class.method" names).
 PENDING_METHOD_DOCS: dict[str, tuple[str, set[str]]] = {
-    "linkage_lab.problem": ("DOCS", {"Problem.from_dict"}),
     "linkage_lab.defects": ("PATH", {"Defects.to_dict"}),
     "linkage_lab.batch": ("PIPELINE", {"BatchResult.dyads", "BatchResult.evaluate"}),
     "linkage_lab.circuits": ("PIPELINE", {"Circuit.at", "Circuit.nearest", "Circuit.parameters", "Circuit.sample",
