@@ -6,6 +6,8 @@ function taking leading batch axes, on B problems with the same m poses at the
 same places and n path points, with no Python loop over problems:
 
 ======================  ==========================================================
+checks                  :func:`linkage_lab.validation.check_arrays` (the loader's rules)
+frame                   :class:`linkage_lab.frame.Frame` (``of``, ``point_in``, ``rr_out``)
 parameters t_i          :func:`linkage_lab.parameters.chord_parameters`
 task curve (Eq. 19)     :func:`linkage_lab.fourier.fit_descriptors`
 MSP (Eq. 17)            :func:`linkage_lab.orientation.eq17_system`, :func:`~linkage_lab.fourier.lstsq`,
@@ -179,6 +181,17 @@ class BatchResult:
         Returns
         -------
         list of (int, Dyad)
+
+        Examples
+        --------
+        Five exact poses of a crank-rocker: its input dyad is among the four of the one orientation set.
+
+        >>> from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+        >>> rng = np.random.default_rng(1)
+        >>> fb = random_grashof_fourbar(rng)
+        >>> found = solve_batch(*stack_problems([sample_problem(fb, 5, 0, rng, pose_indices=range(5))])).dyads(0)
+        >>> [s for s, _ in found], min(abs(d.fixed_pivot - fb.input.fixed_pivot) for _, d in found) < 1e-9
+        ([0, 0, 0, 0], True)
         """
         out = []
         for s in range(self.valid.shape[1]):
@@ -208,6 +221,17 @@ class BatchResult:
         Returns
         -------
         BatchEvaluation
+
+        Examples
+        --------
+        Two problems of five exact poses: each one's best linkage meets them, in order.
+
+        >>> from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+        >>> rng = np.random.default_rng(1)
+        >>> problems = [sample_problem(random_grashof_fourbar(rng), 5, 0, rng, pose_indices=range(5)) for _ in range(2)]
+        >>> best = solve_batch(*stack_problems(problems)).evaluate(defects=True)
+        >>> (best.mean_path_error < 1e-9).tolist(), [d[0].in_order for d in best.defects]
+        ([True, True], [True, True])
         """
         return _evaluate(self, defects)
 

@@ -73,6 +73,15 @@ class FourBar:
         Returns
         -------
         complex ndarray
+
+        Examples
+        --------
+        >>> from linkage_lab.dyads import Dyad
+        >>> P0 = 1 - 1j  # the class's example: Example 1's mechanism (Table 2)
+        >>> crank = Dyad("RR", None, -3 + 0j, (-2 + 1j) - P0, 2 ** 0.5)
+        >>> fb = FourBar(crank, Dyad("RR", None, 2 + 1j, (-1 + 4j) - P0, 18 ** 0.5))
+        >>> complex(np.round(fb.input_pivot(np.pi / 4), 12))  # A at position 1
+        (-2+1j)
         """
         return self.input.fixed_pivot + self.input.length * np.exp(1j * np.asarray(phi, dtype=float))
 
@@ -90,6 +99,15 @@ class FourBar:
         Returns
         -------
         ndarray
+
+        Examples
+        --------
+        >>> from linkage_lab.dyads import Dyad
+        >>> P0 = 1 - 1j  # the class's example: Example 1's mechanism (Table 2)
+        >>> crank = Dyad("RR", None, -3 + 0j, (-2 + 1j) - P0, 2 ** 0.5)
+        >>> fb = FourBar(crank, Dyad("RR", None, 2 + 1j, (-1 + 4j) - P0, 18 ** 0.5))
+        >>> fb.discriminant(np.array([0, np.pi / 4, np.pi])).tolist()  # a crank: it assembles at every angle
+        [520.0, 576.0, 520.0]
         """
         _, E, F, G = self._coefficients(phi)
         return E**2 + F**2 - G**2
@@ -106,6 +124,16 @@ class FourBar:
         -------
         point : complex ndarray
         zeta : ndarray
+
+        Examples
+        --------
+        >>> from linkage_lab.dyads import Dyad
+        >>> P0 = 1 - 1j  # the class's example: Example 1's mechanism (Table 2)
+        >>> crank = Dyad("RR", None, -3 + 0j, (-2 + 1j) - P0, 2 ** 0.5)
+        >>> fb = FourBar(crank, Dyad("RR", None, 2 + 1j, (-1 + 4j) - P0, 18 ** 0.5))
+        >>> point, zeta = fb.coupler_pose(np.pi / 4, -1)  # position 1's assembly
+        >>> complex(np.round(point, 12)), float(np.round(zeta, 12))
+        ((1-1j), 0.0)
         """
         A, E, F, G = self._coefficients(phi)
         zeta = coupler_angle(E, F, G, sign)
@@ -123,6 +151,16 @@ class FourBar:
         -------
         dict
             "fixed" and "moving" (input, output) pivots, "point", "angle".
+
+        Examples
+        --------
+        >>> from linkage_lab.dyads import Dyad
+        >>> P0 = 1 - 1j  # the class's example: Example 1's mechanism (Table 2)
+        >>> crank = Dyad("RR", None, -3 + 0j, (-2 + 1j) - P0, 2 ** 0.5)
+        >>> fb = FourBar(crank, Dyad("RR", None, 2 + 1j, (-1 + 4j) - P0, 18 ** 0.5))
+        >>> p = fb.pivots(np.pi / 4, -1)
+        >>> [complex(np.round(b, 12)) for b in p["moving"]], complex(np.round(p["point"], 12))
+        ([(-2+1j), (-1+4j)], (1-1j))
         """
         point, zeta = self.coupler_pose(phi, sign)
         rot = np.exp(1j * zeta)
@@ -143,6 +181,15 @@ class FourBar:
         Returns
         -------
         list of Circuit
+
+        Examples
+        --------
+        >>> from linkage_lab.dyads import Dyad
+        >>> P0 = 1 - 1j  # the class's example: Example 1's mechanism (Table 2)
+        >>> crank = Dyad("RR", None, -3 + 0j, (-2 + 1j) - P0, 2 ** 0.5)
+        >>> fb = FourBar(crank, Dyad("RR", None, 2 + 1j, (-1 + 4j) - P0, 18 ** 0.5))
+        >>> [(c.arc, c.sign) for c in fb.circuits()]  # a crank: two full-turn circuits, one each assembly
+        [(None, 1), (None, -1)]
         """
         if "circuits" not in self._cache:
             trace_circuits([self], grid)
@@ -156,6 +203,16 @@ class FourBar:
         Closure
             (A0, l, a_m, wa, wb, g, g0, gw, h): w = wa A + wb, E + jF = w conj(g),
             G = g0 + gw |w|² + Re(conj(h) A).
+
+        Examples
+        --------
+        >>> from linkage_lab.dyads import Dyad
+        >>> P0 = 1 - 1j  # the class's example: Example 1's mechanism (Table 2)
+        >>> crank = Dyad("RR", None, -3 + 0j, (-2 + 1j) - P0, 2 ** 0.5)
+        >>> fb = FourBar(crank, Dyad("RR", None, 2 + 1j, (-1 + 4j) - P0, 18 ** 0.5))
+        >>> k = fb.coefficients()
+        >>> k.A0, round(k.l ** 2, 12)
+        ((-3+0j), 2.0)
         """
         if "coefficients" not in self._cache:
             self._cache["coefficients"] = closure_constants(self.input, self.output)
@@ -178,6 +235,15 @@ class FourBar:
         -------
         dict
             "ground", "input", "coupler", "output"; empty with a prismatic output.
+
+        Examples
+        --------
+        >>> from linkage_lab.dyads import Dyad
+        >>> P0 = 1 - 1j  # the class's example: Example 1's mechanism (Table 2)
+        >>> crank = Dyad("RR", None, -3 + 0j, (-2 + 1j) - P0, 2 ** 0.5)
+        >>> fb = FourBar(crank, Dyad("RR", None, 2 + 1j, (-1 + 4j) - P0, 18 ** 0.5))
+        >>> {name: round(length, 4) for name, length in fb.link_lengths().items()}
+        {'ground': 5.099, 'input': 1.4142, 'coupler': 3.1623, 'output': 4.2426}
         """
         out = self.output
         if out.type != "RR":
@@ -191,6 +257,15 @@ class FourBar:
         Returns
         -------
         bool
+
+        Examples
+        --------
+        >>> from linkage_lab.dyads import Dyad
+        >>> P0 = 1 - 1j  # the class's example: Example 1's mechanism (Table 2)
+        >>> crank = Dyad("RR", None, -3 + 0j, (-2 + 1j) - P0, 2 ** 0.5)
+        >>> fb = FourBar(crank, Dyad("RR", None, 2 + 1j, (-1 + 4j) - P0, 18 ** 0.5))
+        >>> fb.input_turns_fully()
+        True
         """
         circuits = self.circuits()
         return bool(circuits) and circuits[0].arc is None
@@ -211,6 +286,15 @@ class FourBar:
         Returns
         -------
         str
+
+        Examples
+        --------
+        >>> from linkage_lab.dyads import Dyad
+        >>> P0 = 1 - 1j  # the class's example: Example 1's mechanism (Table 2)
+        >>> crank = Dyad("RR", None, -3 + 0j, (-2 + 1j) - P0, 2 ** 0.5)
+        >>> fb = FourBar(crank, Dyad("RR", None, 2 + 1j, (-1 + 4j) - P0, 18 ** 0.5))
+        >>> fb.grashof()  # the shortest link, the input, turns fully
+        'crank-rocker'
         """
         key = ("grashof", tol)
         if key not in self._cache:

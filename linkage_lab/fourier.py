@@ -266,6 +266,12 @@ class TaskCurve:
         Returns
         -------
         complex ndarray
+
+        Examples
+        --------
+        >>> c = fit_task_curve(np.exp(2j * np.pi * np.arange(5) / 5))  # five points of the unit circle
+        >>> np.round(c.crank([0, 1]), 9).tolist()  # chord lengths: equal steps, a fifth of a turn each
+        [(1+0j), (0.309016994+0.951056516j)]
         """
         k = self.harmonics.tolist()
         if self.basis is not None and 1 in k:
@@ -284,6 +290,12 @@ class TaskCurve:
         Returns
         -------
         complex
+
+        Examples
+        --------
+        >>> c = fit_task_curve(np.exp(2j * np.pi * np.arange(5) / 5))  # five points of the unit circle
+        >>> complex(np.round(c.descriptor(1), 9)), c.descriptor(7)  # the circle is its first harmonic
+        ((1+0j), 0j)
         """
         hit = np.flatnonzero(self.harmonics == k)
         return complex(self.T[hit[0]]) if hit.size else 0j
@@ -298,6 +310,12 @@ class TaskCurve:
         Returns
         -------
         complex ndarray (count,)
+
+        Examples
+        --------
+        >>> c = fit_task_curve(np.exp(2j * np.pi * np.arange(5) / 5))  # five points of the unit circle
+        >>> c.t_max, bool(np.allclose(c.sample(3), np.exp(2j * np.pi * np.array([0, 2, 4]) / 5)))  # t = 0, 0.4, 0.8
+        (0.7999999999999999, True)
         """
         return self(np.linspace(0.0, self.t_max, count))
 
