@@ -14,7 +14,8 @@ from functools import cached_property
 
 import numpy as np
 
-from .closure import Closure, closure, closure_affine, closure_real, closure_slope, coupler_angle
+from ._kernels.grid import closure_matrix, coupler_halves, grid_discriminant
+from .closure import Closure, closure, closure_real, closure_slope, coupler_angle
 from .nearest import nearest_samples, other_passes
 
 __all__ = ["TWO_PI", "frac", "Circuit", "CircuitBatch", "trace_circuits"]
@@ -80,6 +81,14 @@ class Circuit:
         Returns
         -------
         phi, sign : arrays shaped like s
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> circuit = example1_mechanism().circuits()[1]  # Example 1's crank-rocker, the assembly of position 1
+        >>> phi, sign = circuit.parameters(np.array([0.125, 1.125]))  # a full turn: φ = 2π s
+        >>> phi.round(6).tolist(), sign.tolist()
+        ([0.785398, 0.785398], [-1, -1])
         """
         s = frac(s)
         if self.arc is None:
@@ -99,6 +108,14 @@ class Circuit:
         -------
         point : complex array
         zeta : array
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> circuit = example1_mechanism().circuits()[1]  # Example 1's crank-rocker, the assembly of position 1
+        >>> point, zeta = circuit.at(np.array([0.125]))  # φ = π/4: position 1 of the paper's Table 2
+        >>> np.round(point, 9).tolist(), np.round(zeta, 9).tolist()
+        ([(1-1j)], [0.0])
         """
         phi, sign = self.parameters(s)
         return self.linkage.coupler_pose(phi, sign)
@@ -113,6 +130,14 @@ class Circuit:
         Returns
         -------
         s, point, angle : arrays (count,)
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> circuit = example1_mechanism().circuits()[1]  # Example 1's crank-rocker, the assembly of position 1
+        >>> s, point, angle = circuit.sample(8)
+        >>> s.tolist(), point.shape
+        ([0.0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875], (8,))
         """
         s = np.arange(count) / count
         point, angle = self.at(s)
@@ -139,6 +164,13 @@ class Circuit:
         -------
         ndarray (N,)
             Loop parameters in [0, 1).
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> circuit = example1_mechanism().circuits()[1]  # Example 1's crank-rocker, the assembly of position 1
+        >>> circuit.nearest(np.array([1 - 1j])).round(9).tolist()  # position 1 lies on it at φ = π/4
+        [0.125]
         """
         return CircuitBatch([self]).nearest(z, count, newton_steps)[0]
 
@@ -161,44 +193,6 @@ def _discriminant(k, phi):
     A = k.A0 + k.l * np.exp(1j * phi)
     E, F, G = closure(k, A)
     return E**2 + F**2 - G**2
-
-
-_TRIG: dict = {}
-
-
-def _grid_discriminant(k, grid: int):
-    """The discriminant at φ = 2π i / grid for each linkage: (linkages, grid).
-
-    E + jF = w conj(g), so E² + F² = |g|² |w|²; with |w|² and G affine in cos φ,
-    sin φ (:func:`~linkage_lab.closure.closure_affine`) the discriminant is a trigonometric
-    polynomial of degree 2, evaluated as one product of its five coefficients
-    with a cached table of 1, cos φ, sin φ, cos 2φ, sin 2φ.
-    """
-    if grid not in _TRIG:
-        phi = np.arange(grid) * TWO_PI / grid
-        _TRIG[grid] = np.stack([np.ones(grid), np.cos(phi), np.sin(phi), np.cos(2 * phi), np.sin(2 * phi)])
-    _, _, (s0, s1, s2), (G0, G1, G2) = closure_affine(k)
-    g = k.g
-    gg = g.real**2 + g.imag**2
-    d = np.stack([gg * s0 - G0**2 - (G1**2 + G2**2) / 2, gg * s1 - 2 * G0 * G1, gg * s2 - 2 * G0 * G2,
-                  (G2**2 - G1**2) / 2, -G1 * G2], axis=1)
-    return d @ _TRIG[grid]
-
-
-def _closure_matrix(k) -> np.ndarray:
-    """ax, ay, E, F, G of :func:`~linkage_lab.closure.closure_real` as affine functions of
-    (1, cos φ, sin φ): (linkages, 5, 3).
-
-    A = A0 + l exp(jφ), E + jF = w conj(g) with w = W0 + W1 exp(jφ), and G from
-    :func:`~linkage_lab.closure.closure_affine`: on a grid shared by many linkages the closure is
-    one matrix product.
-    """
-    A0, l, g = k.A0, k.l, k.g
-    W0, W1, _, G = closure_affine(k)
-    zero = np.zeros_like(l)
-    return np.stack([A0.real, l, zero, A0.imag, zero, l,
-                     W0.real * g.real + W0.imag * g.imag, W1 * g.real, W1 * g.imag,
-                     W0.imag * g.real - W0.real * g.imag, -W1 * g.imag, W1 * g.real, *G], axis=-1).reshape(-1, 5, 3)
 
 
 def _pose(k, phi, sign):
@@ -225,19 +219,7 @@ def _point_halves(k, cos_phi, sin_phi):
     A - a_m (e + jf)(c + j sign sqrt(1 - c²)); the two signs share everything but
     the last product, so a full-turn linkage's two circuits cost little more than one.
     """
-    return _halves(k.a_m, *closure_real(k, cos_phi, sin_phi))
-
-
-def _halves(a_m, ax, ay, E, F, G):
-    """:func:`_point_halves` from the closure's A = (ax, ay), E, F, G."""
-    R = np.sqrt(E * E + F * F)
-    R = np.where(R > 0, R, 1.0)
-    c = np.clip(G / R, -1.0, 1.0)
-    sq = np.sqrt(1.0 - c * c)
-    e, f = E / R, F / R
-    u = a_m.real * e - a_m.imag * f
-    v = a_m.real * f + a_m.imag * e
-    return ax - c * u, sq * v, ay - c * v, -sq * u
+    return coupler_halves(k.a_m, *closure_real(k, cos_phi, sin_phi))
 
 
 def _refine_edges(k, lo, hi, steps: int = 5):
@@ -289,7 +271,7 @@ def trace_circuits(fourbars, grid: int = 720) -> list[list[Circuit]]:
     if todo:
         k = _coefficient_arrays(todo)
         phi = np.arange(grid) * TWO_PI / grid
-        ok = _grid_discriminant(k, grid) >= 0
+        ok = grid_discriminant(k, grid) >= 0
         full = ok.all(axis=1)
         # each change of sign between grid points i and i + 1, in the order of a walk once around
         # from the first grid point outside the arcs (so edges come in (on, off) pairs)
@@ -405,6 +387,14 @@ class CircuitBatch:
         Returns
         -------
         phi, sign : arrays shaped like s
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> batch = CircuitBatch(example1_mechanism().circuits())  # its two circuits, one each assembly
+        >>> phi, sign = batch.parameters(np.array([[0.125], [0.125]]))
+        >>> phi.round(6).tolist(), sign.tolist()
+        ([[0.785398], [0.785398]], [[1.0], [-1.0]])
         """
         s = frac(s)
         if len(self._arc_rows) == len(self.circuits) and len(self.circuits):  # all rocking: no gathering
@@ -430,6 +420,14 @@ class CircuitBatch:
         -------
         point : complex array, zeta : array
             Shaped like s.
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> batch = CircuitBatch(example1_mechanism().circuits())  # its two circuits, one each assembly
+        >>> point, zeta = batch.at(np.array([[0.125], [0.125]]))  # φ = π/4 on either assembly
+        >>> np.round(point, 9).tolist(), np.round(zeta, 9).tolist()
+        ([[(-5.6+0.8j)], [(1-1j)]], [[3.785093762], [0.0]])
         """
         s = np.asarray(s, dtype=float)
         phi, sign = self.parameters(s)
@@ -448,6 +446,14 @@ class CircuitBatch:
         Returns
         -------
         input, output : complex arrays (circuits, k)
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> batch = CircuitBatch(example1_mechanism().circuits())  # its two circuits, one each assembly
+        >>> a, b = batch.moving_pivots(np.array([[0.125], [0.125]]))  # the second: Table 2's (-2, 1), (-1, 4)
+        >>> np.round(a, 9).tolist(), np.round(b, 9).tolist()
+        ([[(-2+1j)], [(-2+1j)]], [[(-1-2j)], [(-1+4j)]])
         """
         phi, sign = self.parameters(s)
         return self._pivots(np.exp(1j * phi), sign)
@@ -465,7 +471,7 @@ class CircuitBatch:
 
         The grid's trigonometry is shared: cos φ and sin φ of a full-turn circuit
         come from one table, and only the rocking arcs take their own; the closure
-        is affine in them (:func:`_closure_matrix`), one matrix product a stack.
+        is affine in them (:func:`~linkage_lab._kernels.grid.closure_matrix`), one matrix product a stack.
         """
         grid = _sample_grid(count)
         C = len(self.circuits)
@@ -473,8 +479,8 @@ class CircuitBatch:
         full = self._full[:, 0]
         if full.any():  # each full-turn linkage once, then its circuits by sign
             u, rows = self._full_of, np.flatnonzero(full)
-            M = _closure_matrix(_take(self._full_k, (slice(None), 0)))
-            xb, xd, yb, yd = _halves(self._full_k.a_m, *(M @ grid["basis"]).transpose(1, 0, 2))
+            M = closure_matrix(_take(self._full_k, (slice(None), 0)))
+            xb, xd, yb, yd = coupler_halves(self._full_k.a_m, *(M @ grid["basis"]).transpose(1, 0, 2))
             plus = self._sign[rows, 0] > 0  # x = xb + sign xd: each sign's sum once a linkage
             for sign, pick in ((1, plus), (-1, ~plus)):
                 if pick.any():
@@ -483,9 +489,9 @@ class CircuitBatch:
         arc = self._arc
         if len(self._arc_rows):  # out on sign +1 for i < m, back on sign -1 at the angle of sample count - i
             phi = self._a_arc + (self._b_arc - self._a_arc) * grid["w"]
-            M = _closure_matrix(_take(self._k, (arc, 0)))
+            M = closure_matrix(_take(self._k, (arc, 0)))
             basis = np.stack([np.ones_like(phi), np.cos(phi), np.sin(phi)], axis=1)
-            xb, xd, yb, yd = _halves(self._k.a_m[arc], *(M @ basis).transpose(1, 0, 2))
+            xb, xd, yb, yd = coupler_halves(self._k.a_m[arc], *(M @ basis).transpose(1, 0, 2))
             m = (count + 1) // 2
             back = slice(count - m, 0, -1)
             X[arc, :m], Y[arc, :m] = xb[:, :m] + xd[:, :m], yb[:, :m] + yd[:, :m]
@@ -514,6 +520,13 @@ class CircuitBatch:
         -------
         ndarray (circuits, N)
             Loop parameters in [0, 1).
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> batch = CircuitBatch(example1_mechanism().circuits())  # its two circuits, one each assembly
+        >>> batch.nearest([1 - 1j]).round(9).tolist()  # on the second circuit exactly, at φ = π/4
+        [[0.962397214], [0.125]]
         """
         z = np.atleast_1d(np.asarray(z, dtype=complex))
         C = len(self.circuits)

@@ -442,8 +442,6 @@ def public_methods() -> dict[tuple[str, str], object]:
 #: Public methods whose docstrings still lack numpydoc sections: module -> (owner, "Class.method" names).
 PENDING_METHOD_DOCS: dict[str, tuple[str, set[str]]] = {
     "linkage_lab.defects": ("PATH", {"Defects.to_dict"}),
-    "linkage_lab.circuits": ("PIPELINE", {"Circuit.at", "Circuit.nearest", "Circuit.parameters", "Circuit.sample",
-        "CircuitBatch.at", "CircuitBatch.moving_pivots", "CircuitBatch.nearest", "CircuitBatch.parameters"}),
     "linkage_lab.orientation": ("PIPELINE", {"MSP.bracket", "MSP.orientation"}),
     "linkage_lab.refine.fit": ("POSE", {"Fit.distances", "Fit.irls", "Fit.of", "Fit.result", "Fit.reweight",
         "Fit.run"}),
