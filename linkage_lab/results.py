@@ -456,7 +456,7 @@ def assess(linkage: Linkage, extent: float) -> Linkage:
 
 
 def rank_linkages(linkages: list[Linkage], problem: Problem, frame: Frame, notes: list[str],
-                  rank_by: str = "quality") -> list[Linkage]:
+                  rank_by: str = "quality", extent: float | None = None) -> list[Linkage]:
     """Linkages best first, independent of the problem's coordinates.
 
     Sorted by the design score (``rank_by="quality"``: the errors, the worst
@@ -486,6 +486,9 @@ def rank_linkages(linkages: list[Linkage], problem: Problem, frame: Frame, notes
         Where a note on dropped linkages is appended.
     rank_by : str
         "quality" or "error" (:func:`rank_key`).
+    extent : float, optional
+        The task's extent, :func:`~linkage_lab.quality.task_extent` of the
+        problem's positions, where the caller has it already.
 
     Returns
     -------
@@ -504,7 +507,7 @@ def rank_linkages(linkages: list[Linkage], problem: Problem, frame: Frame, notes
     """
     if rank_by not in RANK_BY:
         raise ValueError(f"rank_by is {rank_by!r}: give 'quality' or 'error'")
-    extent = task_extent(problem.z)
+    extent = task_extent(problem.z) if extent is None else extent
     kept = [l for l in linkages if not is_degenerate(l.fourbar, extent)]
     if len(kept) < len(linkages):  # the synthesis never pairs them; a refinement may have collapsed a link
         notes.append(f"dropped {plural(len(linkages) - len(kept), 'linkage')} with two dyads sharing a pivot or a "

@@ -497,7 +497,7 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
                                        defects=d, refined=False,
                                        quality=assess_fourbar(fb, error, d.transmission_angle, extent),
                                        mic=mic if dyad_roles[ia] == "mic" else ()))
-    linkages = rank_linkages(linkages, problem, frame, notes, rank_by)
+    linkages = rank_linkages(linkages, problem, frame, notes, rank_by, extent)
     if not linkages and straight_line_task(problem):
         # the algebra has nothing to offer a straight line (six points: no input link at all); the
         # refinement's straight-line start has (refine.path.straight_line)
