@@ -6,6 +6,8 @@ function taking leading batch axes, on B problems with the same m poses at the
 same places and n path points, with no Python loop over problems:
 
 ======================  ==========================================================
+checks                  :func:`linkage_lab.validation.check_arrays` (the loader's rules)
+frame                   :class:`linkage_lab.frame.Frame` (``of``, ``point_in``, ``rr_out``)
 parameters t_i          :func:`linkage_lab.parameters.chord_parameters`
 task curve (Eq. 19)     :func:`linkage_lab.fourier.fit_descriptors`
 MSP (Eq. 17)            :func:`linkage_lab.orientation.eq17_system`, :func:`~linkage_lab.fourier.lstsq`,
@@ -55,18 +57,20 @@ from typing import NamedTuple
 import numpy as np
 
 from .defects import linkage_defects_many
-from .dyads import Dyad, q_rr, rr_from_q
+from .dyads import Dyad, rr_from_q
 from .errors import ProblemError
 from .fourier import fit_descriptors, harmonic_set, lstsq
+from .frame import Frame
 from .gmanifold import fit_manifold, intersect_pencils, manifold_rows
 from .metrics import score_circuits
 from .orientation import eq16_rhs, eq17_system, msp_from_unknowns
 from .pairing import pair_dyads
 from .parameters import chord_parameters
-from .problem import COORD_MAX, REPEAT, SAME_POINT, validate_problem
+from .problem import validate_problem
 from .quality import SHORT_LINK, assess_fourbar, task_extent
 from .quaternion import to_quaternion
 from .results import rank_key, score
+from .validation import check_arrays
 
 __all__ = ["SENSE_OMEGA", "CHUNK", "stack_problems", "BatchResult", "BatchEvaluation", "solve_batch"]
 
@@ -177,6 +181,17 @@ class BatchResult:
         Returns
         -------
         list of (int, Dyad)
+
+        Examples
+        --------
+        Five exact poses of a crank-rocker: its input dyad is among the four of the one orientation set.
+
+        >>> from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+        >>> rng = np.random.default_rng(1)
+        >>> fb = random_grashof_fourbar(rng)
+        >>> found = solve_batch(*stack_problems([sample_problem(fb, 5, 0, rng, pose_indices=range(5))])).dyads(0)
+        >>> [s for s, _ in found], min(abs(d.fixed_pivot - fb.input.fixed_pivot) for _, d in found) < 1e-9
+        ([0, 0, 0, 0], True)
         """
         out = []
         for s in range(self.valid.shape[1]):
@@ -206,6 +221,17 @@ class BatchResult:
         Returns
         -------
         BatchEvaluation
+
+        Examples
+        --------
+        Two problems of five exact poses: each one's best linkage meets them, in order.
+
+        >>> from linkage_lab.mechanisms import random_grashof_fourbar, sample_problem
+        >>> rng = np.random.default_rng(1)
+        >>> problems = [sample_problem(random_grashof_fourbar(rng), 5, 0, rng, pose_indices=range(5)) for _ in range(2)]
+        >>> best = solve_batch(*stack_problems(problems)).evaluate(defects=True)
+        >>> (best.mean_path_error < 1e-9).tolist(), [d[0].in_order for d in best.defects]
+        ([True, True], [True, True])
         """
         return _evaluate(self, defects)
 
@@ -259,34 +285,6 @@ def _check_shape(angles: np.ndarray) -> tuple[int, int]:
     return m, n
 
 
-def _check_values(z: np.ndarray, angles: np.ndarray) -> None:
-    """The checks of ``problem.validate_problem`` on raw stacked arrays, naming the entry."""
-    bad = ~np.isfinite(z) | (np.abs(z.real) > COORD_MAX) | (np.abs(z.imag) > COORD_MAX)
-    if bad.any():
-        i, j = np.argwhere(bad)[0]
-        raise ProblemError(f"z[{i}, {j}]", f"is {z[i, j]}", f"give finite positions within ±{COORD_MAX:g}")
-    bad = np.isinf(angles)
-    if bad.any():
-        i, j = np.argwhere(bad)[0]
-        raise ProblemError(f"angles[{i}, {j}]", f"is {angles[i, j]}", "give a finite angle, or NaN at a path point")
-    # _rms_radius of every row at once (scaled by the largest distance: no overflow of the squares)
-    d = np.abs(z - z.mean(axis=1, keepdims=True))
-    top = d.max(axis=1)
-    size = top * np.sqrt(np.mean((d / np.where(top > 0, top, 1.0)[:, None]) ** 2, axis=1))
-    magnitude = np.abs(z).max(axis=1)
-    one_point = (size <= SAME_POINT * magnitude) | (size < 1 / COORD_MAX)
-    step = np.abs(z - np.roll(z, -1, axis=1))  # position j to j + 1, the last back to the first
-    hit = step <= np.maximum(REPEAT * size, SAME_POINT * magnitude)[:, None]
-    bad = one_point | hit.any(axis=1)
-    if bad.any():  # the first problem that fails, as a loop over the problems would find it
-        i = int(np.flatnonzero(bad)[0])
-        if one_point[i]:
-            raise ProblemError(f"z[{i}]", "has all its positions at one point", "give positions spread along the path")
-        j = int(np.flatnonzero(hit[i])[0])
-        raise ProblemError(f"z[{i}, {(j + 1) % z.shape[1]}]", f"repeats z[{i}, {j}]",
-                           "remove the duplicate: positions are ordered along the path, each listed once")
-
-
 def _orientation_set(zl: np.ndarray, angles: np.ndarray, pose: np.ndarray, omega: float):
     """Task curve, MSP and Eq. 16 for a stack of problems in local coordinates: (zeta, modulus, ok) (B, N)."""
     t, _ = chord_parameters(zl)
@@ -303,10 +301,8 @@ def _orientation_set(zl: np.ndarray, angles: np.ndarray, pose: np.ndarray, omega
 def _solve_chunk(z: np.ndarray, angles: np.ndarray, senses) -> dict:
     B, N = z.shape
     pose = ~np.isnan(angles[0])
-    center = z.mean(axis=1)
-    scale = np.sqrt(np.mean(np.abs(z - center[:, None]) ** 2, axis=1))
-    scale = np.where(scale > 0, scale, 1.0)
-    zl = (z - center[:, None]) / scale[:, None]
+    frame = Frame.of(z)  # every problem's own computation coordinates, as synthesize() takes them
+    zl = frame.point_in(z)
     zetas, moduli, oks = [], [], []
     for sense in senses:
         if sense is None:
@@ -320,14 +316,11 @@ def _solve_chunk(z: np.ndarray, angles: np.ndarray, senses) -> dict:
     family = fit.free_directions > 3
     q, ok = intersect_pencils(fit.pencil)
     ok &= ~family[..., None] & np.stack(oks, axis=1)[..., None]
-    # RR dyads read off q (dyads.rr_from_q), then back in the problem's coordinates (as Frame.dyad_out)
+    # RR dyads read off q (dyads.rr_from_q), then back in the problem's coordinates
     fixed, moving, length, rr, real = rr_from_q(q)
     prismatic = (ok & ~rr).sum(-1)
     valid = ok & real & (length >= SHORT_LINK)  # as synthesize drops them (unit-size coordinates)
-    sc, ce = scale[:, None, None], center[:, None, None]
-    fixed, moving, length = fixed * sc + ce, moving * sc, length * sc
-    qo = q_rr(fixed, moving, length)
-    qo = qo / np.linalg.norm(qo, axis=-1, keepdims=True)
+    fixed, moving, length, qo = frame.rr_out(fixed, moving, length)
     return {"orientations": zeta, "modulus": np.stack(moduli, axis=1), "singular_values": fit.singular_values,
             "valid": valid, "q": qo, "fixed_pivot": fixed, "moving_pivot": moving, "length": length,
             "prismatic": prismatic, "family": family}
@@ -367,7 +360,7 @@ def solve_batch(z, angles, senses=("ccw", "cw"), chunk: int = CHUNK) -> BatchRes
         raise ProblemError("angles", f"have shape {angles.shape}, positions {z.shape}", "give one angle per position")
     if len(z) == 0:
         raise ProblemError("batch", "is empty", "give at least one problem")
-    _check_values(z, angles)
+    check_arrays(z, angles)  # the loader's rules on every problem at once (linkage_lab.validation)
     m, n = _check_shape(angles)
     if isinstance(senses, str) or not senses or any(x not in SENSE_OMEGA for x in senses):
         raise ProblemError("senses", f"is {senses!r}", "give a tuple of crank senses out of 'ccw' and 'cw'")
@@ -390,9 +383,7 @@ def _evaluate(result: BatchResult, defects: bool = False) -> BatchEvaluation:
     B = result.size
     m = int((~np.isnan(result.angles[0])).sum())
     extent = [task_extent(z) for z in result.z]
-    center = result.z.mean(axis=1)
-    size = np.sqrt(np.mean(np.abs(result.z - center[:, None]) ** 2, axis=1))
-    size = np.where(size > 0, size, 1.0)
+    size = Frame.of(result.z).scale  # the RMS radius that synthesize() scores with
     pairs, owner = [], []  # ((input, output), four-bar) of every problem, and its problem
     for i in range(B):
         found = result.dyads(i)
