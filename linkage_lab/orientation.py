@@ -28,11 +28,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import UnderconstrainedError
-from ._kernels.moments import normal_map
 from .fourier import TaskCurve, lstsq
 from .problem import MixedConstraints
+from ._kernels.moments import normal_map
+from .least_squares import lm_stack
 
-__all__ = ["MSP", "eq16_rhs", "eq17_system", "msp_from_unknowns", "solve_msp", "lm_batch", "ESCAPE", "path_msp"]
+__all__ = ["MSP", "eq16_rhs", "eq17_system", "msp_from_unknowns", "solve_msp", "ESCAPE", "path_msp",
+           "ConstantLength"]
 
 
 @dataclass(frozen=True)
@@ -302,99 +304,161 @@ def solve_msp(curve: TaskCurve, pose_index, pose_angles, mic: MixedConstraints =
     return MSP(complex(z1), complex(z2), complex(z3), case, residual)
 
 
-def lm_batch(fun, x0, max_iter: int = 400, xtol: float = 1e-12, ftol: float = 1e-12, escaped=None):
-    """Levenberg-Marquardt on a stack of independent least-squares problems at once.
+ESCAPE = 50.0  # starts whose fixed pivot or radius runs past this many sizes are rejected
+#: Evaluations allowed to each start of the pure-path MSP fit: a cap, not a budget. A start that reaches a
+#: minimum converges quadratically there, in tens of evaluations; one still moving after hundreds crawls along
+#: a flat valley (a fixed pivot going off to infinity: a slider's limit) and is stopped by ESCAPE or by this.
+PATH_MSP_NFEV = 400
+#: Initial λ of the pure-path MSP fit, relative to the largest diagonal entry of J^T J: Marquardt's customary
+#: start, between a gradient step and Gauss-Newton, because the ring's starts are not near a minimum (the
+#: refinement's starts are, hence its near-Gauss-Newton ``least_squares.LM_DAMPING``).
+PATH_MSP_DAMPING = 1e-3
 
-    ``fun(x)`` maps starts x of shape (S, k) to residuals f (S, N) and the
-    normal equations of their Jacobian J: A = J^T J (S, k, k) and g = J^T f
-    (S, k), finite wherever f is. Every start takes its own damped Gauss-Newton step
-    (J^T J + λ I) δ = -J^T f from one stacked solve; a step is kept when it
-    lowers |f|^2, and λ follows the gain ratio (Nielsen's rule). A start stops
-    when its step or its relative decrease of |f|^2 falls below the
-    tolerances, or when no step helps any more, or when ``escaped(x)`` (a
-    mask of the starts) says it has left the region of interest; the others
-    go on.
 
-    The damping λ I, unlike a per-variable scaling, turns with the variables,
-    so the minima reached are independent of how the problem is rotated.
+class ConstantLength:
+    """The pure-path MSP fit (:func:`path_msp`) as a stack of fits for :func:`~linkage_lab.least_squares.lm_stack`.
+
+    The residuals of each fit are |w(t_s)| - r at the samples t_s: the bracket
+    w = Q + z2 + z3 e (Eq. 16: the vector A(t) -> P(t)) is W0 + x_z @ Bz,
+    affine in the free unknowns x_z among (Re z2, Im z2, Re z3, Im z3) (W0:
+    Q with the given ones), and r is the last unknown where it is free. The
+    Jacobian rows are (Re(u Bz), -1) with u = conj(w) / |w|, since
+    d|w| = Re(u dw) (:meth:`jacobian`, the readable form);
+    :meth:`normal_equations` forms J^T J from a few moments of u instead
+    (:func:`linkage_lab._kernels.moments.normal_map`, tested against J^T J of
+    :meth:`jacobian`).
 
     Parameters
     ----------
-    fun : callable
-        ``fun(x) -> (f, A, g)`` as above.
-    x0 : array (S, k)
-        The starts.
-    max_iter : int
-        Steps tried per start.
-    xtol, ftol : float
-        Relative step and decrease at which a start has converged.
-    escaped : callable, optional
-        ``escaped(x) -> bool array (S,)``: starts to stop where they are.
-
-    Returns
-    -------
-    x : (S, k) array
-        Where each start stopped: its minimum, unless it ran off or used up ``max_iter``.
-    f : (S, N) array
-        Their residuals.
+    Q : ndarray of complex (N,)
+        The task curve at the samples.
+    e : ndarray of complex (N,)
+        exp(jωt) at the samples.
+    given : ndarray (5,)
+        (Re z2, Im z2, Re z3, Im z3, r): the values a MIC gives, NaN for the unknowns.
 
     Examples
     --------
-    Two starts of the Rosenbrock problem f = (10 (x2 - x1^2), 1 - x1):
+    A point at distance 2 from a pivot at the origin: the pivot's coordinates and r are found back.
 
-    >>> def fun(x):
-    ...     f = np.stack([10 * (x[:, 1] - x[:, 0] ** 2), 1 - x[:, 0]], axis=1)
-    ...     J = np.zeros((len(x), 2, 2))
-    ...     J[:, 0, 0], J[:, 0, 1], J[:, 1, 0] = -20 * x[:, 0], 10, -1
-    ...     return f, J.transpose(0, 2, 1) @ J, np.einsum("sni,sn->si", J, f)
-    >>> x, f = lm_batch(fun, np.array([[-1.2, 1.0], [3.0, -2.0]]))
-    >>> x.round(9).tolist()
-    [[1.0, 1.0], [1.0, 1.0]]
+    >>> from linkage_lab.least_squares import lm_stack
+    >>> e = np.exp(1j * np.linspace(0, 3, 8))
+    >>> fit = ConstantLength(2 * e, e, np.array([np.nan, np.nan, 0, 0, np.nan]))
+    >>> x, r, converged, failed = lm_stack(fit, np.array([[0.3, -0.2, 1.0]]), 100, lam0=1e-3, scaled=False)
+    >>> x.round(9).tolist(), converged.tolist()
+    ([[0.0, 0.0, 2.0]], [True])
     """
-    x_out = np.array(x0, dtype=float)
-    f, A, g = fun(x_out)
-    f_out = f.copy()
-    eye = np.eye(x_out.shape[1])
-    # the working set: starts still moving, with their x, f, |f|^2, J^T J, J^T f, λ and ν
-    ss = np.einsum("sn,sn->s", f, f)
-    idx = np.flatnonzero(np.isfinite(ss))
-    x, f, A, g, ss = x_out[idx], f[idx], A[idx], g[idx], ss[idx]
-    floor = 1e-12 * np.einsum("skk->s", A)  # keeps A + λI invertible
-    lam = 1e-3 * np.diagonal(A, axis1=1, axis2=2).max(axis=1, initial=0.0)
-    nu = np.full(len(idx), 2.0)
-    for _ in range(max_iter):
-        if not len(idx):
-            break
-        damp = np.maximum(lam, floor)
-        step = np.linalg.solve(A + damp[:, None, None] * eye, g[:, :, None])[:, :, 0]  # minus the LM step
-        x_new = x - step
-        f_new, A_new, g_new = fun(x_new)
-        ss_new = np.einsum("sn,sn->s", f_new, f_new)
-        actual = ss - ss_new  # the decrease of |f|^2, and its prediction by the linear model
-        predicted = np.einsum("sk,sk->s", step, damp[:, None] * step + g)  # > 0 unless the step is 0
-        ok = actual > 0  # False for a NaN
-        rho = actual / np.maximum(predicted, 1e-300)
-        lam = np.where(ok, damp * np.maximum(1 / 3, 1 - (2 * rho - 1) ** 3), damp * nu)
-        nu = np.where(ok, 2.0, 2 * nu)
-        done = ((np.einsum("sk,sk->s", step, step) <= (xtol * (np.sqrt(np.einsum("sk,sk->s", x, x)) + xtol)) ** 2)
-                | (np.maximum(np.abs(actual), predicted) <= ftol * ss))
-        if ok.all():
-            x, f, ss, A, g = x_new, f_new, ss_new, A_new, g_new
-        else:
-            x, f, ss = np.where(ok[:, None], x_new, x), np.where(ok[:, None], f_new, f), np.where(ok, ss_new, ss)
-            A, g = np.where(ok[:, None, None], A_new, A), np.where(ok[:, None], g_new, g)
-        if escaped is not None:
-            done |= escaped(x)
-        if done.any():
-            x_out[idx[done]], f_out[idx[done]] = x[done], f[done]
-            go = ~done
-            idx, x, f, ss, A, g, lam, nu, floor = (idx[go], x[go], f[go], ss[go], A[go], g[go], lam[go], nu[go],
-                                                   floor[go])
-    x_out[idx], f_out[idx] = x, f
-    return x_out, f_out
 
+    def __init__(self, Q: np.ndarray, e: np.ndarray, given: np.ndarray):
+        B = np.stack([np.ones_like(e), 1j * np.ones_like(e), e, 1j * e])  # dw / d(Re z2, Im z2, Re z3, Im z3)
+        free = np.isnan(given)
+        self.W0, self.Bz = Q + np.nan_to_num(given[:4]) @ B, B[free[:4]]
+        self.radius = None if free[4] else float(given[4])
+        kz, k, N = len(self.Bz), int(np.sum(free)), len(e)
+        # J^T J = Re([u^2, u] @ Mc) + c and J^T f = (Re(f u @ Bz^T), -sum f), for the free unknowns: real
+        # products of the interleaved real and imaginary parts of [u^2, u] with M and of [f u, f] with G
+        Mc, c = normal_map(e)
+        sel = np.flatnonzero(np.outer(free, free))
+        self._M = np.stack([Mc[:, sel].real, -Mc[:, sel].imag], axis=1).reshape(4 * N, k * k)
+        self._c = c[sel]
+        self._G = np.zeros((4 * N, k))
+        self._G[:2 * N, :kz] = np.stack([self.Bz.T.real, -self.Bz.T.imag], axis=1).reshape(2 * N, kz)
+        self._G[2 * N::2, kz:] = -1.0
+        self._last = (None, None)  # (x, w) of the last residuals, which lm_stack asks the normal equations at
 
-ESCAPE = 50.0  # starts whose fixed pivot or radius runs past this many sizes are rejected
+    def _bracket(self, x: np.ndarray) -> np.ndarray:
+        """w at the samples for rows of unknowns x: (K, N) complex."""
+        return self.W0 + x[:, :len(self.Bz)] @ self.Bz
+
+    def residuals(self, rows, x: np.ndarray) -> np.ndarray:
+        """|w| - r at the samples.
+
+        Parameters
+        ----------
+        rows : array of int
+            Which fits (every fit has the same curve: not needed).
+        x : ndarray (K, unknowns)
+
+        Returns
+        -------
+        ndarray (K, N)
+
+        Examples
+        --------
+        A point at distance 2 from a pivot at the origin, and from one 0.1 off (r the only other unknown):
+
+        >>> e = np.exp(1j * np.linspace(0, 3, 8))
+        >>> fit = ConstantLength(2 * e, e, np.array([np.nan, np.nan, 0, 0, np.nan]))
+        >>> np.abs(fit.residuals(None, np.array([[0.0, 0.0, 2.0], [0.1, 0.0, 2.0]]))).max(axis=1).round(3).tolist()
+        [0.0, 0.1]
+        """
+        w = self._bracket(x)
+        self._last = (x, w)
+        return np.abs(w) - (x[:, -1:] if self.radius is None else self.radius)
+
+    def _direction(self, x: np.ndarray) -> np.ndarray:
+        """u = conj(w) / |w| at x (0 where w = 0: no direction)."""
+        w = self._last[1] if self._last[0] is x else self._bracket(x)
+        return np.conj(w) / np.maximum(np.abs(w), 1e-300)
+
+    def jacobian(self, rows, x: np.ndarray) -> np.ndarray:
+        """d(|w| - r)/dx: rows (Re(u Bz), -1).
+
+        Parameters
+        ----------
+        rows : array of int
+            Which fits (not needed, as in :meth:`residuals`).
+        x : ndarray (K, unknowns)
+
+        Returns
+        -------
+        ndarray (K, N, unknowns)
+
+        Examples
+        --------
+        Moving the pivot along x changes |w| by Re(u) (u = conj(w) / |w|); r enters with -1:
+
+        >>> e = np.exp(1j * np.linspace(0, 3, 8))
+        >>> fit = ConstantLength(2 * e, e, np.array([np.nan, np.nan, 0, 0, np.nan]))
+        >>> J = fit.jacobian(None, np.array([[0.0, 0.0, 2.0]]))
+        >>> J.shape, bool(np.allclose(J[0, :, 0], e.real) and np.all(J[0, :, 2] == -1))
+        ((1, 8, 3), True)
+        """
+        u = self._direction(x)
+        J = (u[:, :, None] * self.Bz.T).real
+        return J if self.radius is not None else np.concatenate([J, -np.ones(J.shape[:2] + (1,))], axis=2)
+
+    def normal_equations(self, rows, x: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """J^T J and J^T r of :meth:`jacobian`, from moments of u (one product for every fit).
+
+        Parameters
+        ----------
+        rows : array of int
+            Which fits (not needed).
+        x : ndarray (K, unknowns)
+        r : ndarray (K, N)
+            :meth:`residuals` at x.
+
+        Returns
+        -------
+        JtJ : ndarray (K, unknowns, unknowns)
+        Jtr : ndarray (K, unknowns)
+
+        Examples
+        --------
+        >>> e = np.exp(1j * np.linspace(0, 3, 8))
+        >>> fit = ConstantLength(2 * e, e, np.array([np.nan, np.nan, 0, 0, np.nan]))
+        >>> x = np.array([[0.1, 0.0, 2.0]])
+        >>> r = fit.residuals(None, x)
+        >>> J = fit.jacobian(None, x)
+        >>> JtJ, Jtr = fit.normal_equations(None, x, r)
+        >>> bool(np.allclose(JtJ, J.transpose(0, 2, 1) @ J) and np.allclose(Jtr, np.einsum("kni,kn->ki", J, r)))
+        True
+        """
+        u = self._direction(x)
+        k = x.shape[1]
+        JtJ = (np.concatenate([u * u, u], axis=1).view(float) @ self._M + self._c).reshape(len(x), k, k)
+        return JtJ, np.concatenate([r * u, r], axis=1).view(float) @ self._G
 
 
 def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), samples: int = 64,
@@ -405,7 +469,8 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
     the vector A(t) -> P(t), has the constant length r = 1 / |z1|. The four
     real unknowns of z2 and z3 (fewer when a MIC fixes one) and the radius r
     are fitted by nonlinear least squares over ``samples`` points of the task
-    curve, all starts at once (:func:`lm_batch`): an algebraic start (the
+    curve, all starts at once (:func:`~linkage_lab.least_squares.lm_stack`, damped by
+    λ I): an algebraic start (the
     squared relation made linear by treating z2 conj(z3) as an unknown) and a
     ring of 24 starts around the curve. Distinct local minima are returned,
     best first, at most ``keep``: each is a different choice of input link.
@@ -451,7 +516,6 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
     size = np.sqrt(np.mean(np.abs(P - center) ** 2))
     Q = (P - center) / size  # the curve in units of its size, about its centre
     # The unknowns X = (Re z2, Im z2, Re z3, Im z3, r) in those units; a MIC fixes some of them.
-    # The bracket w = Q + z2 + z3 e is affine in the free ones among the first four: w = W0 + x @ B.
     fixed = np.full(5, np.nan)
     if mic.z2 is not None:
         z2f = (mic.z2 + center) / size
@@ -461,31 +525,9 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
     if mic.z1 is not None:
         fixed[4] = 1.0 / abs(mic.z1) / size
     free = np.isnan(fixed)
-    B = np.stack([np.ones_like(e), 1j * np.ones_like(e), e, 1j * e])  # dw / d(Re z2, Im z2, Re z3, Im z3)
-    W0 = Q + np.nan_to_num(fixed[:4]) @ B
-    Bz = B[free[:4]]
-    kz, r_free, k = len(Bz), bool(free[4]), int(free.sum())
-    # J^T J = Re([u^2, u] @ Mc) + c and J^T f = (Re(f u @ Bz^T), -sum f), for the free unknowns: real products
-    # of the interleaved real and imaginary parts of [u^2, u] with M and of [f u, f] with G
-    Mc, c = normal_map(e)
-    sel = np.flatnonzero(np.outer(free, free))
-    N = len(Q)
-    M = np.stack([Mc[:, sel].real, -Mc[:, sel].imag], axis=1).reshape(4 * N, k * k)
-    G = np.zeros((4 * N, k))
-    G[:2 * N, :kz] = np.stack([Bz.T.real, -Bz.T.imag], axis=1).reshape(2 * N, kz)
-    G[2 * N::2, kz:] = -1.0
-    c = c[sel]
-
-    def residuals(x):
-        """|w| - r for all starts (rows of the free unknowns x), and its normal equations J^T J, J^T f."""
-        w = W0 + x[:, :kz] @ Bz
-        m = np.abs(w)
-        u = np.conj(w) / np.maximum(m, 1e-300)  # d|w| = Re(u dw)
-        f = m - (x[:, kz:] if r_free else fixed[4])
-        A = (np.concatenate([u * u, u], axis=1).view(float) @ M + c).reshape(len(x), k, k)
-        return f, A, np.concatenate([f * u, f], axis=1).view(float) @ G
-
-    run_off = ([0, 1] if free[0] else []) + ([kz] if r_free else [])  # the columns of Re z2, Im z2 and r in x
+    fit = ConstantLength(Q, e, fixed)
+    kz = len(fit.Bz)
+    run_off = ([0, 1] if free[0] else []) + ([kz] if free[4] else [])  # the columns of Re z2, Im z2 and r in x
 
     def escaped(x):
         """Starts whose fixed pivot or radius has run off (out of a box about the rejection circle)."""
@@ -495,9 +537,11 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
     X = np.column_stack([z2.real, z2.imag, z3.real, z3.imag, r])
     X[:, ~free] = fixed[~free]
     if free.any():
-        X[:, free], f = lm_batch(residuals, X[:, free], escaped=escaped)
+        # damped by λ I, not by the column norms: the minima reached do not depend on how the problem is turned
+        X[:, free], f, *_ = lm_stack(fit, X[:, free], PATH_MSP_NFEV, xtol=1e-12, ftol=1e-12, gtol=1e-12,
+                                     lam0=PATH_MSP_DAMPING, scaled=False, escaped=escaped)
     else:
-        f = np.abs(W0) - fixed[4] + np.zeros((len(X), 1))  # nothing to fit: every start is the same
+        f = np.abs(fit.W0) - fixed[4] + np.zeros((len(X), 1))  # nothing to fit: every start is the same
     cost = np.sqrt(np.mean(f ** 2, axis=1))
     z2, z3, r = X[:, 0] + 1j * X[:, 1], X[:, 2] + 1j * X[:, 3], X[:, 4]
     good = np.isfinite(cost) & (r > 0) & (np.abs(z2) <= ESCAPE) & (r <= ESCAPE)

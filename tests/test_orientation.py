@@ -90,27 +90,98 @@ def noisy_curve(seed, n=12, noise=0.02):
     return fit_task_curve(z, 2 * np.pi if seed % 2 else -2 * np.pi)
 
 
-def test_lm_batch_matches_least_squares_start_by_start():
-    """Each start of the stack ends where scipy's Levenberg-Marquardt ends from it (a curve fit y = a exp(b s) + c)."""
-    from scipy.optimize import least_squares
-
-    from linkage_lab.orientation import lm_batch
+class CurveFit:
+    """y = a exp(b s) + c, not exactly of the data (a nonzero minimum), as a stack of fits for lm_stack."""
 
     s = np.linspace(0, 2, 30)
-    y = 1.5 * np.exp(-0.8 * s) + 0.3 + 0.01 * np.sin(7 * s)  # not exactly of the model: a nonzero minimum
+    y = 1.5 * np.exp(-0.8 * s) + 0.3 + 0.01 * np.sin(7 * s)
 
-    def fun(x):
-        a, b, c = x[:, :1], x[:, 1:2], x[:, 2:]
-        f = a * np.exp(b * s) + c - y
-        J = np.stack([np.exp(b * s), a * s * np.exp(b * s), np.ones_like(f)], axis=2)
-        return f, J.transpose(0, 2, 1) @ J, np.einsum("sni,sn->si", J, f)
+    def residuals(self, rows, x):
+        return x[:, :1] * np.exp(x[:, 1:2] * self.s) + x[:, 2:] - self.y
 
-    starts = np.array([[1.5, -0.8, 0.3], [1.0, -0.5, 0.0], [2.0, -1.5, 1.0], [0.5, -0.1, 0.5]])
-    x, f = lm_batch(fun, starts)
-    for x0, xi, fi in zip(starts, x, f):
-        ref = least_squares(lambda v: fun(v[None])[0][0], x0, method="lm", xtol=1e-14, ftol=1e-14)
+    def jacobian(self, rows, x):
+        g = np.exp(x[:, 1:2] * self.s)
+        return np.stack([g, x[:, :1] * self.s * g, np.ones_like(g)], axis=2)
+
+    def normal_equations(self, rows, x, r):
+        J = self.jacobian(rows, x)
+        return J.transpose(0, 2, 1) @ J, np.einsum("kni,kn->ki", J, r)
+
+
+CURVE_STARTS = np.array([[1.5, -0.8, 0.3], [1.0, -0.5, 0.0], [2.0, -1.5, 1.0], [0.5, -0.1, 0.5]])
+
+
+def test_unscaled_stacked_levenberg_marquardt_matches_least_squares_start_by_start():
+    """lm_stack damped by λ I (scaled=False, the pure-path MSP's) ends where scipy's Levenberg-Marquardt ends."""
+    from scipy.optimize import least_squares
+
+    from linkage_lab.least_squares import lm_stack
+
+    fit = CurveFit()
+    x, r, conv, failed = lm_stack(fit, CURVE_STARTS, 400, xtol=1e-12, ftol=1e-12, gtol=1e-12, lam0=1e-3,
+                                  scaled=False)
+    assert conv.all() and not failed.any()
+    for x0, xi, ri in zip(CURVE_STARTS, x, r):
+        ref = least_squares(lambda v: fit.residuals(0, v[None])[0], x0, method="lm", xtol=1e-14, ftol=1e-14)
         assert xi == pytest.approx(ref.x, abs=1e-8)
-        assert np.sum(fi ** 2) == pytest.approx(np.sum(ref.fun ** 2), rel=1e-10)
+        assert np.sum(ri ** 2) == pytest.approx(np.sum(ref.fun ** 2), rel=1e-10)
+
+
+def path_fit(seed):
+    """The pure-path MSP's own fit (orientation.ConstantLength) of a noisy curve, and its 25 starts."""
+    from linkage_lab.orientation import ConstantLength, _path_starts
+
+    curve = noisy_curve(seed)
+    t = np.linspace(0, curve.t_max, 64)
+    P, e = curve(t), np.exp(1j * curve.omega * t)
+    size = np.sqrt(np.mean(np.abs(P - P.mean()) ** 2))
+    Q = (P - P.mean()) / size
+    z2, z3, r = _path_starts(Q, e, curve.descriptor(1) / size)
+    return ConstantLength(Q, e, np.full(5, np.nan)), np.column_stack([z2.real, z2.imag, z3.real, z3.imag, r]), Q, e
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_unscaled_stacked_levenberg_marquardt_takes_the_readable_steps(seed):
+    """lm_stack with scaled=False and an escape test is levenberg_marquardt with the same options, step by step:
+    on the pure-path MSP's fit, every start's iterate after 2-8 evaluations is the readable iteration's (to
+    round-off, before the starts' different round-off can grow), and both stop the same starts by escape."""
+    from linkage_lab.least_squares import levenberg_marquardt, lm_stack
+
+    fit, X, _, _ = path_fit(seed)
+    limit = 3.0  # tighter than path_msp's ESCAPE, so that some starts do escape within the steps compared
+    options = dict(xtol=1e-12, ftol=1e-12, gtol=1e-12, lam0=1e-3, scaled=False)
+    moved, escaped = 0.0, 0
+    for nfev in (2, 3, 5, 8):
+        x, r, conv, failed = lm_stack(fit, X, nfev, escaped=lambda x: np.abs(x[:, [0, 1, 4]]).max(axis=1) > limit,
+                                      **options)
+        for k in range(len(X)):
+            xs, rs, cs = levenberg_marquardt(lambda v: fit.residuals(0, v[None])[0],
+                                             lambda v: fit.jacobian(0, v[None])[0], X[k], nfev,
+                                             escaped=lambda v: np.abs(v[[0, 1, 4]]).max() > limit, **options)
+            assert np.abs(xs - x[k]).max() <= 1e-9 * max(1.0, np.abs(xs).max())
+            assert cs == conv[k]
+            moved = max(moved, float(np.abs(xs - X[k]).max()))
+            escaped += nfev == 8 and np.abs(xs[[0, 1, 4]]).max() > limit
+    assert moved > 1e-2 and escaped  # the iterations did move, and the escape test did stop some
+
+
+def test_unscaled_damping_turns_with_the_problem():
+    """Damped by λ I, the iterates of a turned problem are the turned iterates (scaled by column norms, not)."""
+    from linkage_lab.least_squares import lm_stack
+    from linkage_lab.orientation import ConstantLength
+
+    fit, X, Q, e = path_fit(3)
+    turn = np.exp(0.7j)
+    turned = ConstantLength(Q * turn, e, np.full(5, np.nan))  # the curve turned: (z2, z3) turn with it
+
+    def rotate(x):
+        z2, z3 = (x[:, 0] + 1j * x[:, 1]) * turn, (x[:, 2] + 1j * x[:, 3]) * turn
+        return np.column_stack([z2.real, z2.imag, z3.real, z3.imag, x[:, 4]])
+
+    for scaled, agree in ((False, True), (True, False)):
+        a, *_ = lm_stack(fit, X, 6, lam0=1e-3, scaled=scaled)
+        b, *_ = lm_stack(turned, rotate(X), 6, lam0=1e-3, scaled=scaled)
+        assert (np.abs(rotate(a) - b).max() < 1e-9) == agree
 
 
 @pytest.mark.parametrize("seed", range(4))

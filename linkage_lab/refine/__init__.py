@@ -38,7 +38,7 @@ steps close the gap:
    squares are this module's own :func:`levenberg_marquardt`, reproducible
    bit for bit (scipy's MINPACK was not, see there). With poses the starts
    are screened together, one stacked residual and Jacobian evaluation for
-   all of them per iteration (:class:`model.Stack`, :func:`lm.lm_stack`), within a
+   all of them per iteration (:class:`model.Stack`, :func:`lm_stack`), within a
    budget of their own (:data:`budget.POSE`: a few starts, one finalist, a looser
    ``ftol``); pure path synthesis keeps its own budget and iteration, bit for bit.
 3. **Alternation and polish** (:func:`refine_problem`, :func:`polish`): the
@@ -81,12 +81,13 @@ algebraic ones (:func:`linkage_lab.metrics.circuit_errors`,
 it ranks better.
 
 Modules: :mod:`.budget` (weights, thresholds, budgets), :mod:`.model` (unknowns,
-residuals, Jacobians), :mod:`.lm` (Levenberg-Marquardt), :mod:`.fit` (one
-refinement, its starts), :mod:`.ranking`, :mod:`.reparametrize`, the two
+residuals, Jacobians), :mod:`.fit` (one refinement, its starts), :mod:`.ranking`, :mod:`.reparametrize`, the two
 strategies :mod:`.pose` (positions with poses) and :mod:`.path` (pure path
 synthesis), each its stages and budget, and :mod:`.driver` (dispatches once
-to the strategy, then polishes). The synthesis is passed in as a callable (``solve``): this
-package does not import :mod:`linkage_lab.synthesis`.
+to the strategy, then polishes). The Levenberg-Marquardt iteration is
+:mod:`linkage_lab.least_squares`, a floor below (the pure-path MSP uses it too).
+The synthesis is passed in as a callable (``solve``): this package does not
+import :mod:`linkage_lab.synthesis`.
 """
 
 
@@ -94,7 +95,7 @@ from . import budget, path, pose
 from .budget import EXACT, MAX_NFEV, SANE_SIZE, SIZE_LIMIT, TWO_PI
 from .driver import polish, refine_problem, said_against
 from .fit import Fit, Start, fit_results, msp_starts, refine_linkage, run_stacked
-from .lm import levenberg_marquardt, lm_stack
+from ..least_squares import levenberg_marquardt, lm_stack
 from .model import Model, Residuals, Stack
 from .ranking import Kept, diagonal, extent, ranked, ranking, sane
 from .reparametrize import crank_parameters, reparametrize

@@ -21,7 +21,7 @@ from ..parameters import crank_angles, turning_angles
 from ..problem import Problem
 from ..results import score
 from . import budget
-from .lm import levenberg_marquardt, lm_stack
+from ..least_squares import levenberg_marquardt, lm_stack
 from .model import Model, Residuals, Stack, unit_q
 from .ranking import diagonal, extent
 

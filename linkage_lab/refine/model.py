@@ -375,6 +375,47 @@ class Stack:
                                PENALTY.assembly * np.maximum(np.abs(ratio) - 1, 0), PENALTY.order * np.minimum(steps, 0),
                                PENALTY.assembly * travel], axis=1)
 
+    def normal_equations(self, rows, x, r) -> tuple[np.ndarray, np.ndarray]:
+        """J^T J and J^T r of the fits ``rows`` at ``x`` with residuals ``r`` there (:meth:`jacobian`), for
+        :func:`~linkage_lab.least_squares.lm_stack`.
+
+        Parameters
+        ----------
+        rows : array of int
+            Which fits.
+        x : ndarray (K, unknowns)
+        r : ndarray (K, residuals)
+            :meth:`residuals` at ``x``.
+
+        Returns
+        -------
+        JtJ : ndarray (K, unknowns, unknowns)
+        Jtr : ndarray (K, unknowns)
+
+        Examples
+        --------
+        Two fits of Example 1's mechanism on eight of its exact positions:
+
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> from linkage_lab.problem import Position
+        >>> from linkage_lab.refine.fit import Fit, Start
+        >>> fb = example1_mechanism()
+        >>> phi = np.linspace(0.2, 2.6, 8)
+        >>> point, zeta = fb.coupler_pose(phi, 1)
+        >>> p = Problem(tuple(Position(z.real, z.imag) for z in point))
+        >>> fits = [Fit.of(p, Start(fb, 0, None, 0, phi + d, 1), 1.0) for d in (0.0, 0.01)]
+        >>> stack = Stack(fits)
+        >>> x = np.array([f.x for f in fits])
+        >>> r = stack.residuals(np.arange(2), x)
+        >>> JtJ, Jtr = stack.normal_equations(np.arange(2), x, r)
+        >>> J = stack.jacobian(np.arange(2), x)
+        >>> JtJ.shape == (2, x.shape[1], x.shape[1]) and bool(np.allclose(Jtr, np.einsum("kni,kn->ki", J, r)))
+        True
+        """
+        J = self.jacobian(rows, x)
+        Jt = J.transpose(0, 2, 1)
+        return Jt @ J, (Jt @ r[:, :, None])[:, :, 0]
+
     def jacobian(self, rows, x) -> np.ndarray:
         """dr/dx of the fits ``rows`` at ``x`` (see :meth:`Residuals.jacobian`), (K, residuals, unknowns).
 

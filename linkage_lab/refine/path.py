@@ -3,7 +3,7 @@
 With no pose to hold the coupler, the least squares crawl along flat valleys
 and a few evaluations say little of where a start ends: every start is run to
 convergence in turn (the reference iteration,
-:func:`~linkage_lab.refine.lm.levenberg_marquardt`), within the budget
+:func:`~linkage_lab.least_squares.levenberg_marquardt`), within the budget
 :data:`budget.PATH`, and the ranking puts *sane* linkages first
 (:func:`~linkage_lab.refine.ranking.ranking`). :func:`refine` runs the stages:
 re-parametrize and refine (:func:`refine_result`), alternate solves at the

@@ -23,7 +23,7 @@ from ..problem import Problem
 from . import budget
 from .budget import EXACT, MAX_NFEV
 from .fit import Fit, fit_results, fits_of, refine_starts, run_stacked
-from .lm import sum_squares
+from ..least_squares import sum_squares
 from .model import Stack
 from .ranking import Kept, add_dyads, as_linkage, good, ranked, ranking, resorted, settled
 from .reparametrize import crank_parameters, reparametrize

@@ -1,10 +1,14 @@
 """Levenberg-Marquardt, deterministic: one fit (:func:`levenberg_marquardt`) or many at once (:func:`lm_stack`).
 
 Both run the same iteration: the damped normal equations scaled by the
-Jacobian's column norms, λ by the gain ratio (Nielsen's rule), the same
-tolerances. :func:`lm_stack` runs it for every fit of a
-:class:`~linkage_lab.refine.model.Stack` with one residual and one Jacobian
-evaluation a round for all of them.
+Jacobian's column norms (or, with ``scaled=False``, damped by λ I), λ by the
+gain ratio (Nielsen's rule), the same tolerances, and an optional test that
+stops a fit which has left the region of interest. :func:`lm_stack` runs it
+for every fit of a :class:`~linkage_lab.refine.model.Stack` (or any object
+with its ``residuals(rows, x)`` and ``jacobian(rows, x)``) with one residual
+and one Jacobian evaluation a round for all of them. The refinement
+(:mod:`linkage_lab.refine`) and the pure-path MSP
+(:func:`linkage_lab.orientation.path_msp`) both use it.
 """
 
 from __future__ import annotations
@@ -13,8 +17,6 @@ import math
 
 import numpy as np
 from scipy.linalg.lapack import dposv
-
-from .model import Stack
 
 __all__ = ["LM_DAMPING", "levenberg_marquardt", "lm_stack", "sum_squares"]
 
@@ -52,13 +54,21 @@ def sum_squares(r) -> np.ndarray:
 
 
 def levenberg_marquardt(fun, jac, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 1e-13, gtol: float = 1e-13,
-                        lam0: float = LM_DAMPING):
+                        lam0: float = LM_DAMPING, scaled: bool = True, escaped=None):
     """Levenberg-Marquardt for min |r(x)|², scaled by the Jacobian's column norms, deterministic.
 
     Each step solves the damped normal equations (J^T J + λ D²) δ = -J^T r,
     with D the largest column norms of J seen so far (MINPACK's scaling,
     mode 1); λ follows the gain ratio of actual to predicted decrease
     (Nielsen's rule). The Jacobian is evaluated only at accepted points.
+
+    With ``scaled=False``, D = I: the damping λ I does not depend on the
+    coordinates, so the iterates turn with the unknowns. Where the unknowns
+    are points of the plane (the pure-path MSP's fixed pivot and crank), a
+    per-coordinate scaling would damp x and y differently and the minimum
+    reached from a start would depend on how the problem is turned; with
+    λ I it does not. λ then starts at ``lam0`` times the largest diagonal
+    entry of J^T J (scaled, that diagonal is 1 and λ starts at ``lam0``).
     MINPACK (``scipy.optimize.leastsq``) was used before; from identical,
     bit-reproducible residuals and Jacobians it returned different iterates on
     repeated calls in one process (and between processes), which the
@@ -77,12 +87,17 @@ def levenberg_marquardt(fun, jac, x, max_nfev: int, xtol: float = 1e-13, ftol: f
         scaled gradient against |r|.
     lam0 : float
         Initial λ relative to the scaled J^T J (``LM_DAMPING``).
+    scaled : bool
+        Damping by the column norms (True) or λ I (False, see above).
+    escaped : callable, optional
+        ``escaped(x) -> bool``, asked at every accepted point: True stops the
+        iteration there (not converged).
 
     Returns
     -------
     x, r, converged
         The best point, its residuals, and whether a tolerance (not the
-        ``max_nfev`` evaluations) stopped the iteration.
+        ``max_nfev`` evaluations or ``escaped``) stopped the iteration.
 
     Examples
     --------
@@ -102,9 +117,13 @@ def levenberg_marquardt(fun, jac, x, max_nfev: int, xtol: float = 1e-13, ftol: f
     D = np.zeros(len(x))
     eye = np.eye(len(x))
     lam, nu = lam0, 2.0
+    if not scaled:
+        inv = np.ones(len(x))
+        lam = lam0 * float(np.einsum("ij,ij->j", J, J).max(initial=0.0))
     while nfev < max_nfev:
-        np.maximum(D, np.sqrt(np.einsum("ij,ij->j", J, J)), out=D)
-        inv = 1.0 / np.where(D > 0, D, 1.0)
+        if scaled:
+            np.maximum(D, np.sqrt(np.einsum("ij,ij->j", J, J)), out=D)
+            inv = 1.0 / np.where(D > 0, D, 1.0)
         Js = J * inv  # columns scaled to unit norm (at most)
         As, gs = Js.T @ Js, Js.T @ r
         if ss == 0.0 or float(np.abs(gs).max()) <= gtol * math.sqrt(ss):
@@ -134,6 +153,8 @@ def levenberg_marquardt(fun, jac, x, max_nfev: int, xtol: float = 1e-13, ftol: f
                 ss = ss_new
                 if done:
                     return x, r, True
+                if escaped is not None and escaped(x):
+                    return x, r, False
                 J = jac(x)
                 break
             if small or (-actual <= ftol * ss and predicted <= ftol * ss):
@@ -143,26 +164,35 @@ def levenberg_marquardt(fun, jac, x, max_nfev: int, xtol: float = 1e-13, ftol: f
 
 
 
-def lm_stack(stack: Stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 1e-13, gtol: float = 1e-13,
-              lam0: float = LM_DAMPING):
+def lm_stack(stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 1e-13, gtol: float = 1e-13,
+             lam0: float = LM_DAMPING, scaled: bool = True, escaped=None):
     """:func:`levenberg_marquardt` of every fit of a :class:`Stack` at once, each with its own λ and tests.
 
     Each round solves the damped normal equations of every fit still running,
-    evaluates their trial points in one call and the Jacobians of those that
-    accepted theirs in another. Per fit it is the iteration of
+    evaluates their trial points in one call and the normal equations of those
+    that accepted theirs in another (J^T J and J^T r from the stack: it may form
+    them without J, where that is cheaper). Per fit it is the iteration of
     :func:`levenberg_marquardt` (same scaling, gain ratio, tolerances): the
     fast kernel of that readable iteration, tested against it step by step
-    (``tests/test_refine.py``).
+    (``tests/test_refine.py``; with ``scaled=False`` and ``escaped``,
+    ``tests/test_orientation.py``).
 
     Parameters
     ----------
-    stack : Stack
-        ``stack.residuals(rows, x)`` (K, residuals) and ``stack.jacobian(rows, x)``
-        (K, residuals, unknowns) of the fits ``rows`` at their unknowns ``x``.
+    stack : object
+        With ``stack.residuals(rows, x)`` (K, residuals) and
+        ``stack.normal_equations(rows, x, r)``, J^T J (K, unknowns, unknowns) and
+        J^T r (K, unknowns), of the fits ``rows`` (indices into the stack) at
+        their unknowns ``x`` (K, unknowns) with residuals ``r`` there: a
+        :class:`~linkage_lab.refine.model.Stack` or
+        :class:`~linkage_lab.orientation.ConstantLength`.
     x : array_like (K, unknowns)
         The starts.
-    max_nfev, xtol, ftol, gtol, lam0
+    max_nfev, xtol, ftol, gtol, lam0, scaled
         As :func:`levenberg_marquardt`'s, for each fit.
+    escaped : callable, optional
+        ``escaped(x) -> bool array`` for rows of unknowns x, asked at every
+        accepted point: True stops that fit there (not converged).
 
     Returns
     -------
@@ -177,10 +207,10 @@ def lm_stack(stack: Stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 
     >>> class Rosenbrock:
     ...     def residuals(self, rows, x):
     ...         return np.stack([10 * (x[:, 1] - x[:, 0] ** 2), 1 - x[:, 0]], axis=1)
-    ...     def jacobian(self, rows, x):
+    ...     def normal_equations(self, rows, x, r):
     ...         J = np.zeros((len(x), 2, 2))
     ...         J[:, 0, 0], J[:, 0, 1], J[:, 1, 0] = -20 * x[:, 0], 10.0, -1.0
-    ...         return J
+    ...         return J.transpose(0, 2, 1) @ J, np.einsum("kni,kn->ki", J, r)
     >>> x, r, converged, failed = lm_stack(Rosenbrock(), np.array([[-1.2, 1.0], [3.0, -2.0]]), 200)
     >>> x.round(10).tolist(), converged.tolist(), failed.tolist()
     ([[1.0, 1.0], [1.0, 1.0]], [True, True], [False, False])
@@ -196,33 +226,42 @@ def lm_stack(stack: Stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 
     D, inv = np.zeros((K, P)), np.ones((K, P))
     As, gs, xnorm = np.zeros((K, P, P)), np.zeros((K, P)), np.zeros(K)
     lam, nu = np.full(K, lam0), np.full(K, 2.0)
-    new = np.flatnonzero(~failed)  # fits at a new point: Jacobian, scaled normal equations, gradient test
-    Jn = stack.jacobian(new, x[new]) if len(new) else None  # their Jacobians
+    new = np.flatnonzero(~failed)  # fits at a new point: scaled normal equations, gradient test
+    if len(new):  # their normal equations J^T J, J^T r
+        Hn, gn = stack.normal_equations(new, x[new], r[new])
     diag = np.arange(P)
+    if not scaled and len(new):  # λ relative to the largest diagonal entry of each J^T J
+        lam[new] = lam0 * np.diagonal(Hn, axis1=1, axis2=2).max(axis=1, initial=0.0)
     while True:
         if len(new):
-            Jt = Jn.transpose(0, 2, 1)
-            H, g = Jt @ Jn, (Jt @ r[new][:, :, None])[:, :, 0]
-            Dn = np.maximum(D[new], np.sqrt(np.diagonal(H, axis1=1, axis2=2)))
-            iv = 1.0 / np.where(Dn > 0, Dn, 1.0)
-            D[new], inv[new] = Dn, iv
-            As[new] = H * iv[:, :, None] * iv[:, None, :]  # columns scaled to unit norm (at most)
-            gs[new] = g = g * iv
+            H, g = Hn, gn
+            if scaled:
+                Dn = np.maximum(D[new], np.sqrt(np.diagonal(H, axis1=1, axis2=2)))
+                iv = 1.0 / np.where(Dn > 0, Dn, 1.0)
+                D[new], inv[new] = Dn, iv
+                As[new] = H * iv[:, :, None] * iv[:, None, :]  # columns scaled to unit norm (at most)
+                gs[new] = g = g * iv
+            else:
+                As[new], gs[new] = H, g
             stop = (ss[new] == 0) | (np.abs(g).max(axis=1) <= gtol * np.sqrt(ss[new]))
             done[new[stop]] = conv[new[stop]] = True
-            xs = x[new] / iv
+            xs = x[new] / inv[new]
             xnorm[new] = np.sqrt((xs * xs).sum(axis=1))
         live = np.flatnonzero(~done & (nfev < max_nfev))
         if not len(live):
             break
-        step = np.empty((len(live), P))
         ok = np.ones(len(live), bool)
         damped = As[live]
         damped[:, diag, diag] += lam[live, None]
         rhs = -gs[live]
-        for j in range(len(live)):  # Cholesky of each: the scaled step D δ
-            _, step[j], bad = dposv(damped[j], rhs[j])
-            ok[j] = not bad
+        try:  # the scaled steps D δ; where every damped matrix is positive definite to rounding, in one solve
+            np.linalg.cholesky(damped)
+            step = np.linalg.solve(damped, rhs[:, :, None])[:, :, 0]
+        except np.linalg.LinAlgError:  # some is not: Cholesky of each, as the readable iteration does
+            step = np.empty((len(live), P))
+            for j in range(len(live)):
+                _, step[j], bad = dposv(damped[j], rhs[j])
+                ok[j] = not bad
         step_norm = np.sqrt((step * step).sum(axis=1))
         ok &= np.isfinite(step_norm)
         if not ok.all():  # not positive definite to rounding: damp more, no evaluation this round
@@ -252,6 +291,9 @@ def lm_stack(stack: Stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 
         x[a], r[a], ss[a] = x_new[good], r_new[good], ss_new[good]
         fin_a = small[good] | ((actual[good] <= ftol * s_old[good]) & tiny[good] & (rho[good] <= 2))
         done[a[fin_a]] = conv[a[fin_a]] = True
+        if escaped is not None and len(a):
+            fin_a |= escaped(x[a])
+            done[a[fin_a]] = True
         # rejected: converged where no step that helps is left above the tolerances, else damp more
         b = live[~good]
         fin_b = small[~good] | ((-actual[~good] <= ftol * s_old[~good]) & tiny[~good])
@@ -259,9 +301,10 @@ def lm_stack(stack: Stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 
         rest = b[~fin_b]
         lam[rest], nu[rest] = lam[rest] * nu[rest], 2 * nu[rest]
         new = a[~fin_a]
-        if len(new):  # the Jacobians of every fit just evaluated (one call on its closure), those accepted kept
-            Jn = stack.jacobian(live, x_new)
+        if len(new):  # the normal equations of every fit just evaluated (one call on its closure), those accepted kept
+            Hn, gn = stack.normal_equations(live, x_new, r_new)
             if len(new) < len(live):
-                Jn = Jn[np.flatnonzero(good)[~fin_a]]
+                keep = np.flatnonzero(good)[~fin_a]
+                Hn, gn = Hn[keep], gn[keep]
     return x, r, conv, failed
 

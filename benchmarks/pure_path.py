@@ -1,0 +1,117 @@
+"""Pure path refinement over a wide set: errors, defects and CPU time per problem, for before/after comparisons.
+
+Pure path refinement is chaotic (a change at round-off can send a seeded problem to another linkage), so a
+change to it is judged by distributions over many problems, not by single seeds. Each problem is solved once
+with ``synthesize(p, refine=True, rank_by="error")`` and one JSON line is printed per problem:
+
+- ``set``: ``"random n s"`` (``random_problems(0, n, 8, default_rng(s))``: exact points of random crank-rockers
+  over 0.8 of a turn) or ``"digitized n s"`` (the noisy digitized curve of ``tests/test_refine_digitized.py``,
+  25 or 35 points with a near-coincident pair),
+- ``error``: the best linkage's mean path error over the points' diagonal, ``score`` its score,
+- ``defect_free``, ``in_order``, ``good`` (defect-free, in order and sane: ``refine.ranking.good``),
+- ``cpu``: CPU time of the call (``time.process_time``, BLAS on one thread).
+
+Run one version with it first on ``PYTHONPATH``, the other version alternately, on the same machine at the
+same load; ``--summary A.jsonl B.jsonl`` prints the paired table (median, 90 % and largest error; counts of
+defective / out-of-order best linkages; median, 90 % and largest CPU time).
+
+    PYTHONPATH=/path/to/before python benchmarks/pure_path.py > before.jsonl
+    python benchmarks/pure_path.py > after.jsonl
+    python benchmarks/pure_path.py --summary before.jsonl after.jsonl
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+RANDOM = [(n, seed) for n in (8, 12, 25, 40) for seed in (7, 11, 19)]
+TIMING = [(40, seed) for seed in (7, 11, 19)]  # at least 24 (0, 40) problems from 3 seeds
+DIGITIZED = [(seed, n) for seed in range(1, 9) for n in (25, 35)]
+
+
+def digitized_curve(seed: int, n: int = 25, gap: float = 0.02, noise: float = 0.003):
+    """The noisy digitized curve of tests/test_refine_digitized.py (a copy: benchmarks do not import tests)."""
+    from linkage_lab.mechanisms import random_grashof_fourbar
+    from linkage_lab.problem import Position, Problem
+
+    rng = np.random.default_rng(seed)
+    fb = random_grashof_fourbar(rng)
+    c = fb.circuits()[0]
+    sense = 1 if seed % 2 else -1
+    phi = rng.uniform(0, 2 * np.pi) + sense * np.linspace(0, 0.8 * 2 * np.pi, n)
+    z, _ = fb.coupler_pose(phi, c.sign)
+    z = z + rng.normal(0, noise, n) + 1j * rng.normal(0, noise, n)
+    k = n // 2
+    behind, _ = fb.coupler_pose(phi[k] - sense * np.linspace(0, 0.1, 2000), c.sign)
+    z[k], z[k + 1] = behind[0], behind[np.argmin(np.abs(np.abs(behind - behind[0]) - gap))]
+    return Problem(tuple(Position(float(w.real), float(w.imag)) for w in z))
+
+
+def problems(which: str):
+    from linkage_lab.mechanisms import random_problems
+
+    sets = {"all": RANDOM, "timing": TIMING, "random": RANDOM, "digitized": []}[which]
+    for n, seed in sets:
+        for i, (_, p) in enumerate(random_problems(0, n, 8, np.random.default_rng(seed))):
+            yield f"random {n} {seed}", i, p
+    if which in ("all", "digitized"):
+        for seed, n in DIGITIZED:
+            yield f"digitized {n} {seed}", 0, digitized_curve(seed, n)
+
+
+def run(which: str) -> None:
+    from linkage_lab.refine.ranking import diagonal, good
+    from linkage_lab.synthesis import synthesize
+
+    for name, i, p in problems(which):
+        c = time.process_time()
+        best = synthesize(p, refine=True, rank_by="error").best
+        cpu = time.process_time() - c
+        d = best.defects
+        print(json.dumps({"set": name, "i": i, "error": best.mean_path_error / diagonal(p.z), "score": best.score,
+                          "defect_free": bool(d.defect_free), "in_order": bool(d.in_order), "good": good(best, p),
+                          "cpu": cpu}), flush=True)
+
+
+def summary(paths) -> None:
+    runs = [[json.loads(line) for line in open(path) if line.startswith("{")] for path in paths]
+    groups = ["random 8", "random 12", "random 25", "random 40", "digitized"]
+    print("| set | version | problems | median error | 90 % error | largest error | defective | out of order | "
+          "not good | CPU median | CPU 90 % | CPU largest |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for g in groups:
+        for path, rows in zip(paths, runs):
+            rows = [r for r in rows if r["set"].startswith(g + " ") or (g == "digitized" and r["set"].startswith(g))]
+            if not rows:
+                continue
+            e = np.array([r["error"] for r in rows])
+            t = np.array([r["cpu"] for r in rows])
+            print(f"| (0, {g.split()[1]}) | {os.path.basename(path)} | {len(rows)} | {np.median(e):.2e} | "
+                  f"{np.quantile(e, 0.9):.2e} | {e.max():.2e} | {sum(not r['defect_free'] for r in rows)} | "
+                  f"{sum(not r['in_order'] for r in rows)} | {sum(not r['good'] for r in rows)} | "
+                  f"{np.median(t):.2f} s | {np.quantile(t, 0.9):.2f} s | {t.max():.2f} s |"
+                  if g != "digitized" else
+                  f"| digitized | {os.path.basename(path)} | {len(rows)} | {np.median(e):.2e} | "
+                  f"{np.quantile(e, 0.9):.2e} | {e.max():.2e} | {sum(not r['defect_free'] for r in rows)} | "
+                  f"{sum(not r['in_order'] for r in rows)} | {sum(not r['good'] for r in rows)} | "
+                  f"{np.median(t):.2f} s | {np.quantile(t, 0.9):.2f} s | {t.max():.2f} s |")
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--set", default="all", choices=["all", "random", "digitized", "timing"])
+    parser.add_argument("--summary", nargs="+", metavar="JSONL")
+    args = parser.parse_args()
+    if args.summary:
+        summary(args.summary)
+    else:
+        run(args.set)
+    sys.exit(0)
