@@ -117,6 +117,27 @@ class Defects:
         return float(max(abs(a - np.pi / 2) for a in self.transmission_angle))
 
     def to_dict(self) -> dict:
+        """The defects as plain JSON values (the result JSON's ``"defects"`` of a linkage).
+
+        Returns
+        -------
+        dict
+            Every attribute by its name, tuples as lists, ``transmission_angle`` as
+            [min, max] in radians or None.
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> from linkage_lab.metrics import circuit_errors
+        >>> fb = example1_mechanism()
+        >>> c = fb.circuits()
+        >>> point, zeta = c[0].at(np.array([0.1, 0.3, 0.5]))
+        >>> d = linkage_defects(fb, 0, [circuit_errors(k, point, zeta) for k in c], 1.0).to_dict()
+        >>> d["defect_free"], d["reversed_pairs"], len(d["transmission_angle"])
+        (True, [], 2)
+        >>> import json; json.loads(json.dumps(d)) == d
+        True
+        """
         mu = self.transmission_angle
         return {"circuit": self.circuit, "position_circuits": list(self.position_circuits),
                 "one_circuit": self.one_circuit, "branch_defect": self.branch_defect,

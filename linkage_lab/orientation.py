@@ -87,6 +87,18 @@ class MSP:
         Returns
         -------
         complex ndarray
+
+        Examples
+        --------
+        A crank of length 1 about the origin and a coupler point 2 beyond its moving pivot on the same line,
+        on the circle P(t) = 3 exp(jωt): the bracket is the vector A -> P, of length 2 throughout.
+
+        >>> from linkage_lab.fourier import fit_task_curve
+        >>> t = np.linspace(0, 0.8, 9)
+        >>> curve = fit_task_curve(3 * np.exp(2j * np.pi * t), t=t, t_max=0.8)
+        >>> msp = MSP(0.5 + 0j, 0j, -1 + 0j, "path")
+        >>> np.abs(msp.bracket(curve, t)).round(9).tolist() == [2.0] * 9
+        True
         """
         t = np.asarray(t, dtype=float)
         e = curve.crank() if t is curve.t else np.exp(1j * curve.omega * t)
@@ -107,6 +119,18 @@ class MSP:
         Returns
         -------
         zeta, modulus : ndarray
+
+        Examples
+        --------
+        The same crank and coupler point as in :meth:`bracket`: the coupler turns with the crank (ζ = ωt,
+        the phase of z1 zero) and the modulus is 1 (a four-bar meets the curve exactly).
+
+        >>> from linkage_lab.fourier import fit_task_curve
+        >>> t = np.linspace(0, 0.8, 9)
+        >>> curve = fit_task_curve(3 * np.exp(2j * np.pi * t), t=t, t_max=0.8)
+        >>> zeta, modulus = MSP(0.5 + 0j, 0j, -1 + 0j, "path").orientation(curve, t)
+        >>> bool(np.allclose(np.exp(1j * zeta), np.exp(2j * np.pi * t)) and np.allclose(modulus, 1))
+        True
         """
         t = np.asarray(t, dtype=float)
         e = curve.crank() if t is curve.t else np.exp(1j * curve.omega * t)

@@ -442,7 +442,6 @@ def public_methods() -> dict[tuple[str, str], object]:
 #: Public methods whose docstrings still lack numpydoc sections: module -> (owner, "Class.method" names).
 PENDING_METHOD_DOCS: dict[str, tuple[str, set[str]]] = {
     "linkage_lab.problem": ("DOCS", {"Problem.from_dict"}),
-    "linkage_lab.defects": ("PATH", {"Defects.to_dict"}),
     "linkage_lab.batch": ("PIPELINE", {"BatchResult.dyads", "BatchResult.evaluate"}),
     "linkage_lab.circuits": ("PIPELINE", {"Circuit.at", "Circuit.nearest", "Circuit.parameters", "Circuit.sample",
         "CircuitBatch.at", "CircuitBatch.moving_pivots", "CircuitBatch.nearest", "CircuitBatch.parameters"}),
@@ -450,7 +449,6 @@ PENDING_METHOD_DOCS: dict[str, tuple[str, set[str]]] = {
         "FourBar.discriminant", "FourBar.grashof", "FourBar.input_pivot", "FourBar.input_turns_fully",
         "FourBar.link_lengths", "FourBar.pivots"}),
     "linkage_lab.fourier": ("PIPELINE", {"TaskCurve.crank", "TaskCurve.descriptor", "TaskCurve.sample"}),
-    "linkage_lab.orientation": ("PIPELINE", {"MSP.bracket", "MSP.orientation"}),
     "linkage_lab.refine.fit": ("POSE", {"Fit.distances", "Fit.irls", "Fit.of", "Fit.result", "Fit.reweight",
         "Fit.run"}),
     "linkage_lab.refine.model": ("POSE", {"Model.fourbar", "Model.full", "Residuals.jacobian", "Stack.jacobian",
