@@ -400,7 +400,6 @@ PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
     "linkage_lab.refine.path": ("PATH", {"alternate", "other_parameters", "refine", "refine_result", "refit"}),
     "linkage_lab.refine.fit": ("POSE", {"Fit", "Start", "fit_results", "fits_of", "msp_starts", "refine_starts",
         "run_stacked"}),
-    "linkage_lab.refine.model": ("POSE", {"Model", "Residuals", "Stack"}),
 }
 
 
@@ -451,8 +450,6 @@ PENDING_METHOD_DOCS: dict[str, tuple[str, set[str]]] = {
     "linkage_lab.fourier": ("PIPELINE", {"TaskCurve.crank", "TaskCurve.descriptor", "TaskCurve.sample"}),
     "linkage_lab.refine.fit": ("POSE", {"Fit.distances", "Fit.irls", "Fit.of", "Fit.result", "Fit.reweight",
         "Fit.run"}),
-    "linkage_lab.refine.model": ("POSE", {"Model.fourbar", "Model.full", "Residuals.jacobian", "Stack.jacobian",
-        "Stack.residuals"}),
     "linkage_lab.refine.ranking": ("POSE", {"Kept.close", "Kept.settled", "Kept.take"}),
     "linkage_lab.studio.app": ("STUDIO", {"Studio.canvas_fraction", "Studio.configuration", "Studio.fit_view",
         "Studio.guard", "Studio.handle_fractions", "Studio.load", "Studio.phase_parameter", "Studio.refresh",

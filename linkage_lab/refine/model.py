@@ -112,6 +112,42 @@ class Model:
     output fixed pivot B0 (2), output moving pivot b_m (2), output length l_b
     and the input angles φ_1..φ_N: affine in x, since MIC fix entries, MOC hold
     pivots to lines or points, and φ_i = φ_1 ± (δ_2 + ... + δ_i).
+
+    Parameters
+    ----------
+    problem : Problem
+        Its MIC and MOC decide which entries are unknowns.
+    fourbar : FourBar
+        The start (an RR output).
+    phi : ndarray (N,)
+        The input angles at the positions to start from.
+    sign : int
+        The assembly sign the start meets the positions on.
+    sense : int
+        +1 or -1: the way the input turns through the positions (each step δ_k >= 0 along it).
+
+    Attributes
+    ----------
+    c0, M : ndarray
+        f = c0 + M x; M depends only on the constraints (shared, read-only).
+    lower : ndarray
+        Lower bounds of x (lengths and steps not negative).
+    x0 : ndarray
+        The unknowns of the start.
+
+    Examples
+    --------
+    Example 1's mechanism on eight of its coupler points (no pose): four free pivots (8), two lengths, φ_1
+    and seven steps are 18 unknowns, and the start gives back its four-bar and its angles.
+
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> from linkage_lab.problem import Position
+    >>> fb = example1_mechanism()
+    >>> phi = np.linspace(0.2, 2.6, 8)
+    >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+    >>> model = Model(p, fb, phi, 1, 1)
+    >>> len(model.x0), bool(np.allclose(model.full(model.x0)[10:], phi))
+    (18, True)
     """
 
     def __init__(self, problem: Problem, fourbar: FourBar, phi: np.ndarray, sign: int, sense: int):
@@ -144,9 +180,55 @@ class Model:
         self.x0 = np.maximum(x0, self.lower)
 
     def full(self, x) -> np.ndarray:
+        """The full vector f = c0 + M x: (A0, l_a, a_m, B0, b_m, l_b, φ_1..φ_N), 10 + N entries.
+
+        Parameters
+        ----------
+        x : ndarray
+            The unknowns.
+
+        Returns
+        -------
+        ndarray (10 + N,)
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> from linkage_lab.problem import Position
+        >>> fb = example1_mechanism()
+        >>> phi = np.linspace(0.2, 2.6, 8)
+        >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+        >>> model = Model(p, fb, phi, 1, 1)
+        >>> f = model.full(model.x0)
+        >>> complex(f[0], f[1]) == fb.input.fixed_pivot, bool(np.isclose(f[2], fb.input.length))
+        (True, True)
+        """
         return self.c0 + self.M @ x
 
     def fourbar(self, x) -> FourBar:
+        """The RR-RR four-bar of the unknowns x (a negative length is the same link turned by π).
+
+        Parameters
+        ----------
+        x : ndarray
+            The unknowns.
+
+        Returns
+        -------
+        FourBar
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> from linkage_lab.problem import Position
+        >>> fb = example1_mechanism()
+        >>> phi = np.linspace(0.2, 2.6, 8)
+        >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+        >>> model = Model(p, fb, phi, 1, 1)
+        >>> new = model.fourbar(model.x0)
+        >>> bool(np.allclose(new.coupler_pose(phi, 1)[0], fb.coupler_pose(phi, 1)[0]))
+        True
+        """
         f = self.full(x)
         # a negative length is the same link turned by π
         d1 = Dyad("RR", None, complex(f[0], f[1]), complex(f[3], f[4]), abs(float(f[2])))
@@ -220,6 +302,39 @@ class Residuals:
     angle error at each pose, the assembly penalty at each φ_i and at three
     angles between each φ_k and φ_(k+1), the order penalty on each step, and the
     travel penalty on more than one turn.
+
+    Parameters
+    ----------
+    problem : Problem
+        The positions and poses.
+    size : float
+        The positions' RMS radius (path residuals are relative to it).
+    sign : int
+        The assembly sign of the coupler angle.
+    sense : int
+        +1 or -1, as :class:`Model`'s.
+
+    Attributes
+    ----------
+    weights : ndarray (N,)
+        IRLS weights of the path rows (1 until :meth:`Fit.reweight
+        <linkage_lab.refine.fit.Fit.reweight>`).
+
+    Examples
+    --------
+    The start of :class:`Model`'s example meets its points: every residual row is zero (2N path rows, no
+    pose, assembly rows at N + 3(N - 1) angles, N - 1 order rows and one travel row: 53 for N = 8).
+
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> from linkage_lab.problem import Position
+    >>> fb = example1_mechanism()
+    >>> phi = np.linspace(0.2, 2.6, 8)
+    >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+    >>> model = Model(p, fb, phi, 1, 1)
+    >>> res = Residuals(p, 1.0, 1, 1)
+    >>> r = res(model.full(model.x0))
+    >>> len(r), bool(np.abs(r).max() < 1e-12)
+    (53, True)
     """
 
     BETWEEN = np.array([0.25, 0.5, 0.75])
@@ -276,6 +391,32 @@ class Residuals:
         assembles, dζ = (dG - cos ζ dE - sin ζ dF) / (F cos ζ - E sin ζ), and
         where the ratio G / √(E² + F²) is clipped, ζ = atan2(F, E) ± const.
         The coupler point is P = A - a_m e^{jζ}, dP = dA - e^{jζ} (da_m + j a_m dζ).
+
+        Parameters
+        ----------
+        f : ndarray (10 + N,)
+            :meth:`Model.full` of the unknowns.
+
+        Returns
+        -------
+        ndarray (residuals, 10 + N)
+
+        Examples
+        --------
+        Against central differences, at a start 0.05 off the exact crank length:
+
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> from linkage_lab.problem import Position
+        >>> fb = example1_mechanism()
+        >>> phi = np.linspace(0.2, 2.6, 8)
+        >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+        >>> model = Model(p, fb, phi, 1, 1)
+        >>> res = Residuals(p, 1.0, 1, 1)
+        >>> f = model.full(model.x0) + 0.05 * (np.arange(18) == 2)
+        >>> h = 1e-6 * np.eye(18)
+        >>> numeric = np.array([(res(f + d) - res(f - d)) / 2e-6 for d in h]).T
+        >>> bool(np.allclose(res.jacobian(f), numeric, atol=1e-6))
+        True
         """
         N = self.N
         phi = f[10:]
@@ -338,6 +479,28 @@ class Stack:
     every evaluation angle differentiated (the assembly rows are masked), so that
     one numpy call serves every fit: the per-call overhead, not the flops, is the
     cost at these sizes (12 positions, 22 unknowns).
+
+    Parameters
+    ----------
+    fits : list of Fit
+        Fits of one problem (:class:`~linkage_lab.refine.fit.Fit`, with this module's
+        :class:`Model` and :class:`Residuals`).
+
+    Examples
+    --------
+    Two starts of Example 1's mechanism on eight of its points: the stacked residuals are each fit's own.
+
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> from linkage_lab.problem import Position
+    >>> from linkage_lab.refine.fit import Fit, Start
+    >>> fb = example1_mechanism()
+    >>> phi = np.linspace(0.2, 2.6, 8)
+    >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+    >>> fits = [Fit.of(p, Start(fb, 0, None, 0, phi + d, 1), 1.0) for d in (0.0, 0.01)]
+    >>> x = np.array([f.x for f in fits])
+    >>> r = Stack(fits).residuals(np.arange(2), x)
+    >>> bool(np.allclose(r, [f.res(f.model.full(f.x)) for f in fits]))
+    True
     """
 
     def __init__(self, fits):
@@ -362,6 +525,33 @@ class Stack:
         return f, e, A, w, c, E, F, G, R, ratio, zeta
 
     def residuals(self, rows, x) -> np.ndarray:
+        """The residuals of :class:`Residuals` for the fits ``rows`` at their unknowns ``x``, one row each.
+
+        Parameters
+        ----------
+        rows : array of int
+            Which fits of the stack.
+        x : ndarray (K, unknowns)
+
+        Returns
+        -------
+        ndarray (K, residuals)
+
+        Examples
+        --------
+        See :class:`Stack`; one fit of two:
+
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> from linkage_lab.problem import Position
+        >>> from linkage_lab.refine.fit import Fit, Start
+        >>> fb = example1_mechanism()
+        >>> phi = np.linspace(0.2, 2.6, 8)
+        >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+        >>> fits = [Fit.of(p, Start(fb, 0, None, 0, phi + d, 1), 1.0) for d in (0.0, 0.01)]
+        >>> r = Stack(fits).residuals(np.array([1]), fits[1].x[None])
+        >>> r.shape, bool(np.allclose(r[0], fits[1].res(fits[1].model.full(fits[1].x))))
+        ((1, 53), True)
+        """
         N = self.N
         out = self._closure(rows, x)
         self._last = (rows, x, out)
@@ -425,6 +615,31 @@ class Stack:
         with Q = ∇G - cos ζ ∇E - sin ζ ∇F (by w and by c); where the linkage does
         not assemble, dζ = d atan2(F, E). The assembly penalty rows (where some fit's
         ratio exceeds 1) are differentiated as in :class:`Residuals`.
+
+        Parameters
+        ----------
+        rows : array of int
+            Which fits of the stack.
+        x : ndarray (K, unknowns)
+
+        Returns
+        -------
+        ndarray (K, residuals, unknowns)
+
+        Examples
+        --------
+        Each fit's Jacobian is :meth:`Residuals.jacobian` times its model's M:
+
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> from linkage_lab.problem import Position
+        >>> from linkage_lab.refine.fit import Fit, Start
+        >>> fb = example1_mechanism()
+        >>> phi = np.linspace(0.2, 2.6, 8)
+        >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+        >>> fits = [Fit.of(p, Start(fb, 0, None, 0, phi + d, 1), 1.0) for d in (0.0, 0.01)]
+        >>> J = Stack(fits).jacobian(np.arange(2), np.array([f.x for f in fits]))
+        >>> bool(all(np.allclose(J[k], f.res.jacobian(f.model.full(f.x)) @ f.model.M) for k, f in enumerate(fits)))
+        True
         """
         N = self.N
         out = None
