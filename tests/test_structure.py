@@ -397,7 +397,6 @@ def test_numpydoc_gaps_reads_the_sections():
 
 #: Public names whose docstrings still lack numpydoc sections: module -> (owner, names).
 PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
-    "linkage_lab.refine.path": ("PATH", {"alternate", "other_parameters", "refine", "refine_result", "refit"}),
     "linkage_lab.refine.fit": ("POSE", {"Fit", "Start", "fit_results", "fits_of", "msp_starts", "refine_starts",
         "run_stacked"}),
 }

@@ -45,6 +45,40 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     where ``all_sets`` or MIC are given. A refined linkage replaces its start
     where it ranks better, or where it fits worse but made an insane start sane
     (:class:`~linkage_lab.refine.ranking.Kept`).
+
+    Parameters
+    ----------
+    problem : Problem
+        Pure path synthesis.
+    result : SynthesisResult
+        The linkages to start from (ranked).
+    candidates : int
+        Best RR-RR linkages refined.
+    all_sets : bool
+        MSP starts of every orientation set (else the best linkage's set's, ``budget.PATH.msp_starts``).
+    finalists : int, optional
+        At most this many starts run (``budget.PATH.finalists``).
+    msp : bool
+        Whether MSP starts are refined at all.
+
+    Returns
+    -------
+    SynthesisResult
+        The result with its refined linkages, ranked as ``result`` asked, the starts counted in its notes.
+
+    Examples
+    --------
+    Twelve exact points of a random crank-rocker: the refined best ranks at least as well as the algebraic one.
+
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> from linkage_lab.synthesis import synthesize
+    >>> _, p = next(iter(random_problems(0, 12, 1, np.random.default_rng(3))))
+    >>> solve = lambda q, senses, t: synthesize(q, senses=senses, parameters=t, rank_by="error")
+    >>> key = ranking(p)
+    >>> result = synthesize(p, rank_by="error")
+    >>> refined = refine_result(p, result, candidates=1)
+    >>> key(refined.best) <= key(result.best), refined.notes[-1][:30]
+    (True, 'refined 3 start(s) by nonlinea')
     """
     if finalists is None:
         finalists = budget.PATH.finalists
@@ -67,7 +101,39 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
 
 def refine(problem: Problem, solve, result, candidates: int | None = None, rounds: int | None = None,
            exact: float = EXACT, reparametrize_rounds: int | None = None):
-    """The path strategy's stages (see the module text); ``None`` settings are ``budget.PATH``'s."""
+    """The path strategy's stages (see the module text); ``None`` settings are ``budget.PATH``'s.
+
+    Parameters
+    ----------
+    problem : Problem
+        Pure path synthesis.
+    solve : callable
+        ``solve(problem, senses, parameters)``: the synthesis without refinement.
+    result : SynthesisResult
+        The algebraic solve.
+    candidates, rounds, reparametrize_rounds : int, optional
+        Candidates of the first refinement, rounds of :func:`alternate`, re-solves of the
+        re-parametrization.
+    exact : float
+        The score below which a linkage meets the points exactly.
+
+    Returns
+    -------
+    SynthesisResult
+        Refined, not yet polished (:func:`linkage_lab.refine.driver.polish`).
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> from linkage_lab.synthesis import synthesize
+    >>> _, p = next(iter(random_problems(0, 12, 1, np.random.default_rng(3))))
+    >>> solve = lambda q, senses, t: synthesize(q, senses=senses, parameters=t, rank_by="error")
+    >>> key = ranking(p)
+    >>> result = synthesize(p, rank_by="error")
+    >>> best = refine(p, solve, result).best
+    >>> bool(best.score < result.best.score / 10), good(best, p)
+    (True, True)
+    """
     if candidates is None:
         candidates = budget.PATH.candidates
     if rounds is None:
@@ -201,6 +267,35 @@ def alternate(problem: Problem, solve, best, rounds: int, exact: float = EXACT):
     crank angles, it is refined back to itself. Each round refines
     ``budget.PATH.alt_candidates`` candidates (MSP starts only if
     ``budget.PATH.alt_msp``).
+
+    Parameters
+    ----------
+    problem : Problem
+    solve : callable
+        ``solve(problem, senses, parameters)``: the synthesis without refinement.
+    best : SynthesisResult
+        A refined result.
+    rounds : int
+        At most this many solves.
+    exact : float
+        A best linkage scoring below this ends it.
+
+    Returns
+    -------
+    SynthesisResult
+        ``best``, or the result of the last round that ranked better.
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> from linkage_lab.synthesis import synthesize
+    >>> _, p = next(iter(random_problems(0, 12, 1, np.random.default_rng(3))))
+    >>> solve = lambda q, senses, t: synthesize(q, senses=senses, parameters=t, rank_by="error")
+    >>> key = ranking(p)
+    >>> first = refine_result(p, synthesize(p, rank_by="error"), candidates=1)
+    >>> again = alternate(p, solve, first, 1)
+    >>> key(again.best) <= key(first.best), bool(again.best.score < first.best.score)
+    (True, True)
     """
     key = ranking(problem)
     for _ in range(rounds if problem.n else 0):
@@ -234,6 +329,31 @@ def other_parameters(problem: Problem, solve, result):
     each fraction of a turn in ``budget.PATH.spans`` give other task curves (both
     senses), and the ``budget.PATH.other_solves`` solves whose best linkage ranks best by
     :func:`ranking` are refined. The best result is kept.
+
+    Parameters
+    ----------
+    problem : Problem
+    solve : callable
+        ``solve(problem, senses, parameters)``: the synthesis without refinement.
+    result : SynthesisResult
+        The result so far (it may have no linkage).
+
+    Returns
+    -------
+    SynthesisResult
+        ``result``, or a refined solve at other parameters whose best ranks better.
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> from linkage_lab.synthesis import synthesize
+    >>> _, p = next(iter(random_problems(0, 12, 1, np.random.default_rng(3))))
+    >>> solve = lambda q, senses, t: synthesize(q, senses=senses, parameters=t, rank_by="error")
+    >>> key = ranking(p)
+    >>> result = synthesize(p, rank_by="error")
+    >>> other = other_parameters(p, solve, result)
+    >>> key(other.best) <= key(result.best), other.notes[-1][:40]
+    (True, 'solved again at other parameters t_i (un')
     """
     key = ranking(problem)
     z = problem.z
@@ -261,5 +381,34 @@ def other_parameters(problem: Problem, solve, result):
 
 def refit(problem: Problem, result, link, size: float):
     """The polish of one linkage (:func:`linkage_lab.refine.driver.polish`): refined again from it,
-    with ``budget.PATH.irls_rounds`` reweighted rounds. Returns :meth:`Fit.result`, or None."""
+    with ``budget.PATH.irls_rounds`` reweighted rounds (towards the paper's mean distance).
+
+    Parameters
+    ----------
+    problem : Problem
+    result : SynthesisResult
+        The result the linkage belongs to (not changed).
+    link : Linkage
+        The linkage to polish.
+    size : float
+        The points' RMS radius (the residuals are relative to it).
+
+    Returns
+    -------
+    tuple (FourBar, int, list of CircuitErrors) or None
+        :meth:`~linkage_lab.refine.fit.Fit.result`: the four-bar, its circuit and its errors on every
+        circuit; None where it cannot be refined.
+
+    Examples
+    --------
+    Twelve noisy points: the polished linkage meets them closer on average.
+
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> from linkage_lab.synthesis import synthesize
+    >>> _, p = next(iter(random_problems(0, 12, 1, np.random.default_rng(5), noise=0.01)))
+    >>> result = synthesize(p, rank_by="error")
+    >>> fourbar, circuit, errors = refit(p, result, result.best, result.frame.scale)
+    >>> bool(errors[circuit].mean_path_error < result.best.mean_path_error)
+    True
+    """
     return refine_linkage(problem, link, size, irls_rounds=budget.PATH.irls_rounds)
