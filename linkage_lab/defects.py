@@ -1,33 +1,25 @@
 """Circuit, branch and order defects of a synthesized four-bar, and its transmission angle.
 
-A linkage that meets every position can still be useless (Balli and Chand's
-classification of defects):
+A linkage that meets every position can still be useless (Balli and Chand's classification of defects):
 
-* **circuit defect** -- some positions are met on one circuit and others on
-  another: no continuous motion reaches all of them without taking the
-  linkage apart;
-* **branch defect** -- the motion from one position to the next passes a dead
-  centre of the driving link (for a rocking input, an end of its arc, where the
-  coupler and output links are collinear): driven there, the linkage stalls or
-  flips to the other assembly branch. A linkage whose input passes a dead
-  centre may still be driven by its output link (an RR output whose angle
-  runs one way over the whole motion); only when neither link can drive it is
-  it a branch defect;
-* **order defect** -- along the circuit the positions are not met in their
-  input order. Two consecutive positions closer than ``ORDER_SPACING`` of the
-  data's median step (a near-coincident pair, as a digitizer makes them) may
-  be met the other way round: their order is within the data's own
-  resolution, so a step back between them is no order defect (the motion
-  runs the short way back there).
+* **circuit defect** -- some positions are met on one circuit and others on another: no continuous motion
+  reaches all of them without taking the linkage apart;
+* **branch defect** -- the motion from one position to the next passes a dead centre of the driving link (for a
+  rocking input, an end of its arc, where the coupler and output links are collinear): driven there, the linkage
+  stalls or flips to the other assembly branch. A linkage whose input passes a dead centre may still be driven
+  by its output link (an RR output whose angle runs one way over the whole motion); only when neither link can
+  drive it is it a branch defect;
+* **order defect** -- along the circuit the positions are not met in their input order. Two consecutive
+  positions closer than ``ORDER_SPACING`` of the data's median step (a near-coincident pair, as a digitizer
+  makes them) may be met the other way round: their order is within the data's own resolution, so a step back
+  between them is no order defect (the motion runs the short way back there).
 
-The motion between positions is the circuit's loop parameter s (see
-:class:`linkage_lab.fourbar.Circuit`) run from the first position to the last
-in the direction that meets the positions in order (or, for a linkage with an
-order defect, from each position to the next by the shorter way). The
-transmission angle μ is the angle between the coupler link (input moving pivot
-to output moving pivot) and the output link (output fixed pivot to its moving
-pivot); with a slider (PR) output it is measured from the normal of the slider's
-line. Its range is taken over the motion from the first position to the last.
+The motion between positions is the circuit's loop parameter s (see :class:`linkage_lab.fourbar.Circuit`) run
+from the first position to the last in the direction that meets the positions in order (or, for a linkage with
+an order defect, from each position to the next by the shorter way). The transmission angle μ is the angle
+between the coupler link (input moving pivot to output moving pivot) and the output link (output fixed pivot to
+its moving pivot); with a slider (PR) output it is measured from the normal of the slider's line. Its range is
+taken over the motion from the first position to the last.
 """
 
 from __future__ import annotations
@@ -59,16 +51,15 @@ class Defects:
     circuit : int
         The circuit the linkage is scored on.
     position_circuits : tuple of int
-        For each position, the circuit nearest to it (path error relative to the
-        positions' size plus angle error at poses).
+        For each position, the circuit nearest to it (path error relative to the positions' size plus angle
+        error at poses).
     one_circuit : bool
         Every position is nearest to ``circuit`` (no circuit defect).
     branch_defect : bool
-        The motion between consecutive positions passes a dead centre of every link
-        that could drive it.
+        The motion between consecutive positions passes a dead centre of every link that could drive it.
     driver : str or None
-        "input", or "output" where only the output link drives the motion without
-        a dead centre; None with a branch defect.
+        "input", or "output" where only the output link drives the motion without a dead centre; None with a
+        branch defect.
     in_order : bool
         The positions are met in input order along the circuit (no order defect).
     direction : int
@@ -117,26 +108,17 @@ class Defects:
         return float(max(abs(a - np.pi / 2) for a in self.transmission_angle))
 
     def to_dict(self) -> dict:
-        """The defects as plain JSON values (the result JSON's ``"defects"`` of a linkage).
+        """Every attribute and ``defect_free`` as JSON values (a linkage's ``"defects"`` in the result JSON).
 
         Returns
         -------
         dict
-            Every attribute by its name, tuples as lists, ``transmission_angle`` as
-            [min, max] in radians or None.
+            Tuples as lists; ``transmission_angle`` as [min, max] (radians) or None.
 
         Examples
         --------
-        >>> from linkage_lab.mechanisms import example1_mechanism
-        >>> from linkage_lab.metrics import circuit_errors
-        >>> fb = example1_mechanism()
-        >>> c = fb.circuits()
-        >>> point, zeta = c[0].at(np.array([0.1, 0.3, 0.5]))
-        >>> d = linkage_defects(fb, 0, [circuit_errors(k, point, zeta) for k in c], 1.0).to_dict()
-        >>> d["defect_free"], d["reversed_pairs"], len(d["transmission_angle"])
-        (True, [], 2)
-        >>> import json; json.loads(json.dumps(d)) == d
-        True
+        >>> Defects(0, (0, 0), True, False, True, 1, 0.5, (0.9, 2.1), reversed_pairs=(1,)).to_dict()["reversed_pairs"]
+        [1]
         """
         mu = self.transmission_angle
         return {"circuit": self.circuit, "position_circuits": list(self.position_circuits),
@@ -154,8 +136,7 @@ def loop_order(s, near=None) -> tuple[bool, int, float]:
     s : array (N,)
         Loop parameters of the positions, in path order.
     near : array of bool (N - 1,), optional
-        Steps between a near-coincident pair (:func:`near_pairs`): one run back the short way is
-        no step back.
+        Steps between a near-coincident pair (:func:`near_pairs`): one run back the short way is no step back.
 
     Returns
     -------
@@ -339,8 +320,7 @@ def _output_drives(B: np.ndarray, B0: np.ndarray) -> np.ndarray:
 def transmission_angles(fourbar: FourBar, circuit: Circuit, s, driver: str = "input") -> np.ndarray | None:
     """Transmission angle μ in [0, π] at loop parameters ``s`` (None for an RP output).
 
-    Driven by the output link (``driver="output"``, RR only) the roles swap: μ is
-    the angle between the coupler and the input link.
+    Driven by the output link (``driver="output"``, RR only), μ is the angle between the coupler and the input link.
 
     Parameters
     ----------

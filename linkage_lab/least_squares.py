@@ -4,7 +4,7 @@ Both run the same iteration: the damped normal equations scaled by the
 Jacobian's column norms (or, with ``scaled=False``, damped by λ I), λ by the
 gain ratio (Nielsen's rule), the same tolerances, and an optional test that
 stops a fit which has left the region of interest. :func:`lm_stack` runs it
-for every fit of a :class:`~linkage_lab.refine.model.Stack` (or any object
+for every fit of a :class:`~linkage_lab.refine.stack.Stack` (or any object
 with its ``residuals(rows, x)`` and ``jacobian(rows, x)``) with one residual
 and one Jacobian evaluation a round for all of them. The refinement
 (:mod:`linkage_lab.refine`) and the pure-path MSP
@@ -29,7 +29,7 @@ def sum_squares(r) -> np.ndarray:
     """|r|² of each row of ``r`` (the last axis summed): inf where it overflows.
 
     A start far from any linkage (a coupler of zero length divides the closure
-    by zero, :func:`~linkage_lab.refine.model._closure_terms`) can have
+    by zero, :func:`~linkage_lab.refine.model.closure_terms`) can have
     residuals near the largest float; their square is inf, and such a fit is
     as failed as one with non-finite residuals. The overflow is the answer
     here, not an accident, so numpy is not asked to warn about it.
@@ -184,7 +184,7 @@ def lm_stack(stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 1e-13, 
         ``stack.normal_equations(rows, x, r)``, J^T J (K, unknowns, unknowns) and
         J^T r (K, unknowns), of the fits ``rows`` (indices into the stack) at
         their unknowns ``x`` (K, unknowns) with residuals ``r`` there: a
-        :class:`~linkage_lab.refine.model.Stack` or
+        :class:`~linkage_lab.refine.stack.Stack` or
         :class:`~linkage_lab.orientation.ConstantLength`.
     x : array_like (K, unknowns)
         The starts.

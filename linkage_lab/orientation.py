@@ -90,14 +90,12 @@ class MSP:
 
         Examples
         --------
-        A crank of length 1 about the origin and a coupler point 2 beyond its moving pivot on the same line,
-        on the circle P(t) = 3 exp(jωt): the bracket is the vector A -> P, of length 2 throughout.
+        A crank of length 1 about the origin, the coupler point 2 beyond its moving pivot (P = 3 exp(jωt)):
 
         >>> from linkage_lab.fourier import fit_task_curve
         >>> t = np.linspace(0, 0.8, 9)
         >>> curve = fit_task_curve(3 * np.exp(2j * np.pi * t), t=t, t_max=0.8)
-        >>> msp = MSP(0.5 + 0j, 0j, -1 + 0j, "path")
-        >>> np.abs(msp.bracket(curve, t)).round(9).tolist() == [2.0] * 9
+        >>> bool(np.allclose(np.abs(MSP(0.5 + 0j, 0j, -1 + 0j, "path").bracket(curve, t)), 2))
         True
         """
         t = np.asarray(t, dtype=float)
@@ -122,8 +120,7 @@ class MSP:
 
         Examples
         --------
-        The same crank and coupler point as in :meth:`bracket`: the coupler turns with the crank (ζ = ωt,
-        the phase of z1 zero) and the modulus is 1 (a four-bar meets the curve exactly).
+        The crank of :meth:`bracket`: the coupler turns with it (ζ = ωt) and the modulus is 1 (exact).
 
         >>> from linkage_lab.fourier import fit_task_curve
         >>> t = np.linspace(0, 0.8, 9)
@@ -329,28 +326,22 @@ def solve_msp(curve: TaskCurve, pose_index, pose_angles, mic: MixedConstraints =
 
 
 ESCAPE = 50.0  # starts whose fixed pivot or radius runs past this many sizes are rejected
-#: Evaluations allowed to each start of the pure-path MSP fit: a cap, not a budget. A start that reaches a
-#: minimum converges quadratically there, in tens of evaluations; one still moving after hundreds crawls along
-#: a flat valley (a fixed pivot going off to infinity: a slider's limit) and is stopped by ESCAPE or by this.
+#: Evaluations of each start of the pure-path MSP fit, a cap: a start converges in tens near a minimum; one
+#: moving after hundreds crawls along a flat valley (a pivot going off: a slider's limit) until ESCAPE or this.
 PATH_MSP_NFEV = 400
-#: Initial λ of the pure-path MSP fit, relative to the largest diagonal entry of J^T J: Marquardt's customary
-#: start, between a gradient step and Gauss-Newton, because the ring's starts are not near a minimum (the
-#: refinement's starts are, hence its near-Gauss-Newton ``least_squares.LM_DAMPING``).
+#: Initial λ of that fit over the largest entry of diag(J^T J): Marquardt's start between a gradient step and
+#: Gauss-Newton, as its ring of starts is not near a minimum (the refinement's are: ``least_squares.LM_DAMPING``).
 PATH_MSP_DAMPING = 1e-3
 
 
 class ConstantLength:
     """The pure-path MSP fit (:func:`path_msp`) as a stack of fits for :func:`~linkage_lab.least_squares.lm_stack`.
 
-    The residuals of each fit are |w(t_s)| - r at the samples t_s: the bracket
-    w = Q + z2 + z3 e (Eq. 16: the vector A(t) -> P(t)) is W0 + x_z @ Bz,
-    affine in the free unknowns x_z among (Re z2, Im z2, Re z3, Im z3) (W0:
-    Q with the given ones), and r is the last unknown where it is free. The
-    Jacobian rows are (Re(u Bz), -1) with u = conj(w) / |w|, since
-    d|w| = Re(u dw) (:meth:`jacobian`, the readable form);
-    :meth:`normal_equations` forms J^T J from a few moments of u instead
-    (:func:`linkage_lab._kernels.moments.normal_map`, tested against J^T J of
-    :meth:`jacobian`).
+    Each fit's residuals are |w(t_s)| - r at the samples: the bracket w = Q + z2 + z3 e
+    (Eq. 16: the vector A(t) -> P(t)) is W0 + x_z @ Bz, affine in the free ones x_z of
+    (Re z2, Im z2, Re z3, Im z3), and r is the last unknown where it is free. The Jacobian
+    rows are (Re(u Bz), -1), u = conj(w) / |w| (:meth:`jacobian`, the readable form);
+    :meth:`normal_equations` forms J^T J from moments of u (``_kernels.moments.normal_map``).
 
     Parameters
     ----------
@@ -363,8 +354,7 @@ class ConstantLength:
 
     Examples
     --------
-    A point at distance 2 from a pivot at the origin: the pivot's coordinates and r are found back.
-
+    A point at distance 2 from a pivot at the origin: the pivot and r are found back.
     >>> from linkage_lab.least_squares import lm_stack
     >>> e = np.exp(1j * np.linspace(0, 3, 8))
     >>> fit = ConstantLength(2 * e, e, np.array([np.nan, np.nan, 0, 0, np.nan]))
@@ -379,7 +369,7 @@ class ConstantLength:
         self.W0, self.Bz = Q + np.nan_to_num(given[:4]) @ B, B[free[:4]]
         self.radius = None if free[4] else float(given[4])
         kz, k, N = len(self.Bz), int(np.sum(free)), len(e)
-        # J^T J = Re([u^2, u] @ Mc) + c and J^T f = (Re(f u @ Bz^T), -sum f), for the free unknowns: real
+        # J^T J = Re([u^2, u] @ Mc) + c and J^T f = (Re(f u @ Bz^T), -sum f) for the free unknowns, as real
         # products of the interleaved real and imaginary parts of [u^2, u] with M and of [f u, f] with G
         Mc, c = normal_map(e)
         sel = np.flatnonzero(np.outer(free, free))
@@ -390,17 +380,13 @@ class ConstantLength:
         self._G[2 * N::2, kz:] = -1.0
         self._last = (None, None)  # (x, w) of the last residuals, which lm_stack asks the normal equations at
 
-    def _bracket(self, x: np.ndarray) -> np.ndarray:
-        """w at the samples for rows of unknowns x: (K, N) complex."""
-        return self.W0 + x[:, :len(self.Bz)] @ self.Bz
-
     def residuals(self, rows, x: np.ndarray) -> np.ndarray:
         """|w| - r at the samples.
 
         Parameters
         ----------
         rows : array of int
-            Which fits (every fit has the same curve: not needed).
+            Which fits (not needed: every fit has the same curve).
         x : ndarray (K, unknowns)
 
         Returns
@@ -409,20 +395,18 @@ class ConstantLength:
 
         Examples
         --------
-        A point at distance 2 from a pivot at the origin, and from one 0.1 off (r the only other unknown):
-
         >>> e = np.exp(1j * np.linspace(0, 3, 8))
         >>> fit = ConstantLength(2 * e, e, np.array([np.nan, np.nan, 0, 0, np.nan]))
         >>> np.abs(fit.residuals(None, np.array([[0.0, 0.0, 2.0], [0.1, 0.0, 2.0]]))).max(axis=1).round(3).tolist()
         [0.0, 0.1]
         """
-        w = self._bracket(x)
+        w = self.W0 + x[:, :len(self.Bz)] @ self.Bz  # the bracket at the samples
         self._last = (x, w)
         return np.abs(w) - (x[:, -1:] if self.radius is None else self.radius)
 
     def _direction(self, x: np.ndarray) -> np.ndarray:
         """u = conj(w) / |w| at x (0 where w = 0: no direction)."""
-        w = self._last[1] if self._last[0] is x else self._bracket(x)
+        w = self._last[1] if self._last[0] is x else self.W0 + x[:, :len(self.Bz)] @ self.Bz
         return np.conj(w) / np.maximum(np.abs(w), 1e-300)
 
     def jacobian(self, rows, x: np.ndarray) -> np.ndarray:
@@ -431,7 +415,7 @@ class ConstantLength:
         Parameters
         ----------
         rows : array of int
-            Which fits (not needed, as in :meth:`residuals`).
+            Which fits (not needed).
         x : ndarray (K, unknowns)
 
         Returns
@@ -440,16 +424,13 @@ class ConstantLength:
 
         Examples
         --------
-        Moving the pivot along x changes |w| by Re(u) (u = conj(w) / |w|); r enters with -1:
-
         >>> e = np.exp(1j * np.linspace(0, 3, 8))
         >>> fit = ConstantLength(2 * e, e, np.array([np.nan, np.nan, 0, 0, np.nan]))
         >>> J = fit.jacobian(None, np.array([[0.0, 0.0, 2.0]]))
         >>> J.shape, bool(np.allclose(J[0, :, 0], e.real) and np.all(J[0, :, 2] == -1))
         ((1, 8, 3), True)
         """
-        u = self._direction(x)
-        J = (u[:, :, None] * self.Bz.T).real
+        J = (self._direction(x)[:, :, None] * self.Bz.T).real
         return J if self.radius is not None else np.concatenate([J, -np.ones(J.shape[:2] + (1,))], axis=2)
 
     def normal_equations(self, rows, x: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -459,9 +440,8 @@ class ConstantLength:
         ----------
         rows : array of int
             Which fits (not needed).
-        x : ndarray (K, unknowns)
-        r : ndarray (K, N)
-            :meth:`residuals` at x.
+        x, r : ndarray (K, unknowns), ndarray (K, N)
+            The unknowns and :meth:`residuals` there.
 
         Returns
         -------
@@ -473,8 +453,7 @@ class ConstantLength:
         >>> e = np.exp(1j * np.linspace(0, 3, 8))
         >>> fit = ConstantLength(2 * e, e, np.array([np.nan, np.nan, 0, 0, np.nan]))
         >>> x = np.array([[0.1, 0.0, 2.0]])
-        >>> r = fit.residuals(None, x)
-        >>> J = fit.jacobian(None, x)
+        >>> r, J = fit.residuals(None, x), fit.jacobian(None, x)
         >>> JtJ, Jtr = fit.normal_equations(None, x, r)
         >>> bool(np.allclose(JtJ, J.transpose(0, 2, 1) @ J) and np.allclose(Jtr, np.einsum("kni,kn->ki", J, r)))
         True
@@ -491,19 +470,17 @@ def path_msp(curve: TaskCurve, mic: MixedConstraints = MixedConstraints(), sampl
 
     With no poses, Eq. 16 only says that the bracket z2 + z3 exp(jωt) + P(t),
     the vector A(t) -> P(t), has the constant length r = 1 / |z1|. The four
-    real unknowns of z2 and z3 (fewer when a MIC fixes one) and the radius r
-    are fitted by nonlinear least squares over ``samples`` points of the task
-    curve, all starts at once (:func:`~linkage_lab.least_squares.lm_stack`, damped by
-    λ I): an algebraic start (the
-    squared relation made linear by treating z2 conj(z3) as an unknown) and a
-    ring of 24 starts around the curve. Distinct local minima are returned,
-    best first, at most ``keep``: each is a different choice of input link.
+    real unknowns of z2 and z3 (fewer when a MIC fixes one) and r are fitted by
+    least squares over ``samples`` points of the task curve (:class:`ConstantLength`),
+    all starts at once (:func:`~linkage_lab.least_squares.lm_stack`, damped by λ I):
+    an algebraic start (the squared relation made linear by treating z2 conj(z3)
+    as an unknown) and a ring of 24 starts around the curve. Distinct local minima
+    are returned, best first, at most ``keep``: each is a different input link.
     z1 = 1 / r; its phase is free and set to zero (or to the phase of a given
     z1), so orientations are measured from the direction A -> P. Minima with
-    the fixed pivot or r farther than 50 sizes of the curve are rejected.
-
-    The fit is done with the curve centred and scaled to unit RMS size, and
-    the ring turns with the curve, so the minima do not depend on where the
+    the fixed pivot or r farther than 50 sizes of the curve are rejected. The
+    curve is centred and scaled to unit RMS size, the ring turns with it and
+    the damping λ I with the unknowns: the minima do not depend on where the
     problem is placed.
 
     Parameters

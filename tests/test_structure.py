@@ -397,8 +397,6 @@ def test_numpydoc_gaps_reads_the_sections():
 
 #: Public names whose docstrings still lack numpydoc sections: module -> (owner, names).
 PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
-    "linkage_lab.refine.fit": ("POSE", {"Fit", "Start", "fit_results", "fits_of", "msp_starts", "refine_starts",
-        "run_stacked"}),
 }
 
 
@@ -447,8 +445,6 @@ PENDING_METHOD_DOCS: dict[str, tuple[str, set[str]]] = {
         "FourBar.discriminant", "FourBar.grashof", "FourBar.input_pivot", "FourBar.input_turns_fully",
         "FourBar.link_lengths", "FourBar.pivots"}),
     "linkage_lab.fourier": ("PIPELINE", {"TaskCurve.crank", "TaskCurve.descriptor", "TaskCurve.sample"}),
-    "linkage_lab.refine.fit": ("POSE", {"Fit.distances", "Fit.irls", "Fit.of", "Fit.result", "Fit.reweight",
-        "Fit.run"}),
     "linkage_lab.refine.ranking": ("POSE", {"Kept.close", "Kept.settled", "Kept.take"}),
     "linkage_lab.studio.app": ("STUDIO", {"Studio.canvas_fraction", "Studio.configuration", "Studio.fit_view",
         "Studio.guard", "Studio.handle_fractions", "Studio.load", "Studio.phase_parameter", "Studio.refresh",

@@ -38,7 +38,7 @@ steps close the gap:
    squares are this module's own :func:`levenberg_marquardt`, reproducible
    bit for bit (scipy's MINPACK was not, see there). With poses the starts
    are screened together, one stacked residual and Jacobian evaluation for
-   all of them per iteration (:class:`model.Stack`, :func:`lm_stack`), within a
+   all of them per iteration (:class:`stack.Stack`, :func:`lm_stack`), within a
    budget of their own (:data:`budget.POSE`: a few starts, one finalist, a looser
    ``ftol``); pure path synthesis keeps its own budget and iteration, bit for bit.
 3. **Alternation and polish** (:func:`refine_problem`, :func:`polish`): the
@@ -81,9 +81,10 @@ algebraic ones (:func:`linkage_lab.metrics.circuit_errors`,
 it ranks better.
 
 Modules: :mod:`.budget` (weights, thresholds, budgets), :mod:`.model` (unknowns,
-residuals, Jacobians), :mod:`.fit` (one refinement, its starts), :mod:`.ranking`, :mod:`.reparametrize`, the two
-strategies :mod:`.pose` (positions with poses) and :mod:`.path` (pure path
-synthesis), each its stages and budget, and :mod:`.driver` (dispatches once
+residuals, Jacobians), :mod:`.fit` (one refinement, its starts), :mod:`.stack`
+(many fits at once), :mod:`.ranking`, :mod:`.reparametrize`, the two strategies
+:mod:`.pose` (positions with poses) and :mod:`.path` (pure path synthesis),
+each its stages and budget, and :mod:`.driver` (dispatches once
 to the strategy, then polishes). The Levenberg-Marquardt iteration is
 :mod:`linkage_lab.least_squares`, a floor below (the pure-path MSP uses it too).
 The synthesis is passed in as a callable (``solve``): this package does not
@@ -94,11 +95,12 @@ import :mod:`linkage_lab.synthesis`.
 from . import budget, path, pose
 from .budget import EXACT, MAX_NFEV, SANE_SIZE, SIZE_LIMIT, TWO_PI
 from .driver import polish, refine_problem, said_against
-from .fit import Fit, Start, fit_results, msp_starts, refine_linkage, run_stacked
+from .fit import Fit, Start, msp_starts, refine_linkage
 from ..least_squares import levenberg_marquardt, lm_stack
-from .model import Model, Residuals, Stack
+from .model import Model, Residuals
 from .ranking import Kept, diagonal, extent, ranked, ranking, sane
 from .reparametrize import crank_parameters, reparametrize
+from .stack import Stack, fit_results, run_stacked
 
 __all__ = ["refine_problem", "polish", "said_against", "pose", "path", "refine_linkage", "reparametrize",
            "crank_parameters", "msp_starts", "levenberg_marquardt", "lm_stack", "ranking", "ranked", "diagonal",

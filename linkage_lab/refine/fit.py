@@ -1,8 +1,9 @@
-"""One least-squares refinement of a linkage (:class:`Fit`), its starts, and many fits run together.
+"""One least-squares refinement of a linkage (:class:`Fit`), and its starts.
 
 A :class:`Fit` holds the model of one start (:mod:`linkage_lab.refine.model`)
 and runs Levenberg-Marquardt in stages, so that many starts can be screened
-with a few evaluations each and only the best carried on. :func:`msp_starts`
+with a few evaluations each and only the best carried on (many at once:
+:mod:`linkage_lab.refine.stack`). :func:`msp_starts`
 are the starts that meet the MIC exactly: each orientation set's own MSP input
 link paired with its dyads.
 """
@@ -13,7 +14,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..defects import linkage_defects_many
 from ..dyads import Dyad, q_from_dyad
 from ..fourbar import FourBar, trace_circuits
 from ..metrics import circuit_errors_many
@@ -21,11 +21,11 @@ from ..parameters import crank_angles, turning_angles
 from ..problem import Problem
 from ..results import score
 from . import budget
-from ..least_squares import levenberg_marquardt, lm_stack
-from .model import Model, Residuals, Stack, unit_q
+from ..least_squares import levenberg_marquardt
+from .model import Model, Residuals, unit_q
 from .ranking import diagonal, extent
 
-__all__ = ["Fit", "Start", "refine_linkage", "msp_starts", "run_stacked", "fit_results", "refine_starts",
+__all__ = ["Fit", "Start", "refine_linkage", "msp_starts", "refine_starts",
            "fits_of"]
 
 
@@ -37,6 +37,37 @@ def refine_starts(problem: Problem, result, candidates: int, msp: bool, all_sets
     The MSP starts are every orientation set's where ``all_sets`` or MIC are given, the best linkage's set's
     otherwise; an MSP input link far larger than the positions and the best linkage fits them by a
     near-straight coupler curve of an outsized linkage (more than ``SIZE_LIMIT`` times): no start for a sane one.
+
+    Parameters
+    ----------
+    problem : Problem
+    result : SynthesisResult
+        The ranked linkages and orientation sets to start from.
+    candidates : int
+        Best RR-RR linkages taken.
+    msp : bool
+        Whether MSP starts are added.
+    all_sets : bool
+        MSP starts of every orientation set (else of the best linkage's set).
+    scored : bool
+        Whether the MSP starts' circuits are traced and scored (:func:`msp_starts`).
+    msp_count : int, optional
+        At most this many MSP starts.
+
+    Returns
+    -------
+    list of (int or None, Linkage or Start)
+
+    Examples
+    --------
+    Twelve exact points: the three best candidates, then two MSP starts:
+
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> from linkage_lab.synthesis import synthesize
+    >>> _, p = next(iter(random_problems(0, 12, 1, np.random.default_rng(3))))
+    >>> result = synthesize(p)
+    >>> [k for k, _ in refine_starts(p, result, 3, True, False, scored=True, msp_count=2)]
+    [0, 1, 2, None, None]
     """
     starts = [(k, l) for k, l in enumerate(result.linkages) if l.fourbar.output.type == "RR"][:candidates]
     if result.linkages and problem.n and msp:
@@ -49,30 +80,36 @@ def refine_starts(problem: Problem, result, candidates: int, msp: bool, all_sets
 
 
 def fits_of(problem: Problem, starts, size: float) -> list:
-    """``(k, linkage, Fit)`` of each start that can be refined (an RR output)."""
+    """``(k, linkage, Fit)`` of each start that can be refined (an RR output).
+
+    Parameters
+    ----------
+    problem : Problem
+    starts : list of (int or None, Linkage or Start)
+        Of :func:`refine_starts`.
+    size : float
+        The positions' RMS radius.
+
+    Returns
+    -------
+    list of (int or None, Linkage or Start, Fit)
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> from linkage_lab.synthesis import synthesize
+    >>> _, p = next(iter(random_problems(0, 12, 1, np.random.default_rng(3))))
+    >>> result = synthesize(p)
+    >>> fits = fits_of(p, refine_starts(p, result, 3, True, False, scored=True, msp_count=2), result.frame.scale)
+    >>> len(fits), type(fits[0][2]).__name__
+    (5, 'Fit')
+    """
     fits = []
     for k, link in starts:
         fit = Fit.of(problem, link, size)
         if fit is not None:
             fits.append((k, link, fit))
     return fits
-
-
-def run_stacked(fits, nfev: int) -> None:
-    """:meth:`Fit.run` of many fits of one problem in one :func:`lm_stack` (those not converged or failed)."""
-    todo = [f for f in fits if not (f.converged or f.failed)]
-    if not todo or nfev <= 0:
-        return
-    if len(todo) == 1:  # one alone: the plain iteration is cheaper
-        todo[0].run(nfev)
-        return
-    x, r, conv, failed = lm_stack(Stack(todo), np.array([f.x for f in todo]), nfev,
-                                   ftol=budget.POSE.ftol if todo[0].problem.m else 1e-13)
-    for k, fit in enumerate(todo):
-        if failed[k] or not np.all(np.isfinite(x[k])):
-            fit.failed = True
-            continue
-        fit.x, fit.cost, fit.converged = x[k], 0.5 * float(r[k] @ r[k]), bool(conv[k])
 
 
 def _mic_input(problem: Problem, fourbar: FourBar) -> bool:
@@ -183,6 +220,36 @@ class Fit:
     :meth:`run` continues Levenberg-Marquardt from the current unknowns, so that
     many starts can be screened with a few evaluations each and only the best
     carried on to convergence (:func:`refine_result`).
+
+    Parameters
+    ----------
+    problem : Problem
+    model : Model
+        The unknowns of the start.
+    res : Residuals
+        Its residuals.
+    size : float
+        The positions' RMS radius.
+
+    Attributes
+    ----------
+    x : ndarray
+        The current unknowns.
+    cost : float
+        Half the sum of squared residuals at ``x`` (inf before the first :meth:`run`).
+    converged, failed : bool
+        Whether a tolerance stopped the last run; whether a run failed (non-finite residuals).
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> from linkage_lab.problem import Position
+    >>> fb = example1_mechanism()
+    >>> phi = np.linspace(0.2, 2.6, 8)
+    >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+    >>> fit = Fit.of(p, Start(fb, 0, None, 0, phi + 0.02, 1), 1.0)
+    >>> fit.run(60).converged, bool(fit.distances(fit.x).max() < 1e-12)
+    (True, True)
     """
 
     def __init__(self, problem: Problem, model: Model, res: Residuals, size: float):
@@ -194,6 +261,32 @@ class Fit:
 
     @classmethod
     def of(cls, problem: Problem, linkage, size: float) -> "Fit | None":
+        """The fit of a start: its four-bar driven by the dyad the MIC belong to (or the crank), its angles.
+
+        Parameters
+        ----------
+        problem : Problem
+        linkage : Linkage or Start
+            The start (with its circuit and errors, or a :class:`Start` with its input angles).
+        size : float
+            The positions' RMS radius.
+
+        Returns
+        -------
+        Fit or None
+            None for a prismatic output (not refined).
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> from linkage_lab.problem import Position
+        >>> fb = example1_mechanism()
+        >>> phi = np.linspace(0.2, 2.6, 8)
+        >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+        >>> fit = Fit.of(p, Start(fb, 0, None, 0, phi, 1), 1.0)
+        >>> bool(np.allclose(fit.model.full(fit.x)[10:], phi)), fit.converged
+        (True, False)
+        """
         start = _start(problem, linkage)
         if start is None:
             return None
@@ -208,8 +301,31 @@ class Fit:
         return self.res.jacobian(self.model.full(x)) @ self.model.M
 
     def run(self, nfev: int, ftol: float | None = None) -> "Fit":
-        """At most ``nfev`` more evaluations of Levenberg-Marquardt (nothing once converged or failed);
-        ``ftol`` by default ``budget.POSE.ftol`` with poses, 1e-13 without."""
+        """At most ``nfev`` more evaluations of Levenberg-Marquardt (nothing once converged or failed).
+
+        Parameters
+        ----------
+        nfev : int
+            Evaluations allowed.
+        ftol : float, optional
+            Relative decrease at which it has converged: ``budget.POSE.ftol`` with poses, 1e-13 without.
+
+        Returns
+        -------
+        Fit
+            Itself, with ``x``, ``cost``, ``converged`` (or ``failed``) updated.
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> from linkage_lab.problem import Position
+        >>> fb = example1_mechanism()
+        >>> phi = np.linspace(0.2, 2.6, 8)
+        >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+        >>> fit = Fit.of(p, Start(fb, 0, None, 0, phi + 0.02, 1), 1.0)
+        >>> fit.run(3).converged, fit.run(60).converged
+        (False, True)
+        """
         if self.converged or self.failed or nfev <= 0:
             return self
         if ftol is None:
@@ -226,19 +342,83 @@ class Fit:
         return self
 
     def distances(self, x) -> np.ndarray:
-        """Distance of the coupler point at each φ_i from its position, relative to the size."""
+        """Distance of the coupler point at each φ_i from its position, relative to the size.
+
+        Parameters
+        ----------
+        x : ndarray
+            Unknowns of the fit's model.
+
+        Returns
+        -------
+        ndarray (N,)
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> from linkage_lab.problem import Position
+        >>> fb = example1_mechanism()
+        >>> phi = np.linspace(0.2, 2.6, 8)
+        >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+        >>> fit = Fit.of(p, Start(fb, 0, None, 0, phi + 0.02, 1), 1.0)
+        >>> bool(fit.distances(fit.x).max() > 0.01), bool(fit.run(60).distances(fit.x).max() < 1e-12)
+        (True, True)
+        """
         f = self.model.full(x)
         e, A, *_, zeta = self.res._closure(f, f[10:])
         return np.abs(A - complex(f[3], f[4]) * np.exp(1j * zeta) - self.problem.z) / self.size
 
     def reweight(self) -> None:
-        """IRLS weights 1/sqrt(distance) (floored at 1e-3 of the mean distance), RMS 1."""
+        """IRLS weights 1/sqrt(distance) (floored at 1e-3 of the mean distance), RMS 1, into ``res.weights``.
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> from linkage_lab.problem import Position
+        >>> fb = example1_mechanism()
+        >>> phi = np.linspace(0.2, 2.6, 8)
+        >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+        >>> fit = Fit.of(p, Start(fb, 0, None, 0, phi + 0.02, 1), 1.0)
+        >>> fit.reweight()
+        >>> w = fit.res.weights
+        >>> round(float(np.sqrt(np.mean(w ** 2))), 12), bool(w.max() > w.min())
+        (1.0, True)
+        """
         dist = self.distances(self.x)
         weights = 1 / np.sqrt(np.maximum(dist, 1e-3 * np.mean(dist)))
         self.res.weights = weights / np.sqrt(np.mean(weights ** 2))
 
     def irls(self, rounds: int, nfev: int) -> "Fit":
-        """Reweighted rounds (weights 1/sqrt(distance)) that turn the fit towards the paper's mean distance."""
+        """Reweighted rounds (weights 1/sqrt(distance)) that turn the fit towards the paper's mean distance.
+
+        Each round reweights (:meth:`reweight`) and runs again; a round that does not lower the mean
+        distance is undone and ends it, as does a gain below half a percent.
+
+        Parameters
+        ----------
+        rounds : int
+            At most this many rounds.
+        nfev : int
+            Evaluations allowed to each.
+
+        Returns
+        -------
+        Fit
+            Itself.
+
+        Examples
+        --------
+        Twelve noisy points: the mean distance after the rounds is lower than after least squares.
+
+        >>> from linkage_lab.mechanisms import random_problems
+        >>> from linkage_lab.synthesis import synthesize
+        >>> _, p = next(iter(random_problems(0, 12, 1, np.random.default_rng(5), noise=0.01)))
+        >>> result = synthesize(p, rank_by="error")
+        >>> fit = Fit.of(p, result.best, result.frame.scale).run(60)
+        >>> before = fit.distances(fit.x).mean()
+        >>> bool(fit.irls(4, 30).distances(fit.x).mean() < before)
+        True
+        """
         if self.failed:
             return self
         best = float(np.mean(self.distances(self.x)))
@@ -260,7 +440,25 @@ class Fit:
         return self
 
     def result(self):
-        """(FourBar, circuit, errors on every circuit) at the current unknowns, or None."""
+        """(FourBar, circuit, errors on every circuit) at the current unknowns, or None.
+
+        Returns
+        -------
+        tuple (FourBar, int, list of CircuitErrors) or None
+            The four-bar, the circuit that scores best and its errors on every circuit; None where the
+            fit failed, a length is not positive or the linkage does not assemble.
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> from linkage_lab.problem import Position
+        >>> fb = example1_mechanism()
+        >>> phi = np.linspace(0.2, 2.6, 8)
+        >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+        >>> four_bar, circuit, errors = Fit.of(p, Start(fb, 0, None, 0, phi + 0.02, 1), 1.0).run(60).result()
+        >>> bool(errors[circuit].mean_path_error < 1e-12)
+        True
+        """
         if self.failed or not np.all(np.isfinite(self.x)):
             return None
         new = self.model.fourbar(self.x)
@@ -276,7 +474,33 @@ class Fit:
 
 @dataclass(frozen=True)
 class Start:
-    """A four-bar to start a refinement from, on one circuit, with its errors there."""
+    """A four-bar to start a refinement from, on one circuit, with its errors there.
+
+    Parameters
+    ----------
+    fourbar : FourBar
+    circuit : int
+        The circuit it meets the positions on.
+    errors : CircuitErrors or None
+        Its errors there (None: not scored).
+    orientation_set : int
+        The orientation set it comes from.
+    phi : ndarray, optional
+        The input angles at the positions, if known (else read off the circuit).
+    sign : int
+        The assembly sign at the positions.
+
+    Examples
+    --------
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> from linkage_lab.problem import Position
+    >>> fb = example1_mechanism()
+    >>> phi = np.linspace(0.2, 2.6, 8)
+    >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+    >>> start = Start(fb, 0, None, 0, phi, 1)
+    >>> Fit.of(p, start, 1.0).model.N
+    8
+    """
 
     fourbar: FourBar
     circuit: int
@@ -295,6 +519,34 @@ def msp_starts(problem: Problem, result, sets, scored: bool = True) -> list[Star
     With ``scored`` False the starts' circuits are not traced (errors None,
     circuit 0): the least squares start from the MSP's own input angles φ_i and
     need neither, and the refined linkage is scored on its own.
+
+    Parameters
+    ----------
+    problem : Problem
+    result : SynthesisResult
+        Its orientation sets (MSP, task curve) and dyads.
+    sets : iterable of int
+        The orientation sets whose MSP input link is paired.
+    scored : bool
+        Trace and score each start's circuits (in one stacked computation).
+
+    Returns
+    -------
+    list of Start
+
+    Examples
+    --------
+    Every start's input fixed pivot is the MSP's (-z2):
+
+    >>> from linkage_lab.mechanisms import random_problems
+    >>> from linkage_lab.synthesis import synthesize
+    >>> _, p = next(iter(random_problems(0, 12, 1, np.random.default_rng(3))))
+    >>> result = synthesize(p)
+    >>> msp = result.orientation_sets[result.best_set].msp
+    >>> starts = msp_starts(p, result, [result.best_set])
+    >>> A0 = complex(result.frame.point_out(msp.fixed_pivot))
+    >>> len(starts) > 1, all(abs(s.fourbar.input.fixed_pivot - A0) < 1e-9 for s in starts)
+    (True, True)
     """
     frame = result.frame
     z, angles = problem.z, problem.angles
@@ -330,34 +582,3 @@ def _msp_sign(fb: FourBar, phi, z) -> int:
     """The assembly sign whose coupler points at the input angles φ_i miss the positions least."""
     miss = [np.sum(np.abs(fb.coupler_pose(phi, sign)[0] - z)) for sign in (1, -1)]
     return 1 if miss[0] <= miss[1] else -1
-
-
-
-def fit_results(fits, size: float) -> list:
-    """(:meth:`Fit.result`, defects) of many fits, their circuits traced and scored in one stacked computation."""
-    fbs = []
-    for fit in fits:
-        fb = None
-        if not fit.failed and np.all(np.isfinite(fit.x)):
-            fb = fit.model.fourbar(fit.x)
-            if fb.input.length <= 0 or fb.output.length <= 0:
-                fb = None
-        fbs.append(fb)
-    live = [fb for fb in fbs if fb is not None]
-    traced = iter(trace_circuits(live))
-    circuits = {id(fb): next(traced) for fb in live}
-    errors = iter(circuit_errors_many([c for fb in live for c in circuits[id(fb)]], fits[0].problem.z,
-                                      fits[0].problem.angles))
-    out, scored = [], []
-    for fit, fb in zip(fits, fbs):
-        errs = [next(errors) for _ in circuits[id(fb)]] if fb is not None else []
-        if not errs:
-            out.append(None)
-            continue
-        ci = int(np.argmin([score(e, fit.size) for e in errs]))
-        out.append((fb, ci, errs))
-        scored.append((fb, ci, errs))
-    defects = iter(linkage_defects_many(scored, size))
-    return [(r, next(defects) if r is not None else None) for r in out]
-
-

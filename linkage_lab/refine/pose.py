@@ -22,9 +22,9 @@ from ..parameters import open_chord_parameters, uniform_parameters
 from ..problem import Problem
 from . import budget
 from .budget import EXACT, MAX_NFEV
-from .fit import Fit, fit_results, fits_of, refine_starts, run_stacked
+from .fit import Fit, fits_of, refine_starts
 from ..least_squares import sum_squares
-from .model import Stack
+from .stack import Stack, fit_results, run_stacked
 from .ranking import Kept, add_dyads, as_linkage, good, ranked, ranking, resorted, settled
 from .reparametrize import crank_parameters, reparametrize
 
