@@ -83,25 +83,20 @@ def run(which: str) -> None:
 
 def summary(paths) -> None:
     runs = [[json.loads(line) for line in open(path) if line.startswith("{")] for path in paths]
-    groups = ["random 8", "random 12", "random 25", "random 40", "digitized"]
+    groups = [("(0, 8)", "random 8 "), ("(0, 12)", "random 12 "), ("(0, 25)", "random 25 "), ("(0, 40)", "random 40 "),
+              ("digitized", "digitized ")]
     print("| set | version | problems | median error | 90 % error | largest error | defective | out of order | "
           "not good | CPU median | CPU 90 % | CPU largest |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for g in groups:
+    for label, prefix in groups:
         for path, rows in zip(paths, runs):
-            rows = [r for r in rows if r["set"].startswith(g + " ") or (g == "digitized" and r["set"].startswith(g))]
+            rows = [r for r in rows if r["set"].startswith(prefix)]
             if not rows:
                 continue
-            e = np.array([r["error"] for r in rows])
-            t = np.array([r["cpu"] for r in rows])
-            print(f"| (0, {g.split()[1]}) | {os.path.basename(path)} | {len(rows)} | {np.median(e):.2e} | "
-                  f"{np.quantile(e, 0.9):.2e} | {e.max():.2e} | {sum(not r['defect_free'] for r in rows)} | "
-                  f"{sum(not r['in_order'] for r in rows)} | {sum(not r['good'] for r in rows)} | "
-                  f"{np.median(t):.2f} s | {np.quantile(t, 0.9):.2f} s | {t.max():.2f} s |"
-                  if g != "digitized" else
-                  f"| digitized | {os.path.basename(path)} | {len(rows)} | {np.median(e):.2e} | "
-                  f"{np.quantile(e, 0.9):.2e} | {e.max():.2e} | {sum(not r['defect_free'] for r in rows)} | "
-                  f"{sum(not r['in_order'] for r in rows)} | {sum(not r['good'] for r in rows)} | "
+            e, t = np.array([r["error"] for r in rows]), np.array([r["cpu"] for r in rows])
+            count = lambda key: sum(not r[key] for r in rows)
+            print(f"| {label} | {os.path.basename(path)} | {len(rows)} | {np.median(e):.2e} | {np.quantile(e, 0.9):.2e} | "
+                  f"{e.max():.2e} | {count('defect_free')} | {count('in_order')} | {count('good')} | "
                   f"{np.median(t):.2f} s | {np.quantile(t, 0.9):.2f} s | {t.max():.2f} s |")
 
 
