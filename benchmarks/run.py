@@ -7,8 +7,8 @@
 Rows (targets from issue 6):
   a. one full synthesis of Example 1, and its algebraic part alone (fit, MSP, SVD, pencil, dyads);
   b. ``synthesize(..., refine=True)`` on Example 1 (if refinement is available), and on pure path
-     problems of 40 exact points of random crank-rockers (seed 7; the median over the problems of
-     each one's time, and the median error over the points' diagonal);
+     problems of 40 exact points of random crank-rockers (8 of each of seeds 7, 11, 19; the median,
+     90 % and largest of each one's time, and the median error over the points' diagonal);
   c. one studio update (``benchmarks/studio_latency.py``, if the studio is available);
   d. batch throughput of :func:`linkage_lab.batch.solve_batch`, on one core;
   e. the same problems solved as a user otherwise would: generic nonlinear least squares on
@@ -148,9 +148,10 @@ def refine_time(problem, repeats):
 
 
 def path_refine_time(count: int):
-    """Pure path synthesis of 40 exact points, ``refine=True``: median time over ``count`` problems (each run
-    once: the refinement is deterministic), and the median mean path error over the points' diagonal."""
-    problems = [p for _, p in random_problems(0, 40, count, np.random.default_rng(7))]
+    """Pure path synthesis of 40 exact points, ``refine=True``: ``count`` problems of each of seeds 7, 11 and 19
+    (each run once: the refinement is deterministic). Returns the median wall time (with the median CPU time),
+    the 90 % quantile and the largest CPU time a problem, and the median mean path error over the diagonal."""
+    problems = [p for seed in (7, 11, 19) for _, p in random_problems(0, 40, count, np.random.default_rng(seed))]
     synthesize(problems[0])  # warm up
     wall, cpu, errors = [], [], []
     for p in problems:
@@ -162,7 +163,7 @@ def path_refine_time(count: int):
         errors.append(best.mean_path_error / diagonal)
     out = Timing(np.median(wall))
     out.cpu = float(np.median(cpu))
-    return out, float(np.median(errors))
+    return out, float(np.quantile(cpu, 0.9)), float(np.max(cpu)), float(np.median(errors))
 
 
 def studio_time(repeats):
@@ -406,9 +407,12 @@ def main(argv=None) -> int:
     t, why = refine_time(problem, 5 if args.quick else 20)
     rows.append(timed("b. Example 1, refine=True", t, "<= 50 ms", 50e-3) if t is not None else
                 ("b. Example 1, refine=True", why, "", "<= 50 ms", None, None))
-    t, error = path_refine_time(4 if args.quick else 12)
-    rows.append(timed(f"b. pure path (0, 40), refine=True (median error {error:.1e} diagonals)", t,
-                      "<= 500 ms", 0.5))
+    t, cpu90, cpu_max, error = path_refine_time(2 if args.quick else 8)
+    rows.append(timed(f"b. pure path (0, 40), refine=True, median of {6 if args.quick else 24} (median error "
+                      f"{error:.1e} diagonals)", t, "<= 500 ms", 0.5))
+    for label, c in (("90 %", cpu90), ("largest", cpu_max)):
+        rows.append((f"b. pure path (0, 40), refine=True, {label} (CPU)", "", fmt_time(c), "<= 500 ms", None,
+                     c <= 0.5))
     t, why = studio_time(10 if args.quick else 40)
     rows.append(("c. studio update (re-synthesis + redraw)", fmt_time(t), "", "<= 50 ms", t <= 50e-3, None)
                 if t is not None else ("c. studio update (re-synthesis + redraw)", why, "", "<= 50 ms", None, None))
