@@ -437,14 +437,6 @@ def public_methods() -> dict[tuple[str, str], object]:
 
 #: Public methods whose docstrings still lack numpydoc sections: module -> (owner, "Class.method" names).
 PENDING_METHOD_DOCS: dict[str, tuple[str, set[str]]] = {
-    "linkage_lab.problem": ("DOCS", {"Problem.from_dict"}),
-    "linkage_lab.batch": ("PIPELINE", {"BatchResult.dyads", "BatchResult.evaluate"}),
-    "linkage_lab.circuits": ("PIPELINE", {"Circuit.at", "Circuit.nearest", "Circuit.parameters", "Circuit.sample",
-        "CircuitBatch.at", "CircuitBatch.moving_pivots", "CircuitBatch.nearest", "CircuitBatch.parameters"}),
-    "linkage_lab.fourbar": ("PIPELINE", {"FourBar.circuits", "FourBar.coefficients", "FourBar.coupler_pose",
-        "FourBar.discriminant", "FourBar.grashof", "FourBar.input_pivot", "FourBar.input_turns_fully",
-        "FourBar.link_lengths", "FourBar.pivots"}),
-    "linkage_lab.fourier": ("PIPELINE", {"TaskCurve.crank", "TaskCurve.descriptor", "TaskCurve.sample"}),
     "linkage_lab.refine.ranking": ("POSE", {"Kept.close", "Kept.settled", "Kept.take"}),
     "linkage_lab.studio.app": ("STUDIO", {"Studio.canvas_fraction", "Studio.configuration", "Studio.fit_view",
         "Studio.guard", "Studio.handle_fractions", "Studio.load", "Studio.phase_parameter", "Studio.refresh",
