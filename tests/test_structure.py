@@ -397,10 +397,6 @@ def test_numpydoc_gaps_reads_the_sections():
 
 #: Public names whose docstrings still lack numpydoc sections: module -> (owner, names).
 PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
-    "linkage_lab.refine.path": ("PATH", {"alternate", "other_parameters", "refine", "refine_result", "refit"}),
-    "linkage_lab.refine.fit": ("POSE", {"Fit", "Start", "fit_results", "fits_of", "msp_starts", "refine_starts",
-        "run_stacked"}),
-    "linkage_lab.refine.model": ("POSE", {"Model", "Residuals", "Stack"}),
 }
 
 
@@ -441,12 +437,6 @@ def public_methods() -> dict[tuple[str, str], object]:
 
 #: Public methods whose docstrings still lack numpydoc sections: module -> (owner, "Class.method" names).
 PENDING_METHOD_DOCS: dict[str, tuple[str, set[str]]] = {
-    "linkage_lab.defects": ("PATH", {"Defects.to_dict"}),
-    "linkage_lab.orientation": ("PIPELINE", {"MSP.bracket", "MSP.orientation"}),
-    "linkage_lab.refine.fit": ("POSE", {"Fit.distances", "Fit.irls", "Fit.of", "Fit.result", "Fit.reweight",
-        "Fit.run"}),
-    "linkage_lab.refine.model": ("POSE", {"Model.fourbar", "Model.full", "Residuals.jacobian", "Stack.jacobian",
-        "Stack.residuals"}),
     "linkage_lab.studio.app": ("STUDIO", {"Studio.canvas_fraction", "Studio.configuration", "Studio.fit_view",
         "Studio.guard", "Studio.handle_fractions", "Studio.load", "Studio.phase_parameter", "Studio.refresh",
         "Studio.save", "Studio.savefig", "Studio.select_best", "Studio.select_linkage", "Studio.set_phase",
