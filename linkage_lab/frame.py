@@ -88,6 +88,9 @@ class Frame:
         """Centre and scale shaped to broadcast against ``p``, whose leading axes are the frame's."""
         if np.ndim(self.scale) == 0:  # one problem's frame
             return self.center, self.scale
+        if np.shape(p)[:np.ndim(self.scale)] != np.shape(self.scale):
+            raise ValueError(f"points of shape {np.shape(p)} for frames of shape {np.shape(self.scale)}: "
+                             "give the points with the frames' shape as their leading axes")
         tail = (1,) * (np.ndim(p) - np.ndim(self.scale))
         return np.reshape(self.center, np.shape(self.center) + tail), np.reshape(self.scale, np.shape(self.scale) + tail)
 

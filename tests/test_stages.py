@@ -121,3 +121,13 @@ def test_the_frame_of_a_stack_is_each_problems_frame_and_moves_dyads_as_dyad_out
             # and q is the unit coefficient vector of the dyad moved out (Eq. 30, independent of both forms)
             truth = q_from_rr(d.fixed_pivot, d.moving_pivot, d.length)
             np.testing.assert_allclose(Q[i, k], truth / np.linalg.norm(truth), rtol=1e-9, atol=1e-12)
+
+
+def test_a_stack_of_frames_refuses_points_without_its_leading_axes():
+    from linkage_lab.frame import Frame
+
+    stack = Frame.of(np.array([[0, 1, 2j], [0, 2, 4j], [1, 1j, 0]]))
+    assert stack.point_in(np.zeros((3, 5), complex)).shape == (3, 5)
+    for bad in (np.zeros(3, complex)[None], np.zeros((5, 3), complex), np.zeros(3, complex)[:2]):
+        with pytest.raises(ValueError, match="leading axes"):
+            stack.point_out(bad)
