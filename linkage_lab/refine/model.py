@@ -12,7 +12,7 @@ and penalties on a step δ_k < 0 (out of input order), on more than one turn,
 and wherever the linkage cannot be assembled at or between the φ_i. The
 Jacobian is analytic: the coupler angle ζ solves E cos ζ + F sin ζ = G (the
 closure equation of :mod:`linkage_lab.fourbar`), so dζ follows by implicit
-differentiation. :class:`Stack` evaluates many fits of one problem at once.
+differentiation. :class:`~linkage_lab.refine.stack.Stack` evaluates many fits of one problem at once.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from ..metrics import wrap_angle
 from ..problem import MotionConstraint, Problem
 from .budget import PENALTY, TWO_PI
 
-__all__ = ["Model", "Residuals", "Stack", "unit_q"]
+__all__ = ["Model", "Residuals", "closure_terms", "unit_q"]
 
 
 @dataclass(frozen=True)
@@ -112,6 +112,42 @@ class Model:
     output fixed pivot B0 (2), output moving pivot b_m (2), output length l_b
     and the input angles φ_1..φ_N: affine in x, since MIC fix entries, MOC hold
     pivots to lines or points, and φ_i = φ_1 ± (δ_2 + ... + δ_i).
+
+    Parameters
+    ----------
+    problem : Problem
+        Its MIC and MOC decide which entries are unknowns.
+    fourbar : FourBar
+        The start (an RR output).
+    phi : ndarray (N,)
+        The input angles at the positions to start from.
+    sign : int
+        The assembly sign the start meets the positions on.
+    sense : int
+        +1 or -1: the way the input turns through the positions (each step δ_k >= 0 along it).
+
+    Attributes
+    ----------
+    c0, M : ndarray
+        f = c0 + M x; M depends only on the constraints (shared, read-only).
+    lower : ndarray
+        Lower bounds of x (lengths and steps not negative).
+    x0 : ndarray
+        The unknowns of the start.
+
+    Examples
+    --------
+    Example 1's mechanism on eight of its coupler points (no pose): four free pivots (8), two lengths, φ_1
+    and seven steps are 18 unknowns, and the start gives back its four-bar and its angles.
+
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> from linkage_lab.problem import Position
+    >>> fb = example1_mechanism()
+    >>> phi = np.linspace(0.2, 2.6, 8)
+    >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+    >>> model = Model(p, fb, phi, 1, 1)
+    >>> len(model.x0), bool(np.allclose(model.full(model.x0)[10:], phi))
+    (18, True)
     """
 
     def __init__(self, problem: Problem, fourbar: FourBar, phi: np.ndarray, sign: int, sense: int):
@@ -144,9 +180,55 @@ class Model:
         self.x0 = np.maximum(x0, self.lower)
 
     def full(self, x) -> np.ndarray:
+        """The full vector f = c0 + M x: (A0, l_a, a_m, B0, b_m, l_b, φ_1..φ_N), 10 + N entries.
+
+        Parameters
+        ----------
+        x : ndarray
+            The unknowns.
+
+        Returns
+        -------
+        ndarray (10 + N,)
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> from linkage_lab.problem import Position
+        >>> fb = example1_mechanism()
+        >>> phi = np.linspace(0.2, 2.6, 8)
+        >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+        >>> model = Model(p, fb, phi, 1, 1)
+        >>> f = model.full(model.x0)
+        >>> complex(f[0], f[1]) == fb.input.fixed_pivot, bool(np.isclose(f[2], fb.input.length))
+        (True, True)
+        """
         return self.c0 + self.M @ x
 
     def fourbar(self, x) -> FourBar:
+        """The RR-RR four-bar of the unknowns x (a negative length is the same link turned by π).
+
+        Parameters
+        ----------
+        x : ndarray
+            The unknowns.
+
+        Returns
+        -------
+        FourBar
+
+        Examples
+        --------
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> from linkage_lab.problem import Position
+        >>> fb = example1_mechanism()
+        >>> phi = np.linspace(0.2, 2.6, 8)
+        >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+        >>> model = Model(p, fb, phi, 1, 1)
+        >>> new = model.fourbar(model.x0)
+        >>> bool(np.allclose(new.coupler_pose(phi, 1)[0], fb.coupler_pose(phi, 1)[0]))
+        True
+        """
         f = self.full(x)
         # a negative length is the same link turned by π
         d1 = Dyad("RR", None, complex(f[0], f[1]), complex(f[3], f[4]), abs(float(f[2])))
@@ -198,11 +280,42 @@ def _evaluation_rows(N: int, pose: tuple, sense: int):
     return out
 
 
-def _closure_terms(A0, la, B0, lb, c, e, sign):
+def closure_terms(A0, la, B0, lb, c, e, sign):
     """The closure of an RR-RR four-bar at input phasors e = e^{jθ} (arrays broadcast; see
     :meth:`Residuals.jacobian`): A = A0 + l_a e, w = A - B0, E, F, G of :func:`~linkage_lab.closure.closure`
     (E + jF = 2 w conj(c), G = l_b² - |c|² - |w|²), R = √(E² + F²), G / R and the coupler angle ζ on
-    assembly ``sign`` (:func:`~linkage_lab.closure.coupler_angle`)."""
+    assembly ``sign`` (:func:`~linkage_lab.closure.coupler_angle`).
+
+    Parameters
+    ----------
+    A0, B0 : complex or array
+        The fixed pivots.
+    la, lb : float or array
+        The input and output link lengths.
+    c : complex or array
+        b_m - a_m, the coupler's side between the moving pivots in the moving frame.
+    e : complex or array
+        e^{jθ} at the input angles θ.
+    sign : int or array
+        The assembly sign.
+
+    Returns
+    -------
+    A, w, E, F, G, R, ratio, zeta : arrays
+
+    Examples
+    --------
+    Example 1's mechanism: G / R is within [-1, 1] where it assembles, and ζ is its coupler angle.
+
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> fb = example1_mechanism()
+    >>> i, o = fb.input, fb.output
+    >>> phi = np.array([0.3, 1.2])
+    >>> *_, ratio, zeta = closure_terms(i.fixed_pivot, i.length, o.fixed_pivot, o.length,
+    ...                                 o.moving_pivot - i.moving_pivot, np.exp(1j * phi), 1)
+    >>> bool(np.all(np.abs(ratio) <= 1)), bool(np.allclose(np.exp(1j * zeta), np.exp(1j * fb.coupler_pose(phi, 1)[1])))
+    (True, True)
+    """
     A = A0 + la * e
     w = A - B0
     E, F, G = closure(rr_closure(A0, la, None, B0, c, lb), A)
@@ -220,6 +333,39 @@ class Residuals:
     angle error at each pose, the assembly penalty at each φ_i and at three
     angles between each φ_k and φ_(k+1), the order penalty on each step, and the
     travel penalty on more than one turn.
+
+    Parameters
+    ----------
+    problem : Problem
+        The positions and poses.
+    size : float
+        The positions' RMS radius (path residuals are relative to it).
+    sign : int
+        The assembly sign of the coupler angle.
+    sense : int
+        +1 or -1, as :class:`Model`'s.
+
+    Attributes
+    ----------
+    weights : ndarray (N,)
+        IRLS weights of the path rows (1 until :meth:`Fit.reweight
+        <linkage_lab.refine.fit.Fit.reweight>`).
+
+    Examples
+    --------
+    The start of :class:`Model`'s example meets its points: every residual row is zero (2N path rows, no
+    pose, assembly rows at N + 3(N - 1) angles, N - 1 order rows and one travel row: 53 for N = 8).
+
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> from linkage_lab.problem import Position
+    >>> fb = example1_mechanism()
+    >>> phi = np.linspace(0.2, 2.6, 8)
+    >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+    >>> model = Model(p, fb, phi, 1, 1)
+    >>> res = Residuals(p, 1.0, 1, 1)
+    >>> r = res(model.full(model.x0))
+    >>> len(r), bool(np.abs(r).max() < 1e-12)
+    (53, True)
     """
 
     BETWEEN = np.array([0.25, 0.5, 0.75])
@@ -243,7 +389,7 @@ class Residuals:
         A0, am, B0, bm = complex(f[0], f[1]), complex(f[3], f[4]), complex(f[5], f[6]), complex(f[7], f[8])
         e = np.exp(1j * theta)
         c = bm - am
-        A, w, E, F, G, R, ratio, zeta = _closure_terms(A0, f[2], B0, f[9], c, e, self.sign)
+        A, w, E, F, G, R, ratio, zeta = closure_terms(A0, f[2], B0, f[9], c, e, self.sign)
         return e, A, w, c, E, F, G, R, ratio, zeta
 
     def _closure_at(self, f):
@@ -276,6 +422,32 @@ class Residuals:
         assembles, dζ = (dG - cos ζ dE - sin ζ dF) / (F cos ζ - E sin ζ), and
         where the ratio G / √(E² + F²) is clipped, ζ = atan2(F, E) ± const.
         The coupler point is P = A - a_m e^{jζ}, dP = dA - e^{jζ} (da_m + j a_m dζ).
+
+        Parameters
+        ----------
+        f : ndarray (10 + N,)
+            :meth:`Model.full` of the unknowns.
+
+        Returns
+        -------
+        ndarray (residuals, 10 + N)
+
+        Examples
+        --------
+        Against central differences, at a start 0.05 off the exact crank length:
+
+        >>> from linkage_lab.mechanisms import example1_mechanism
+        >>> from linkage_lab.problem import Position
+        >>> fb = example1_mechanism()
+        >>> phi = np.linspace(0.2, 2.6, 8)
+        >>> p = Problem(tuple(Position(z.real, z.imag) for z in fb.coupler_pose(phi, 1)[0]))
+        >>> model = Model(p, fb, phi, 1, 1)
+        >>> res = Residuals(p, 1.0, 1, 1)
+        >>> f = model.full(model.x0) + 0.05 * (np.arange(18) == 2)
+        >>> h = 1e-6 * np.eye(18)
+        >>> numeric = np.array([(res(f + d) - res(f - d)) / 2e-6 for d in h]).T
+        >>> bool(np.allclose(res.jacobian(f), numeric, atol=1e-6))
+        True
         """
         N = self.N
         phi = f[10:]
@@ -325,154 +497,3 @@ class Residuals:
         if abs(travel) > TWO_PI:
             J[-1, 10], J[-1, -1] = -np.sign(travel) * PENALTY.assembly, np.sign(travel) * PENALTY.assembly
         return J
-
-
-
-
-class Stack:
-    """The residuals and Jacobians of :class:`Residuals` for K fits of one problem at once (rows of x).
-
-    The fits share the positions, poses and evaluation angles Θ; each has its own
-    model (c0, M: the sense enters M), assembly sign, order-step matrix and IRLS
-    weights. The arithmetic is :class:`Residuals`' with a leading axis of fits,
-    every evaluation angle differentiated (the assembly rows are masked), so that
-    one numpy call serves every fit: the per-call overhead, not the flops, is the
-    cost at these sizes (12 positions, 22 unknowns).
-    """
-
-    def __init__(self, fits):
-        res = fits[0].res
-        self.fits = fits
-        self.N, self.size, self.z, self.pose, self.angles = res.N, res.size, res.z, res.pose, res.angles
-        self.theta, self.theta_rows = res.theta, res.theta_rows
-        self.c0 = np.array([f.model.c0 for f in fits])
-        self.M = np.array([f.model.M for f in fits])
-        self.sign = np.array([float(f.res.sign) for f in fits])
-        self.step = np.array([f.res.step for f in fits])
-        self.weights = np.array([f.res.weights for f in fits])
-        self._last = None  # (rows, x, closure) of the last residual evaluation
-
-    def _closure(self, rows, x):
-        f = self.c0[rows] + (self.M[rows] @ x[:, :, None])[:, :, 0]
-        A0, am = (f[:, 0] + 1j * f[:, 1])[:, None], (f[:, 3] + 1j * f[:, 4])[:, None]
-        B0, bm = (f[:, 5] + 1j * f[:, 6])[:, None], (f[:, 7] + 1j * f[:, 8])[:, None]
-        e = np.exp(1j * (f[:, 10:] @ self.theta.T))  # (K, T)
-        c = bm - am
-        A, w, E, F, G, R, ratio, zeta = _closure_terms(A0, f[:, 2:3], B0, f[:, 9:10], c, e, self.sign[rows, None])
-        return f, e, A, w, c, E, F, G, R, ratio, zeta
-
-    def residuals(self, rows, x) -> np.ndarray:
-        N = self.N
-        out = self._closure(rows, x)
-        self._last = (rows, x, out)
-        f, e, A, w, c, E, F, G, R, ratio, zeta = out
-        am = (f[:, 3] + 1j * f[:, 4])[:, None]
-        d = self.weights[rows] * (A[:, :N] - am * np.exp(1j * zeta[:, :N]) - self.z) / self.size
-        phi = f[:, 10:]
-        steps = (self.step[rows] @ phi[:, :, None])[:, :, 0]
-        travel = np.maximum(np.abs(phi[:, -1] - phi[:, 0]) - TWO_PI, 0.0)[:, None]
-        return np.concatenate([d.real, d.imag, PENALTY.angle * wrap_angle(zeta[:, self.pose] - self.angles),
-                               PENALTY.assembly * np.maximum(np.abs(ratio) - 1, 0), PENALTY.order * np.minimum(steps, 0),
-                               PENALTY.assembly * travel], axis=1)
-
-    def jacobian(self, rows, x) -> np.ndarray:
-        """dr/dx of the fits ``rows`` at ``x`` (see :meth:`Residuals.jacobian`), (K, residuals, unknowns).
-
-        The same derivatives, written out per unknown in real arithmetic: with
-        w = A - B0 and c = b_m - a_m, E = 2(w_r c_r + w_i c_i), F = 2(w_i c_r - w_r c_i)
-        and G = l_b² - |w|² - |c|², so dζ = (Q_w · dw + Q_c · dc + 2 l_b dl_b) / (F cos ζ - E sin ζ)
-        with Q = ∇G - cos ζ ∇E - sin ζ ∇F (by w and by c); where the linkage does
-        not assemble, dζ = d atan2(F, E). The assembly penalty rows (where some fit's
-        ratio exceeds 1) are differentiated as in :class:`Residuals`.
-        """
-        N = self.N
-        out = None
-        last = self._last
-        if last is not None:  # the fits' rows of the last evaluation, where their unknowns are the same
-            lr = last[0]
-            if len(lr) == len(rows) and np.array_equal(lr, rows):
-                if np.array_equal(last[1], x):
-                    out = last[2]
-            else:
-                at = np.searchsorted(lr, rows)
-                if np.all(at < len(lr)) and np.array_equal(lr[np.minimum(at, len(lr) - 1)], rows) \
-                        and np.array_equal(last[1][at], x):
-                    out = [a[at] for a in last[2]]
-        if out is None:
-            out = self._closure(rows, x)
-        f, e, A, w, c, E, F, G, R, ratio, zeta = out
-        k, T = e.shape
-        la, lb = f[:, 2:3], f[:, 9:10]
-        am = f[:, 3:4] + 1j * f[:, 4:5]
-        # the positions' rows (the first N evaluations)
-        en, wn, cn, En, Fn, Rn, rn, zn = e[:, :N], w[:, :N], c, E[:, :N], F[:, :N], R[:, :N], ratio[:, :N], zeta[:, :N]
-        er, ei, wr, wi, cr, ci = en.real, en.imag, wn.real, wn.imag, cn.real, cn.imag
-        cz, sz = np.cos(zn), np.sin(zn)
-        inside = np.abs(rn) < 1
-        # ∇E = 2 (c_r, c_i | w_r, w_i), ∇F = 2 (-c_i, c_r | w_i, -w_r), ∇G = -2 (w_r, w_i | c_r, c_i) by (w | c)
-        h = -2 / np.where(inside, Fn * cz - En * sz, 1.0)
-        qwr, qwi = (wr + cz * cr - sz * ci) * h, (wi + cz * ci + sz * cr) * h
-        qcr, qci = (cr + cz * wr + sz * wi) * h, (ci + cz * wi - sz * wr) * h
-        ql = -lb * h
-        if not inside.all():  # clipped: d atan2(F, E) = (E dF - F dE) / R²
-            g = 2 / np.where(Rn > 0, Rn, 1e-300) ** 2
-            qwr = np.where(inside, qwr, -(En * ci + Fn * cr) * g)
-            qwi = np.where(inside, qwi, (En * cr - Fn * ci) * g)
-            qcr = np.where(inside, qcr, (En * wi - Fn * wr) * g)
-            qci = np.where(inside, qci, -(En * wr + Fn * wi) * g)
-            ql = np.where(inside, ql, 0.0)
-        # columns: A0 (2), l_a, a_m (2), B0 (2), b_m (2), l_b, θ; dw = (1, i, e, 0, 0, -1, -i, 0, 0, 0, i l_a e)
-        dzeta = np.stack([qwr, qwi, qwr * er + qwi * ei, -qcr, -qci, -qwr, -qwi, qcr, qci, ql,
-                          la * (qwi * er - qwr * ei)], axis=2)
-        # P = A - a_m e^{jζ}: dP = dA - e^{jζ} da_m - j a_m e^{jζ} dζ
-        u = cz + 1j * sz
-        v = -1j * am * u
-        scale = (self.weights[rows] / self.size)[:, :, None]
-        dPr = v.real[:, :, None] * dzeta
-        dPi = v.imag[:, :, None] * dzeta
-        dPr[:, :, 0] += 1.0
-        dPr[:, :, 2] += er
-        dPr[:, :, 3] -= u.real
-        dPr[:, :, 4] += u.imag
-        dPr[:, :, 10] -= la * ei
-        dPi[:, :, 1] += 1.0
-        dPi[:, :, 2] += ei
-        dPi[:, :, 3] -= u.imag
-        dPi[:, :, 4] -= u.real
-        dPi[:, :, 10] += la * er
-        top = 2 * N + len(self.pose)
-        Jf = np.zeros((k, top + T + N, 10 + N))
-        V = np.concatenate([dPr * scale, dPi * scale, PENALTY.angle * dzeta[:, self.pose]], axis=1)  # (K, top, 11)
-        Jf[:, :top, :10] = V[:, :, :10]
-        Jf[:, :top, 10:] = V[:, :, 10:] * self.theta_rows[:top]
-        over = np.abs(ratio) > 1
-        if over.any():  # the assembly penalty: d|ratio| = sign(ratio) (dG - ratio dR) / R, dR = (E dE + F dF) / R
-            sel = np.flatnonzero(over.any(axis=0))
-            e, w, E, F, ratio, R, o = e[:, sel], w[:, sel], E[:, sel], F[:, sel], ratio[:, sel], R[:, sel], over[:, sel]
-            n = len(sel)
-            dw = np.zeros((k, n, 11), dtype=complex)
-            dw[:, :, 0], dw[:, :, 1], dw[:, :, 2], dw[:, :, 10] = 1.0, 1j, e, 1j * la * e
-            dw[:, :, 5], dw[:, :, 6] = -1.0, -1j
-            dc = Residuals.DC
-            wc, cc = np.conj(w)[:, :, None], c[:, :n, None]
-            dK = np.conj(dw) * cc + wc * dc
-            dE, dF = 2 * dK.real, -2 * dK.imag
-            dG = -2 * (wc * dw).real - 2 * (np.conj(cc) * dc).real
-            dG[:, :, 9] += 2 * lb
-            E3, F3, ratio3 = E[:, :, None], F[:, :, None], ratio[:, :, None]
-            R3 = np.where(R > 0, R, 1e-300)[:, :, None]
-            dR = (E3 * dE + F3 * dF) / R3
-            d = np.where(o[:, :, None], (dG - ratio3 * dR) / R3 * (PENALTY.assembly * np.sign(ratio3)), 0.0)
-            Jf[:, top + sel, :10] = d[:, :, :10]
-            Jf[:, top + sel, 10:] = d[:, :, 10:] * self.theta[sel]
-        step = self.step[rows]
-        phi = f[:, 10:]
-        steps = (step @ phi[:, :, None])[:, :, 0]
-        if np.any(steps < 0):
-            Jf[:, top + T:top + T + N - 1, 10:] = PENALTY.order * (steps < 0)[:, :, None] * step
-        travel = phi[:, -1] - phi[:, 0]
-        s = np.where(np.abs(travel) > TWO_PI, np.sign(travel) * PENALTY.assembly, 0.0)
-        Jf[:, -1, 10], Jf[:, -1, -1] = -s, s
-        return Jf @ self.M[rows]
-
-
