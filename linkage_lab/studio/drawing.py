@@ -285,10 +285,10 @@ class StudioDrawing:
         self._draw_animated()
 
     def _draw_animated(self) -> None:
-        fig = self.figure
+        renderer = self.figure.canvas.get_renderer()  # Figure.draw_artist's, fetched once, not once an artist
         for artist in sorted(self.animated(), key=lambda a: a.get_zorder()):
             if artist.get_visible() and _has_data(artist):
-                fig.draw_artist(artist)
+                artist.draw(renderer)
 
     def show(self) -> None:
         """Send the updated artists to the screen as one full frame (blitted onto the background).
