@@ -66,7 +66,8 @@ def measure(drags: int = 15) -> dict:
 
     ``latency`` mouse-up to final frame, ``arrival`` mouse-up to the arrival of that frame's
     message, ``kernel`` the last update's synthesis and drawing (wall time), ``cpu`` its CPU
-    time (synthesis, drawing, frame encoding, panel).
+    time up to the frame (synthesis, drawing, frame encoding; the panel follows later),
+    ``frames`` how many frames arrived after each mouse-up.
     """
     import servers
     from playwright.sync_api import sync_playwright
@@ -137,8 +138,8 @@ def main(argv=None) -> int:
           f"range {min(ker):.0f}-{max(ker):.0f} ms")
     print("  the last update's parts (wall, medians): " + ", ".join(
         f"{name} {statistics.median(v):.0f} ms" for name, v in m["parts"].items()) + " (draw: with the frame's PNG)")
-    print(f"  kernel's CPU time for the whole last update (synthesis, drawing, frame, panel): "
-          f"median {statistics.median(m['cpu']):.0f} ms")
+    print(f"  kernel's CPU time for the last update up to its frame (synthesis, drawing, frame; the panel "
+          f"follows it later): median {statistics.median(m['cpu']):.0f} ms")
     print(f"  final frame equal to the kernel's figure: {len(lat)} of {m['drags']} drags; frames arriving after "
           f"the mouse-up: {min(m['frames'])}-{max(m['frames'])}")
     return 0 if m["untrue"] == 0 else 1
