@@ -382,34 +382,48 @@ def reaching_orientations(dyad: Dyad, z: np.ndarray, zeta: np.ndarray, pose_mask
     return out, modulus
 
 
-def carried_mic(dyad: Dyad, mic: MixedConstraints, tol: float) -> tuple[str, ...]:
-    """The MIC that an RR dyad carries, within ``tol`` (a length): all of them given, or ().
+def carried_mic(dyad: Dyad, mic: MixedConstraints, tol: float, pin: complex | None = None) -> tuple[str, ...]:
+    """The MIC that an RR input dyad carries, within ``tol`` (a length), out of those given.
 
-    The fixed pivot at the fixed-pivot MIC, the length of the crank MIC, the
-    moving pivot at -1/z1 (moving frame) of the coupler MIC. (The crank's
-    direction at position 1 depends on the configuration there, not on the
-    dyad alone, and is not checked.)
+    The fixed pivot at the fixed-pivot MIC; the crank MIC's length, and its
+    direction θ1 + φ0 at position 1: the input link's moving pivot there, ``pin``
+    (the linkage's configuration at position 1, fixed frame), at
+    A0 + l2 exp(j(θ1 + φ0)) -- without ``pin`` the crank MIC is not carried, its
+    direction being a matter of the configuration, not of the dyad alone; the
+    moving pivot at -1/z1 (moving frame) of the coupler MIC, r and δ - α.
 
     Parameters
     ----------
     dyad : Dyad
     mic : MixedConstraints
     tol : float
+    pin : complex, optional
+        The input link's moving pivot at position 1, fixed frame.
 
     Returns
     -------
     tuple of str
+        In the order of :data:`MIC_KINDS`.
 
     Examples
     --------
     >>> mic = MixedConstraints(fixed_pivot=(1.0, 3.0))
     >>> carried_mic(rr_dyad(1 + 3j, 2j, 1.5), mic, 1e-9), carried_mic(rr_dyad(1 + 2j, 2j, 1.5), mic, 1e-9)
     (('fixed_pivot',), ())
+
+    A crank of length 1.5 pointing along +x at position 1 (pin at 2.5 + 3j), not along +y:
+
+    >>> from linkage_lab.problem import Crank
+    >>> mic = MixedConstraints(fixed_pivot=(1.0, 3.0), crank=Crank(1.5, 0.0, 0.0))
+    >>> d = rr_dyad(1 + 3j, 2j, 1.5)
+    >>> carried_mic(d, mic, 1e-9, 2.5 + 3j), carried_mic(d, mic, 1e-9, 1 + 4.5j), carried_mic(d, mic, 1e-9)
+    (('fixed_pivot', 'crank'), ('fixed_pivot',), ('fixed_pivot',))
     """
-    given = given_mic(mic)
-    if not given or dyad.type != "RR":
+    if dyad.type != "RR":
         return ()
-    ok = ((mic.fixed_pivot is None or abs(dyad.fixed_pivot - complex(*mic.fixed_pivot)) <= tol)
-          and (mic.crank is None or abs(dyad.length - mic.crank.length) <= tol)
-          and (mic.coupler is None or abs(dyad.moving_pivot + 1 / mic.z1) <= tol))
-    return given if ok else ()
+    crank = mic.crank
+    held = {"fixed_pivot": mic.fixed_pivot is not None and abs(dyad.fixed_pivot - complex(*mic.fixed_pivot)) <= tol,
+            "crank": crank is not None and pin is not None and abs(dyad.length - crank.length) <= tol
+            and abs(pin - dyad.fixed_pivot + mic.z3) <= tol,  # -z3 = l2 exp(j(θ1 + φ0))
+            "coupler": mic.coupler is not None and abs(dyad.moving_pivot + 1 / mic.z1) <= tol}
+    return tuple(k for k in MIC_KINDS if held[k])

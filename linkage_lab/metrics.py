@@ -5,18 +5,26 @@
 * max angle error: max over the poses of the wrapped difference between the
   pose's angle and the coupler angle at the configuration on that circuit
   nearest to the pose.
+
+A crank MIC (Eq. 15) prescribes the configuration at position 1: the input
+link at its direction θ1 + φ0 there. A linkage that carries it is read at
+position 1 where its circuit has the crank at that direction, not where the
+circuit passes nearest (:func:`read_at_crank`); the other positions are read
+nearest, as above.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 
-from .fourbar import Circuit, CircuitBatch, frac, trace_circuits
+from .fourbar import TWO_PI, Circuit, CircuitBatch, frac, trace_circuits
 
-__all__ = ["wrap_angle", "frozen_record", "CircuitErrors", "circuit_errors", "circuit_errors_many", "score_circuits"]
+__all__ = ["wrap_angle", "frozen_record", "CircuitErrors", "circuit_errors", "circuit_errors_many", "read_at_crank",
+           "score_circuits"]
 
 
 def frozen_record(cls, **fields):
@@ -275,13 +283,95 @@ def _matching_branch(circuit: Circuit, z: np.ndarray, angles: np.ndarray, count:
     return frac(out)
 
 
-def score_circuits(fourbars, z, angles) -> list[list[CircuitErrors]]:
+def read_at_crank(circuits, errors, z, angles, direction: float) -> list[CircuitErrors]:
+    """Each circuit's errors with position 1 read where its input link points at ``direction``.
+
+    A crank MIC fixes the input link's direction θ1 + φ0 at position 1 (Eq. 15):
+    the linkage is there at input angle φ = θ1 + φ0 on its circuit. A full-turn
+    circuit passes that angle once, on its assembly sign; a rocking one over
+    its arc [φa, φb] twice, once on each sign, and the configuration nearer to
+    position 1 is taken. Position 1's path and angle errors are measured at that
+    configuration; the other positions keep the configurations nearest to them.
+    A circuit whose input cannot reach the direction (outside its arc) keeps its
+    errors as they are: it does not carry the crank MIC
+    (:func:`~linkage_lab.input_link.carried_mic`).
+
+    Parameters
+    ----------
+    circuits : sequence of Circuit
+    errors : sequence of CircuitErrors
+        Each circuit's errors (:func:`circuit_errors_many`).
+    z, angles : array (N,) or (circuits, N)
+        The positions and pose angles they were measured against.
+    direction : float
+        The crank's direction at position 1, radians.
+
+    Returns
+    -------
+    list of CircuitErrors
+
+    Examples
+    --------
+    Example 1's mechanism, its input at 0.3 rad at position 1: read there, position 1 is
+    met; the nearest reading of a point 0.01 off it is elsewhere on the circuit.
+
+    >>> from linkage_lab.mechanisms import example1_mechanism
+    >>> c = example1_mechanism().circuits()[0]
+    >>> point, zeta = c.at(np.array([0.3 / (2 * np.pi), 0.4]))
+    >>> z = point + np.array([0.01j, 0])
+    >>> e = read_at_crank([c], [circuit_errors(c, z, zeta)], z, zeta, 0.3)[0]
+    >>> round(float(c.parameters(e.parameters[:1])[0][0]), 12), round(float(e.path_errors[0]), 12)
+    (0.3, 0.01)
+    """
+    circuits, errors = list(circuits), list(errors)
+    if not circuits:
+        return errors
+    C = len(circuits)
+    z1 = np.broadcast_to(np.asarray(z, dtype=complex)[..., 0], (C,))  # position 1 of each circuit's problem
+    a1 = np.broadcast_to(np.asarray(angles, dtype=float)[..., 0], (C,))
+    s, ok = np.zeros((C, 2)), np.ones(C, dtype=bool)
+    for i, c in enumerate(circuits):
+        if c.arc is None:
+            s[i] = frac(direction / TWO_PI)
+            continue
+        a, b = c.arc  # φ = a + (b - a)(1 - cos πu) / 2: out on sign +1 at s = u / 2, back on -1 at s = 1 - u / 2
+        phi = a + (direction - a) % TWO_PI
+        ok[i] = phi <= b
+        if ok[i]:
+            u = math.acos(min(1.0, max(-1.0, 1 - 2 * (phi - a) / (b - a)))) / math.pi
+            s[i] = u / 2, frac(1 - u / 2)
+    point, zeta = CircuitBatch(circuits).at(s)
+    pick = np.argmin(np.abs(point - z1[:, None]), axis=1)  # of a rocking circuit's two, the nearer to position 1
+    rows = np.arange(C)
+    s, point, zeta = s[rows, pick], point[rows, pick], zeta[rows, pick]
+    out = []
+    for i, e in enumerate(errors):
+        if not ok[i]:
+            out.append(e)
+            continue
+        path, diff, u = e.path_errors.copy(), e.angle_errors.copy(), e.parameters.copy()
+        path[0], u[0] = abs(point[i] - z1[i]), s[i]
+        if not math.isnan(a1[i]):
+            diff[0] = wrap_angle(a1[i] - zeta[i])
+        points, turned = e.points, e.angles
+        if points is not None:
+            points, turned = points.copy(), turned.copy()
+            points[0], turned[0] = point[i], zeta[i]
+        out.append(CircuitErrors(path, diff, u, points, turned))
+    return out
+
+
+def score_circuits(fourbars, z, angles, crank_direction: float | None = None) -> list[list[CircuitErrors]]:
     """The errors of every circuit of every four-bar (Sec. 6), traced and scored in one stacked computation.
 
     Parameters
     ----------
     fourbars : sequence of FourBar
     z, angles : array (N,), or (fourbars, N): one problem for all, or each four-bar's own
+    crank_direction : float, optional
+        The crank MIC's direction θ1 + φ0 at position 1, which every four-bar's
+        input carries: position 1 is read where the crank points there
+        (:func:`read_at_crank`).
 
     Returns
     -------
@@ -301,5 +391,9 @@ def score_circuits(fourbars, z, angles) -> list[list[CircuitErrors]]:
     if z.ndim > 1:  # each four-bar's positions, one row per circuit
         owner = np.repeat(np.arange(len(traced)), [len(cs) for cs in traced])
         z, angles = z[owner].reshape(len(owner), z.shape[-1]), angles[owner].reshape(len(owner), z.shape[-1])
-    errors = iter(circuit_errors_many([c for cs in traced for c in cs], z, angles))
+    circuits = [c for cs in traced for c in cs]
+    errors = circuit_errors_many(circuits, z, angles)
+    if crank_direction is not None:
+        errors = read_at_crank(circuits, errors, z, angles, crank_direction)
+    errors = iter(errors)
     return [[next(errors) for _ in circuits] for circuits in traced]

@@ -39,7 +39,7 @@ from .errors import ProblemError, UnderconstrainedError
 from .fourbar import FourBar
 from .fourier import fit_task_curve
 from .gmanifold import ManifoldFit, fit_manifold, manifold_rows, pencil_points
-from .input_link import given_mic, mic_dyads, reaching_orientations
+from .input_link import carried_mic, given_mic, mic_dyads, reaching_orientations
 from .metrics import frozen_record, score_circuits
 from .pairing import pair_dyads
 from .orientation import path_msp, solve_msp
@@ -482,10 +482,13 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
     if found.oversized:
         notes.append(f"dropped {plural(found.oversized, 'linkage')} larger than max_size = {problem.max_size:g} "
                      "times the task's extent")
-    # every circuit of every pair is traced and scored in one stacked computation
+    # every circuit of every pair is traced and scored in one stacked computation; with a crank MIC (every
+    # input dyad carries it) position 1 is read where the crank points at its direction (metrics.read_at_crank)
     pairs = found.pairs
+    crank = problem.mixed_constraints.crank
     scored = []  # (dyads, four-bar, circuit, errors on each of its circuits)
-    for ((ia, ib), fb), errs in zip(pairs, score_circuits([fb for _, fb in pairs], z, angles)):
+    for ((ia, ib), fb), errs in zip(pairs, score_circuits([fb for _, fb in pairs], z, angles,
+                                                          None if crank is None else crank.theta1 + crank.phi0)):
         scored += [((ia, ib), fb, ci, errs) for ci in range(len(errs))]
     defects = linkage_defects_many([(fb, ci, errs) for _, fb, ci, errs in scored], size)
     for ((ia, ib), fb, ci, errs), d in zip(scored, defects):
@@ -496,7 +499,8 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
                                        errors=err, grashof=fb.grashof(), configuration=conf, score=error,
                                        defects=d, refined=False,
                                        quality=assess_fourbar(fb, error, d.transmission_angle, extent),
-                                       mic=mic if dyad_roles[ia] == "mic" else ()))
+                                       mic=carried_mic(fb.input, problem.mixed_constraints, 1e-9 * size,
+                                                       conf["moving"][0]) if dyad_roles[ia] == "mic" else ()))
     linkages = rank_linkages(linkages, problem, frame, notes, rank_by)
     if not linkages and straight_line_task(problem):
         # the algebra has nothing to offer a straight line (six points: no input link at all); the

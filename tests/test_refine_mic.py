@@ -4,7 +4,10 @@ Problems from random crank-rockers (either sense, cell (2, 4): one MIC), the MIC
 taken from the source mechanism: its input fixed pivot, its crank (length and
 direction at position 1), or its coupler (the input moving pivot in the moving
 frame). Every linkage of ``synthesize(..., refine=True)``, refined or not,
-carries that MIC on its input dyad to rounding.
+carries the fixed-pivot or coupler MIC on its input dyad to rounding; the crank
+MIC, which also fixes the configuration at position 1, every linkage that says
+it carries it, and a linkage that does not say so cannot be assembled with its
+crank at that direction on its circuit (:func:`check_crank`).
 """
 
 from dataclasses import replace
@@ -24,9 +27,44 @@ def crank_direction_at_position_1(fourbar, circuit, position):
     return float(phi[0])
 
 
+def wrap(a):
+    return float(np.angle(np.exp(1j * a)))
+
+
+def check_crank(link, problem, length, direction, tol):
+    """A linkage whose input was built to carry the crank MIC (``length``, ``direction`` at position 1).
+
+    If it says it carries it: its input link has the length, its configuration at position 1 has the input's
+    moving pivot at A0 + length exp(j direction), and the four-bar assembled (FourBar.coupler_pose) at input
+    angle ``direction`` on the assembly sign of its circuit there puts the coupler where the linkage says it is
+    at position 1, with the path and angle errors of position 1 measured there. If it does not say so, its
+    circuit does not reach the direction: a rocking circuit whose arc leaves it out. Returns whether it carries
+    it.
+    """
+    fb, z1 = link.fourbar, problem.z[0]
+    scale = np.sqrt(np.mean(np.abs(problem.z - problem.z.mean()) ** 2))
+    circuit = fb.circuits()[link.circuit]
+    if "crank" not in link.mic:
+        assert circuit.arc is not None
+        a, b = circuit.arc
+        assert (direction - a) % (2 * np.pi) > b - a
+        return False
+    assert abs(fb.input.length - length) <= tol * length
+    pin = link.configuration["moving"][0]
+    assert abs(pin - fb.input.fixed_pivot - length * np.exp(1j * direction)) <= tol * length
+    phi, sign = circuit.parameters(link.errors.parameters[:1])
+    assert abs(wrap(phi[0] - direction)) <= tol
+    point, zeta = fb.coupler_pose(direction, sign[0])
+    assert abs(point - link.configuration["point"]) <= tol * scale
+    assert abs(link.errors.path_errors[0] - abs(point - z1)) <= tol * scale
+    if problem.positions[0].is_pose:
+        assert abs(abs(link.errors.angle_errors[0]) - abs(wrap(problem.angles[0] - zeta))) <= tol
+    return True
+
+
 @pytest.mark.parametrize("kind", ["fixed_pivot", "crank", "coupler"])
 def test_refined_linkages_keep_the_mic_of_a_known_mechanism(kind):
-    refined = 0
+    refined = carried = best_carries = 0
     for fb, p in random_problems(2, 4, 6, np.random.default_rng(31)):
         A0, a, l = fb.input.fixed_pivot, fb.input.moving_pivot, fb.input.length
         direction = crank_direction_at_position_1(fb, 0, p.positions[0].z)
@@ -37,34 +75,33 @@ def test_refined_linkages_keep_the_mic_of_a_known_mechanism(kind):
         assert result.linkages
         for link in result.linkages:
             d = link.fourbar.input
-            assert kind in link.mic
             if kind == "fixed_pivot":
+                assert link.mic == ("fixed_pivot",)
                 assert abs(d.fixed_pivot - A0) < 1e-9 * max(1.0, abs(A0))
-            elif kind == "crank":
-                assert abs(d.length - l) < 1e-9 * l
-                if link.refined:  # the direction at position 1: the refinement's first input angle is held
-                    got = crank_direction_at_position_1(link.fourbar, link.circuit, p.positions[0].z)
-                    assert abs(np.angle(np.exp(1j * (got - direction)))) < 1e-6
+            elif kind == "crank":  # the direction at position 1: the refinement's first input angle is held
+                carried += check_crank(link, p, l, direction, 1e-6 if link.refined else 1e-9)
             else:
+                assert link.mic == ("coupler",)
                 assert abs(d.moving_pivot - a) < 1e-9 * abs(a)
             refined += link.refined
+        if kind == "crank":
+            best_carries += "crank" in result.best.mic
     assert refined >= 3  # the refinement ran and returned linkages (the assertions above are about them)
+    if kind == "crank":
+        assert carried >= 6 and best_carries >= 5
 
 
-@pytest.mark.xfail(strict=True, reason="a crank MIC's direction is the MSP's at the task curve's t = 0; an algebraic "
-                   "linkage meets position 1 on the circuit that fits all positions best, in another assembly or at "
-                   "a crank angle its input cannot reach at the MIC's direction (POSE notes, session 5)")
 def test_every_linkage_carrying_a_crank_mic_has_its_direction_at_position_1():
     """Exact (2, 4) problems (either crank sense) with the source's crank length and its direction at position 1:
-    every linkage said to carry the crank MIC, simulated at position 1 (its configuration nearest to it on its
-    circuit), has its crank there at the MIC's direction. Refined linkages do (the test above); today up to
-    1.8 rad off among the algebraic ones of 8 problems."""
-    worst = 0.0
+    every linkage said to carry the crank MIC has its crank there at the MIC's direction, in the configuration
+    it reports for position 1 and by simulation (:func:`check_crank`, to 1e-9); before the linkages were read at
+    position 1 where the crank points so, their configurations nearest to position 1 were up to 3.1 rad off."""
+    carried = best_carries = 0
     for fb, p in random_problems(2, 4, 8, np.random.default_rng(31)):
         direction = crank_direction_at_position_1(fb, 0, p.positions[0].z)
         q = replace(p, mixed_constraints=MixedConstraints(crank=Crank(fb.input.length, 0.0, direction)))
-        for link in synthesize(q).linkages:
-            if "crank" in link.mic:
-                got = crank_direction_at_position_1(link.fourbar, link.circuit, p.positions[0].z)
-                worst = max(worst, abs(np.angle(np.exp(1j * (got - direction)))))
-    assert worst < 1e-6
+        result = synthesize(q)
+        for link in result.linkages:
+            carried += check_crank(link, q, fb.input.length, direction, 1e-9)
+        best_carries += "crank" in result.best.mic
+    assert carried >= 100 and best_carries >= 7

@@ -14,6 +14,7 @@ import numpy as np
 from ..defects import linkage_defects
 from ..fourbar import FourBar
 from ..input_link import carried_mic
+from ..metrics import read_at_crank
 from ..problem import Problem
 from ..quality import assess_fourbar, task_extent
 from dataclasses import replace
@@ -220,9 +221,10 @@ def as_linkage(result, start, fb: FourBar, ci: int, errs, defects=None):
     ci : int
         Its circuit.
     errs : list of CircuitErrors
-        The errors of each of its circuits.
+        The errors of each of its circuits; with a crank MIC read again at position 1 where the crank
+        points at its direction (:func:`~linkage_lab.metrics.read_at_crank`), as the synthesis reads it.
     defects : Defects, optional
-        Computed when not given.
+        Computed when not given (and with a crank MIC, from the errors read again).
 
     Returns
     -------
@@ -246,6 +248,10 @@ def as_linkage(result, start, fb: FourBar, ci: int, errs, defects=None):
     size = result.frame.scale
     if extent(fb) > SIZE_LIMIT * max(extent(start.fourbar), diagonal(result.problem.z)):
         return None
+    problem, crank = result.problem, result.problem.mixed_constraints.crank
+    if crank is not None:
+        errs = read_at_crank(fb.circuits(), errs, problem.z, problem.angles, crank.theta1 + crank.phi0)
+        defects = None
     err = errs[ci]
     circuit = fb.circuits()[ci]
     conf = fb.pivots(*[v[0] for v in circuit.parameters(np.array([err.parameters[0]]))])
@@ -253,8 +259,8 @@ def as_linkage(result, start, fb: FourBar, ci: int, errs, defects=None):
     error = score(err, size)
     defects = defects if defects is not None else linkage_defects(fb, ci, errs, size)
     return Linkage((i, i + 1), start.orientation_set, fb, ci, err, fb.grashof(), conf, error, defects, refined=True,
-                   quality=assess_fourbar(fb, error, defects.transmission_angle, task_extent(result.problem.z)),
-                   mic=carried_mic(fb.input, result.problem.mixed_constraints, 1e-9 * size))
+                   quality=assess_fourbar(fb, error, defects.transmission_angle, task_extent(problem.z)),
+                   mic=carried_mic(fb.input, problem.mixed_constraints, 1e-9 * size, conf["moving"][0]))
 
 
 def _defect_free(linkage) -> bool:
