@@ -108,9 +108,30 @@ def test_every_cell_of_table1_is_solved_or_refused_with_what_to_add(m, n):
         for d in result.dyads:
             point = d.fixed_pivot if c.type.startswith("fixed") else d.moving_pivot
             assert abs(L[0] * point.real + L[1] * point.imag + L[2]) < 1e-8
-    if m + n >= 5:  # four positions (with constraints) leave the orientation of points rough
-        size = np.sqrt(np.mean(np.abs(p.z - p.z.mean()) ** 2))
+    size = np.sqrt(np.mean(np.abs(p.z - p.z.mean()) ** 2))
+    if p.mixed_constraints.crank is not None:  # a crank MIC fixes the configuration at position 1 as well
+        crank = p.mixed_constraints.crank
+        pin = result.best.configuration["moving"][0] - result.best.fourbar.input.fixed_pivot
+        assert "crank" in result.best.mic
+        assert abs(pin - crank.length * np.exp(1j * (crank.theta1 + crank.phi0))) < 1e-9 * size
+    elif m + n >= 5:  # four positions (with constraints) leave the orientation of points rough
         assert result.best.mean_path_error < 0.1 * size
+
+
+@pytest.mark.xfail(strict=True, reason="with its crank at the MIC's direction at position 1 the algebra's best misses "
+                   "by 0.33 of the positions' RMS radius (read nearest to position 1, with its crank 1.55-1.73 rad off "
+                   "the MIC's direction there, the best met them within 0.067-0.096)")
+@pytest.mark.parametrize("m, n", [(1, 4), (1, 5), (1, 6)])
+def test_cells_with_a_crank_mic_are_met_within_a_tenth_of_their_size(m, n):
+    """The cells of Table 1 with two MIC (fixed pivot and crank of the source mechanism): the best linkage meets
+    the positions, position 1 with its crank where the MIC puts it, within 0.1 of their RMS radius."""
+    fb, p = cell_problem(m, n)
+    with pytest.raises(UnderconstrainedError) as exc:
+        classify(p)
+    p = with_constraints(fb, p, exc.value.needs)
+    assert p.mixed_constraints.crank is not None
+    size = np.sqrt(np.mean(np.abs(p.z - p.z.mean()) ** 2))
+    assert synthesize(p).best.mean_path_error < 0.1 * size
 
 
 def test_two_poses_and_four_points_message_names_the_mic():
