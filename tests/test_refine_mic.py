@@ -10,6 +10,8 @@ it carries it, and a linkage that does not say so cannot be assembled with its
 crank at that direction on its circuit (:func:`check_crank`).
 """
 
+import os
+import sys
 from dataclasses import replace
 
 import numpy as np
@@ -19,47 +21,8 @@ from linkage_lab.mechanisms import random_problems
 from linkage_lab.problem import Coupler, Crank, MixedConstraints
 from linkage_lab.synthesis import synthesize
 
-
-def crank_direction_at_position_1(fourbar, circuit, position):
-    """The input link's direction at the configuration of ``circuit`` nearest to ``position``."""
-    c = fourbar.circuits()[circuit]
-    phi, _ = c.parameters(c.nearest(np.array([position])))
-    return float(phi[0])
-
-
-def wrap(a):
-    return float(np.angle(np.exp(1j * a)))
-
-
-def check_crank(link, problem, length, direction, tol):
-    """A linkage whose input was built to carry the crank MIC (``length``, ``direction`` at position 1).
-
-    If it says it carries it: its input link has the length, its configuration at position 1 has the input's
-    moving pivot at A0 + length exp(j direction), and the four-bar assembled (FourBar.coupler_pose) at input
-    angle ``direction`` on the assembly sign of its circuit there puts the coupler where the linkage says it is
-    at position 1, with the path and angle errors of position 1 measured there. If it does not say so, its
-    circuit does not reach the direction: a rocking circuit whose arc leaves it out. Returns whether it carries
-    it.
-    """
-    fb, z1 = link.fourbar, problem.z[0]
-    scale = np.sqrt(np.mean(np.abs(problem.z - problem.z.mean()) ** 2))
-    circuit = fb.circuits()[link.circuit]
-    if "crank" not in link.mic:
-        assert circuit.arc is not None
-        a, b = circuit.arc
-        assert (direction - a) % (2 * np.pi) > b - a
-        return False
-    assert abs(fb.input.length - length) <= tol * length
-    pin = link.configuration["moving"][0]
-    assert abs(pin - fb.input.fixed_pivot - length * np.exp(1j * direction)) <= tol * length
-    phi, sign = circuit.parameters(link.errors.parameters[:1])
-    assert abs(wrap(phi[0] - direction)) <= tol
-    point, zeta = fb.coupler_pose(direction, sign[0])
-    assert abs(point - link.configuration["point"]) <= tol * scale
-    assert abs(link.errors.path_errors[0] - abs(point - z1)) <= tol * scale
-    if problem.positions[0].is_pose:
-        assert abs(abs(link.errors.angle_errors[0]) - abs(wrap(problem.angles[0] - zeta))) <= tol
-    return True
+sys.path.insert(0, os.path.dirname(__file__))
+from mic_checks import check_crank, position_1_direction as crank_direction_at_position_1  # noqa: E402
 
 
 @pytest.mark.parametrize("kind", ["fixed_pivot", "crank", "coupler"])

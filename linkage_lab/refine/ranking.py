@@ -187,7 +187,8 @@ def resorted(result):
 
 
 def extent(fourbar: FourBar) -> float:
-    """Largest link of a four-bar, or distance of its coupler point from a moving pivot (the size of ``SANE_SIZE``).
+    """Largest link of a four-bar (with a prismatic output: its crank), or distance of its coupler point from a
+    moving pivot (the size of ``SANE_SIZE``).
 
     Parameters
     ----------
@@ -203,8 +204,9 @@ def extent(fourbar: FourBar) -> float:
     >>> round(extent(example1_mechanism()), 3)   # Table 2: coupler point (1, -1) to output moving pivot (-1, 4)
     5.385
     """
-    L = fourbar.link_lengths()
-    return float(max(list(L.values()) + [abs(fourbar.input.moving_pivot), abs(fourbar.output.moving_pivot)]))
+    L = fourbar.link_lengths()  # empty with a prismatic output, whose RP dyad has no moving pivot either
+    pins = [abs(d.moving_pivot) for d in (fourbar.input, fourbar.output) if d.moving_pivot is not None]
+    return float(max(list(L.values()) + [fourbar.input.length] + pins))
 
 
 def as_linkage(result, start, fb: FourBar, ci: int, errs, defects=None):
