@@ -327,38 +327,38 @@ def read_at_crank(circuits, errors, z, angles, direction: float) -> list[Circuit
     if not circuits:
         return errors
     C = len(circuits)
+    full = np.array([c.arc is None for c in circuits])
+    a, b = np.array([c.arc or (0.0, 0.0) for c in circuits], dtype=float).reshape(C, 2).T
+    # φ = a + (b - a)(1 - cos πu) / 2 on a rocking circuit: out on sign +1 at s = u / 2, back on -1 at s = 1 - u / 2
+    phi = a + np.mod(direction - a, TWO_PI)
+    ok = full | (phi <= b)
+    u = np.arccos(np.clip(1 - 2 * (phi - a) / np.where(full, 1.0, b - a), -1.0, 1.0)) / np.pi
+    s = np.where(full[:, None], frac(direction / TWO_PI), np.stack([u / 2, frac(1 - u / 2)], axis=1))
+    point, zeta = CircuitBatch(circuits).at(s)
     z1 = np.broadcast_to(np.asarray(z, dtype=complex)[..., 0], (C,))  # position 1 of each circuit's problem
     a1 = np.broadcast_to(np.asarray(angles, dtype=float)[..., 0], (C,))
-    s, ok = np.zeros((C, 2)), np.ones(C, dtype=bool)
-    for i, c in enumerate(circuits):
-        if c.arc is None:
-            s[i] = frac(direction / TWO_PI)
-            continue
-        a, b = c.arc  # φ = a + (b - a)(1 - cos πu) / 2: out on sign +1 at s = u / 2, back on -1 at s = 1 - u / 2
-        phi = a + (direction - a) % TWO_PI
-        ok[i] = phi <= b
-        if ok[i]:
-            u = math.acos(min(1.0, max(-1.0, 1 - 2 * (phi - a) / (b - a)))) / math.pi
-            s[i] = u / 2, frac(1 - u / 2)
-    point, zeta = CircuitBatch(circuits).at(s)
     pick = np.argmin(np.abs(point - z1[:, None]), axis=1)  # of a rocking circuit's two, the nearer to position 1
     rows = np.arange(C)
     s, point, zeta = s[rows, pick], point[rows, pick], zeta[rows, pick]
-    out = []
-    for i, e in enumerate(errors):
-        if not ok[i]:
-            out.append(e)
-            continue
-        path, diff, u = e.path_errors.copy(), e.angle_errors.copy(), e.parameters.copy()
-        path[0], u[0] = abs(point[i] - z1[i]), s[i]
-        if not math.isnan(a1[i]):
-            diff[0] = wrap_angle(a1[i] - zeta[i])
-        points, turned = e.points, e.angles
-        if points is not None:
-            points, turned = points.copy(), turned.copy()
-            points[0], turned[0] = point[i], zeta[i]
-        out.append(CircuitErrors(path, diff, u, points, turned))
-    return out
+    path = np.array([e.path_errors for e in errors])
+    diff = np.array([e.angle_errors for e in errors])
+    params = np.array([e.parameters for e in errors])
+    path[:, 0] = np.where(ok, np.abs(point - z1), path[:, 0])
+    diff[:, 0] = np.where(ok & ~np.isnan(a1), wrap_angle(np.nan_to_num(a1) - zeta), diff[:, 0])
+    params[:, 0] = np.where(ok, s, params[:, 0])
+    traced = all(e.points is not None and e.angles is not None for e in errors)
+    points = np.array([e.points for e in errors]) if traced else [None] * C
+    turned = np.array([e.angles for e in errors]) if traced else [None] * C
+    if traced:
+        points[:, 0] = np.where(ok, point, points[:, 0])
+        turned[:, 0] = np.where(ok, zeta, turned[:, 0])
+    valid = ~np.isnan(diff)  # the summaries in two reductions, as circuit_errors_many stores them
+    means = path.mean(axis=1).tolist()
+    maxima = [float(v) if k else None for v, k in
+              zip(np.where(valid, np.abs(diff), -np.inf).max(axis=1, initial=-np.inf).tolist(), valid.any(axis=1))]
+    return [frozen_record(CircuitErrors, path_errors=path[i], angle_errors=diff[i], parameters=params[i],
+                          points=points[i], angles=turned[i], mean_path_error=means[i], max_angle_error=maxima[i])
+            if ok[i] else errors[i] for i in range(C)]
 
 
 def score_circuits(fourbars, z, angles, crank_direction: float | None = None) -> list[list[CircuitErrors]]:
