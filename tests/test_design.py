@@ -3,6 +3,7 @@ ranking by design quality. Truth is a simulated mechanism each time (or the pape
 
 import json
 import math
+import os
 import subprocess
 import sys
 from dataclasses import replace
@@ -20,6 +21,9 @@ from linkage_lab.metrics import circuit_errors_many
 from linkage_lab.problem import Coupler, Crank, MixedConstraints, MotionConstraint
 from linkage_lab.quality import linkage_size, shortest_link, task_extent, worst_transmission
 from linkage_lab.synthesis import synthesize
+
+sys.path.insert(0, os.path.dirname(__file__))
+from mic_checks import check_crank  # noqa: E402
 
 PAPER_EXAMPLE3 = (0.0948, 0.0389)  # mean path error, max angle error (paper, Sec. 6)
 
@@ -69,20 +73,26 @@ def test_example3_drives_from_the_motor_at_1_3_with_the_papers_figures_or_better
 
 
 def test_crank_and_coupler_mics_fix_the_input_dyad():
-    """The crank MIC fixes the input link's length, the coupler MIC its moving pivot -1/z1 in the moving frame
-    (r and delta - alpha), exactly, in every linkage."""
+    """The crank MIC fixes the input link's length in every linkage, and its direction at position 1 in every
+    linkage that says it carries it (the others cannot reach that direction: :func:`mic_checks.check_crank`);
+    the coupler MIC its moving pivot -1/z1 in the moving frame (r and delta - alpha), exactly, in every
+    linkage."""
+    carried = 0
     for fb, p in random_problems(2, 4, 6, np.random.default_rng(21)):
         a = fb.input.moving_pivot  # the coupler point's frame: a = -1/z1 = -r exp(-j(delta - alpha))
         coupler = Coupler(abs(a), 0.0, float(np.angle(-1 / a)))
         for mic in (MixedConstraints(crank=_true_crank(fb, p)), MixedConstraints(coupler=coupler)):
-            result = synthesize(replace(p, mixed_constraints=mic))
+            q = replace(p, mixed_constraints=mic)
+            result = synthesize(q)
             for link in result.linkages:
                 if mic.crank is not None:
-                    assert link.mic == ("crank",)
+                    assert link.mic in ((), ("crank",))
                     assert abs(link.fourbar.input.length - fb.input.length) < 1e-12 * fb.input.length
+                    carried += check_crank(link, q, mic.crank.length, mic.crank.phi0, 1e-9)
                 else:
                     assert link.mic == ("coupler",)
                     assert abs(link.fourbar.input.moving_pivot - a) < 1e-12 * abs(a)
+    assert carried >= 100
 
 
 # -- 2. constraints bind the dyad they name ---------------------------------------------------
@@ -375,4 +385,7 @@ def test_a_constraint_on_the_input_is_held_by_the_dyad_that_carries_the_mic():
             for link in result.linkages:
                 w = link.fourbar.input.moving_pivot if moc.type.startswith("moving") else link.fourbar.input.fixed_pivot
                 assert abs(L[0] * w.real + L[1] * w.imag + L[2]) < 1e-9
-                assert link.mic
+                if mic.crank is None:
+                    assert link.mic
+                else:  # the crank's direction at position 1 is carried where the linkage can reach it
+                    check_crank(link, result.problem, mic.crank.length, mic.crank.phi0, 1e-9)
