@@ -397,10 +397,6 @@ def test_numpydoc_gaps_reads_the_sections():
 
 #: Public names whose docstrings still lack numpydoc sections: module -> (owner, names).
 PENDING_DOCS: dict[str, tuple[str, set[str]]] = {
-    "linkage_lab.refine.path": ("PATH", {"alternate", "other_parameters", "refine", "refine_result", "refit"}),
-    "linkage_lab.refine.fit": ("POSE", {"Fit", "Start", "fit_results", "fits_of", "msp_starts", "refine_starts",
-        "run_stacked"}),
-    "linkage_lab.refine.model": ("POSE", {"Model", "Residuals", "Stack"}),
 }
 
 
@@ -441,36 +437,6 @@ def public_methods() -> dict[tuple[str, str], object]:
 
 #: Public methods whose docstrings still lack numpydoc sections: module -> (owner, "Class.method" names).
 PENDING_METHOD_DOCS: dict[str, tuple[str, set[str]]] = {
-    "linkage_lab.defects": ("PATH", {"Defects.to_dict"}),
-    "linkage_lab.orientation": ("PIPELINE", {"MSP.bracket", "MSP.orientation"}),
-    "linkage_lab.refine.fit": ("POSE", {"Fit.distances", "Fit.irls", "Fit.of", "Fit.result", "Fit.reweight",
-        "Fit.run"}),
-    "linkage_lab.refine.model": ("POSE", {"Model.fourbar", "Model.full", "Residuals.jacobian", "Stack.jacobian",
-        "Stack.residuals"}),
-    "linkage_lab.refine.ranking": ("POSE", {"Kept.close", "Kept.settled", "Kept.take"}),
-    "linkage_lab.studio.app": ("STUDIO", {"Studio.canvas_fraction", "Studio.configuration", "Studio.fit_view",
-        "Studio.guard", "Studio.handle_fractions", "Studio.load", "Studio.phase_parameter", "Studio.refresh",
-        "Studio.save", "Studio.savefig", "Studio.select_best", "Studio.select_linkage", "Studio.set_phase",
-        "Studio.update"}),
-    "linkage_lab.studio.canvas": ("STUDIO", {"StudioCanvas.end_drag"}),
-    "linkage_lab.studio.drawing": ("STUDIO", {"StudioDrawing.animated", "StudioDrawing.canvas_fraction",
-        "StudioDrawing.constraint_points", "StudioDrawing.draw_all", "StudioDrawing.draw_constraints",
-        "StudioDrawing.draw_linkage", "StudioDrawing.draw_positions", "StudioDrawing.fit", "StudioDrawing.redraw",
-        "StudioDrawing.savefig", "StudioDrawing.show"}),
-    "linkage_lab.studio.identity": ("STUDIO", {"LinkageIdentity.distance", "LinkageIdentity.fixed_bound",
-        "LinkageIdentity.of"}),
-    "linkage_lab.studio.model": ("STUDIO", {"StudioModel.add_line_constraint", "StudioModel.add_motion_constraint",
-        "StudioModel.add_position", "StudioModel.clear_mixed_constraints", "StudioModel.clear_motion_constraints",
-        "StudioModel.constraints", "StudioModel.coupler_pivot", "StudioModel.discard_record", "StudioModel.load",
-        "StudioModel.move_position", "StudioModel.position_one_angle", "StudioModel.record", "StudioModel.redo",
-        "StudioModel.remove_constraint", "StudioModel.remove_position", "StudioModel.remove_selected",
-        "StudioModel.select_best", "StudioModel.select_linkage", "StudioModel.set_coupler",
-        "StudioModel.set_coupler_by_point", "StudioModel.set_crank", "StudioModel.set_crank_by_points",
-        "StudioModel.set_fixed_pivot", "StudioModel.toggle_pose", "StudioModel.turn_pose", "StudioModel.undo",
-        "StudioModel.update"}),
-    "linkage_lab.studio.panel": ("STUDIO", {"StudioPanel.dyad_table_html", "StudioPanel.label",
-        "StudioPanel.prepare_result", "StudioPanel.solution_html", "StudioPanel.status_html", "StudioPanel.sync",
-        "StudioPanel.sync_motion"}),
 }
 
 

@@ -22,6 +22,7 @@ True
 
 from __future__ import annotations
 
+import asyncio
 import time
 
 import numpy as np
@@ -30,7 +31,13 @@ from ..errors import LinkageLabError
 from .canvas import TOOLS, StudioCanvas
 from .model import StudioModel, studio_message
 
-__all__ = ["Studio", "studio"]
+__all__ = ["PANEL_DELAY", "Studio", "studio"]
+
+#: Seconds between a drag's canvas frame and the panel catching up with it (in a kernel). The browser
+#: draws a frame 10-25 ms after it arrives (it first encodes the previous one, then decodes and copies
+#: the new one); the panel's ten or so widget messages, sent after that, no longer hold it up, and
+#: 50 ms is still well under the 0.1 s at which a person sees two parts of a picture change apart.
+PANEL_DELAY = 0.05
 
 
 class Studio(StudioModel):
@@ -61,7 +68,9 @@ class Studio(StudioModel):
         The file the problem came from, if any (the panel's load and save default).
     timing : dict
         Seconds spent in the last update: ``synthesis``, ``draw`` (canvas, frame sent), ``panel``
-        and ``cpu`` (the process's CPU time for all of it, which a busy machine inflates less).
+        (its last update: after the frame, and :data:`PANEL_DELAY` later in a drag) and ``cpu``
+        (the process's CPU time for the update up to the frame, with the panel where it is updated
+        at once; a busy machine inflates it less than the wall times).
 
     Examples
     --------
@@ -87,6 +96,7 @@ class Studio(StudioModel):
         self.applies_to = "both"
         self.error: str | None = None
         self.path = problem if isinstance(problem, str) else None
+        self._panel_due = None  # the panel's pending catch-up (asyncio.TimerHandle) after a drag's frame
         super().__init__(problem)
         self.view = StudioCanvas(self, figsize, dpi, live_interval, pick_radius)
         if ui:
@@ -146,17 +156,49 @@ class Studio(StudioModel):
             self.refresh(resynthesized=False)
 
     # -- updates -----------------------------------------------------------------------
-    def update(self) -> None:
-        """Re-synthesize the edited problem, then redraw and refresh the panel."""
+    def update(self, panel_later: bool = False) -> None:
+        """Re-synthesize the edited problem, then redraw and bring the panel up to date.
+
+        Parameters
+        ----------
+        panel_later : bool
+            Send the canvas's frame now and update the panel :data:`PANEL_DELAY`
+            later (as a drag does, see :meth:`sync_panel`).
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> studio.positions[3][:2] = [-2.2, -2.0]; studio.update()
+        >>> studio.result.problem.positions[3].x, sorted(studio.timing)
+        (-2.2, ['cpu', 'draw', 'panel', 'synthesis'])
+        """
         cpu = time.process_time()
         super().update()
         self.phase = None
         self.error = None
-        self.refresh()
+        self.refresh(panel_later=panel_later)
         self.timing["cpu"] = time.process_time() - cpu
 
-    def refresh(self, resynthesized: bool = True) -> None:
-        """Redraw the canvas and bring the panel up to date (no re-synthesis)."""
+    def refresh(self, resynthesized: bool = True, panel_later: bool = False) -> None:
+        """Redraw the canvas, send its frame and bring the panel up to date (no re-synthesis).
+
+        Parameters
+        ----------
+        resynthesized : bool
+            Whether the result changed (redraw the linkage too) or only the
+            positions, constraints and hints.
+        panel_later : bool
+            Update the panel :data:`PANEL_DELAY` after the frame (:meth:`sync_panel`).
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> studio.positions[0][:2] = [0.4, -1.2]; studio.refresh(resynthesized=False)
+        >>> x, y = studio.artists["points"].get_data(); float(x[0]), float(y[0])
+        (0.4, -1.2)
+        """
         if self.view is None:
             return
         t0 = time.perf_counter()
@@ -166,13 +208,77 @@ class Studio(StudioModel):
             self.view.draw_positions()
             self.view.draw_constraints()
         self.view.show()
-        t1 = time.perf_counter()
+        self.timing = {**self.timing, "draw": time.perf_counter() - t0, "panel": 0.0}
         if self.panel is not None:
-            self.panel.sync()
-        self.timing = {**self.timing, "draw": t1 - t0, "panel": time.perf_counter() - t1}
+            self.sync_panel(later=panel_later)
+
+    def sync_panel(self, later: bool = False) -> None:
+        """Bring the panel up to date with the studio, at once or :data:`PANEL_DELAY` from now.
+
+        ``later`` is for drags: the canvas's frame goes to the browser first,
+        and the panel follows once the browser has drawn it (in a kernel,
+        whose asyncio loop runs the catch-up; without a running loop, as in a
+        script, at once). Several requests within the delay make one update,
+        so a fast drag updates the panel at most once per :data:`PANEL_DELAY`;
+        an update at once supersedes a pending one.
+
+        Parameters
+        ----------
+        later : bool
+            Update :data:`PANEL_DELAY` from now (where an asyncio loop runs).
+
+        Examples
+        --------
+        >>> import asyncio, matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio()
+        >>> async def drag():
+        ...     studio.positions[3][:2] = [-2.2, -2.0]; studio.update(panel_later=True)
+        ...     before = studio.panel.solution.value == studio.panel.solution_html()
+        ...     await asyncio.sleep(2 * PANEL_DELAY)
+        ...     return before, studio.panel.solution.value == studio.panel.solution_html()
+        >>> asyncio.run(drag())   # the panel follows the frame
+        (False, True)
+        """
+        if self.panel is None:
+            return
+        if later:
+            try:
+                loop = asyncio.get_running_loop()
+            except RuntimeError:  # no loop runs (a script, a test): nothing could run a later update
+                loop = None
+            if loop is not None:
+                if self._panel_due is None:
+                    self._panel_due = loop.call_later(PANEL_DELAY, self.sync_panel)
+                return
+        if self._panel_due is not None:
+            self._panel_due.cancel()
+            self._panel_due = None
+        t0 = time.perf_counter()
+        self.panel.sync()
+        self.timing = {**self.timing, "panel": time.perf_counter() - t0}
 
     def guard(self, action) -> bool:
-        """Run an edit; a refused one (bad input) leaves the studio as it was and says why in :attr:`error`."""
+        """Run an edit; a refused one (bad input) leaves the studio as it was and says why in :attr:`error`.
+
+        Parameters
+        ----------
+        action : callable
+            The edit, called without arguments (a click's tool action).
+
+        Returns
+        -------
+        bool
+            True when the edit was made; False when the package refused it
+            (:class:`~linkage_lab.errors.LinkageLabError`), the message in the
+            studio's words (:func:`~.model.studio_message`) in :attr:`error`.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> studio.guard(lambda: studio.set_crank_by_points(1j, 1j)), studio.error
+        (False, 'the crank has zero length: click two different points')
+        """
         try:
             action()
             return True
@@ -182,33 +288,117 @@ class Studio(StudioModel):
             return False
 
     def select_linkage(self, k: int) -> None:
-        """Show linkage ``k`` of the ranked list; the choice is kept by its geometry through later edits."""
+        """Show linkage ``k`` of the ranked list; the choice is kept by its geometry through later edits.
+
+        Parameters
+        ----------
+        k : int
+            Index into ``result.linkages`` (0: the best).
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> studio.select_linkage(2); studio.linkage is studio.result.linkages[2]
+        True
+        """
         super().select_linkage(k)
         self.phase = None
         self.refresh()
 
     def select_best(self) -> None:
-        """Show the best linkage, and the best after every later edit."""
+        """Show the best linkage, and the best after every later edit.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> studio.select_linkage(2); studio.select_best()
+        >>> studio.linkage_index, studio.choice is None
+        (0, True)
+        """
         super().select_best()
         self.phase = None
         self.refresh()
 
     def fit_view(self, draw: bool = True) -> None:
-        """Fit the view to the positions, the constraints and the shown linkage through its whole motion."""
+        """Fit the view to the positions, the constraints and the shown linkage through its whole motion.
+
+        Parameters
+        ----------
+        draw : bool
+            Redraw the axes and send the frame (False: only set the limits).
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> _ = studio.ax.set_xlim(0, 1); studio.fit_view()
+        >>> x0, x1 = studio.ax.get_xlim(); bool(x0 < -2.8 and x1 > 1.9)   # every position in view
+        True
+        """
         self.view.fit(draw)
 
     def savefig(self, path, **kw) -> None:
-        """Save the figure as shown."""
+        """Save the figure as shown, with the title the panel shows (:meth:`~.drawing.StudioDrawing.savefig`).
+
+        Parameters
+        ----------
+        path : str or path-like
+            The file; its extension chooses the format (any matplotlib writes).
+        **kw
+            ``Figure.savefig``'s keywords (``dpi``, ...).
+
+        Examples
+        --------
+        >>> import matplotlib, os, tempfile; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> path = os.path.join(tempfile.mkdtemp(), "studio.png")
+        >>> studio.savefig(path, dpi=40); os.path.getsize(path) > 1000
+        True
+        """
         self.view.savefig(path, **kw)
 
     def save(self, path) -> None:
-        """Save the edited problem as JSON (the README's problem format) on the kernel's machine."""
+        """Save the edited problem as JSON (the README's problem format) on the kernel's machine.
+
+        Parameters
+        ----------
+        path : str or path-like
+            The file to write.
+
+        Examples
+        --------
+        >>> import matplotlib, os, tempfile; matplotlib.use("Agg")
+        >>> from linkage_lab import load_problem
+        >>> studio = Studio(ui=False)
+        >>> studio.remove_position(0)
+        >>> path = os.path.join(tempfile.mkdtemp(), "edited.json")
+        >>> studio.save(path); len(load_problem(path).positions)
+        11
+        """
         from ..io import save_problem
 
         save_problem(self.problem, path)
 
     def load(self, source) -> None:
-        """Load a problem (file, dict, JSON bytes or Problem), re-synthesize and fit the view."""
+        """Load a problem (file, dict, JSON bytes or Problem), re-synthesize and fit the view; one undo step.
+
+        Parameters
+        ----------
+        source : str, path-like, dict, bytes or Problem
+            A problem file in the README's JSON format (its path, its parsed
+            dict or its bytes, as uploaded) or a :class:`~linkage_lab.problem.Problem`.
+            A path becomes :attr:`path`.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> studio.load(b'{"positions": [{"x": 0, "y": 0}, {"x": 1, "y": 0}, {"x": 1, "y": 1}]}')
+        >>> len(studio.positions), studio.result is None
+        (3, True)
+        """
         super().load(source)
         if isinstance(source, str):
             self.path = source
@@ -217,11 +407,41 @@ class Studio(StudioModel):
 
     # -- motion ------------------------------------------------------------------------
     def phase_parameter(self) -> float:
-        """The loop parameter the shown linkage is drawn at."""
+        """The loop parameter the shown linkage is drawn at.
+
+        Returns
+        -------
+        float
+            :attr:`phase`, or with it None the loop parameter nearest to
+            position 1 (the first of the linkage's error parameters).
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> bool(studio.phase_parameter() == studio.linkage.errors.parameters[0])
+        True
+        >>> studio.set_phase(0.25); studio.phase_parameter()
+        0.25
+        """
         return self.linkage.errors.parameters[0] if self.phase is None else self.phase
 
     def set_phase(self, s: float | None) -> None:
-        """Place the shown linkage at loop parameter ``s`` in [0, 1) of its circuit (None: nearest position 1)."""
+        """Place the shown linkage at loop parameter ``s`` in [0, 1) of its circuit (None: nearest position 1).
+
+        Parameters
+        ----------
+        s : float or None
+            The loop parameter (taken modulo 1); None for the configuration
+            nearest to position 1.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> studio.set_phase(1.5); studio.phase
+        0.5
+        """
         self.phase = None if s is None else float(s) % 1.0
         if self.linkage is not None:
             self.view.draw_linkage()
@@ -230,7 +450,30 @@ class Studio(StudioModel):
             self.panel.sync_motion()
 
     def configuration(self, s: float) -> dict:
-        """Pivots, coupler point, coupler angle and crank angle φ of the shown linkage at loop parameter ``s``."""
+        """Pivots, coupler point, coupler angle and crank angle φ of the shown linkage at loop parameter ``s``.
+
+        Parameters
+        ----------
+        s : float
+            Loop parameter of the shown linkage's circuit.
+
+        Returns
+        -------
+        dict
+            ``fixed`` and ``moving``: (input, output) pivots as complex (None
+            for a prismatic joint's missing one); ``point``: the coupler point;
+            ``angle``: the coupler's angle; ``crank``: the input link's
+            direction φ (radians), all at ``s``.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> conf = studio.configuration(0.3)
+        >>> (f1, _), (m1, _) = conf["fixed"], conf["moving"]
+        >>> bool(abs(m1 - f1 - abs(m1 - f1) * np.exp(1j * conf["crank"])) < 1e-9)   # A = A0 + l e^{jφ}
+        True
+        """
         lk = self.linkage
         circuit = lk.fourbar.circuits()[lk.circuit]
         phi, sign = circuit.parameters(np.array([s]))
@@ -242,11 +485,46 @@ class Studio(StudioModel):
 
     # -- for driving the canvas from a browser ----------------------------------------
     def canvas_fraction(self, x: float, y: float) -> tuple[float, float]:
-        """Where the data point (x, y) is on the canvas, as fractions of its width and height from the top left."""
+        """Where the data point (x, y) is on the canvas, as fractions of its width and height from the top left.
+
+        Parameters
+        ----------
+        x, y : float
+            A point in data coordinates.
+
+        Returns
+        -------
+        (float, float)
+            Its fractions of the canvas's width (from the left) and height
+            (from the top), as a browser places the mouse.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> fx, fy = studio.canvas_fraction(*studio.positions[0][:2]); bool(0 < fx < 1 and 0 < fy < 1)
+        True
+        """
         return self.view.canvas_fraction(x, y)
 
     def handle_fractions(self) -> dict:
-        """Canvas fractions of every position and pose handle (for driving the canvas from a browser)."""
+        """Canvas fractions of every position and pose handle (for driving the canvas from a browser).
+
+        Returns
+        -------
+        dict
+            ``positions``: a list of (x, y) fractions (:meth:`canvas_fraction`),
+            one a position; ``handles``: position index -> the fractions of that
+            pose's round handle.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> studio = Studio(ui=False)
+        >>> out = studio.handle_fractions()
+        >>> len(out["positions"]), sorted(out["handles"])   # Example 1: poses at positions 3, 6, 9, 10, 12
+        (12, [2, 5, 8, 9, 11])
+        """
         out = {"positions": [self.canvas_fraction(p[0], p[1]) for p in self.positions], "handles": {}}
         for i, p in enumerate(self.positions):
             if p[2] is not None:
