@@ -9,8 +9,9 @@
 A crank MIC (Eq. 15) prescribes the configuration at position 1: the input
 link at its direction θ1 + φ0 there. A linkage that carries it is read at
 position 1 where its circuit has the crank at that direction, not where the
-circuit passes nearest (:func:`read_at_crank`); the other positions are read
-nearest, as above.
+circuit passes nearest; the other positions are read nearest, as above.
+:func:`read_at_crank` does it to errors already measured (the readable form),
+:func:`circuit_errors_many` with ``crank_direction`` in its stacked pass.
 """
 
 from __future__ import annotations
@@ -156,7 +157,8 @@ def circuit_errors(circuit: Circuit, z, angles) -> CircuitErrors:
     return circuit_errors_many([circuit], z, angles)[0]
 
 
-def circuit_errors_many(circuits, z, angles, chunk: int = 128) -> list[CircuitErrors]:
+def circuit_errors_many(circuits, z, angles, chunk: int = 128,
+                        crank_direction: float | None = None) -> list[CircuitErrors]:
     """:func:`circuit_errors` of many circuits at once (one stacked computation).
 
     ``z`` and ``angles`` are one problem's (N,), or one row per circuit (circuits, N).
@@ -167,6 +169,10 @@ def circuit_errors_many(circuits, z, angles, chunk: int = 128) -> list[CircuitEr
     z, angles : array (N,) or (circuits, N)
     chunk : int
         Circuits per stacked pass (bounds the temporaries' size).
+    crank_direction : float, optional
+        A crank MIC's direction θ1 + φ0 at position 1, which every circuit's input carries: position 1 is
+        read where the crank points there, in the same stacked pass (what :func:`read_at_crank` does to
+        errors already measured).
 
     Returns
     -------
@@ -188,18 +194,22 @@ def circuit_errors_many(circuits, z, angles, chunk: int = 128) -> list[CircuitEr
         for i in range(0, len(circuits), chunk):
             rows = slice(i, i + chunk)
             out += circuit_errors_many(circuits[rows], z if z.ndim == 1 else z[rows],
-                                       angles if angles.ndim == 1 else angles[rows], chunk)
+                                       angles if angles.ndim == 1 else angles[rows], chunk, crank_direction)
         return out
     order = sorted(range(len(circuits)), key=lambda i: circuits[i].arc is not None)
     if order != list(range(len(circuits))):  # full-turn circuits first: the batch takes the rocking ones as a slice
         sub = circuit_errors_many([circuits[i] for i in order], z if z.ndim == 1 else z[order],
-                                  angles if angles.ndim == 1 else angles[order], chunk)
+                                  angles if angles.ndim == 1 else angles[order], chunk, crank_direction)
         out = [None] * len(circuits)
         for i, e in zip(order, sub):
             out[i] = e
         return out
     batch = CircuitBatch(circuits)
     s = batch.nearest(z)
+    first = reach = None
+    if crank_direction is not None and s.size:
+        first, reach = _crank_parameters(batch, crank_direction, z[..., 0])
+        s[:, 0] = np.where(reach, first, s[:, 0])
     point, zeta = batch.at(s)
     path = np.abs(point - z)
     diff = np.where(np.isnan(angles), np.nan, wrap_angle(np.nan_to_num(angles) - zeta))
@@ -222,16 +232,20 @@ def circuit_errors_many(circuits, z, angles, chunk: int = 128) -> list[CircuitEr
         tie = path <= 1e-9 * size + 1e-12 * np.abs(zz)
         tie = tie & pp & (np.abs(np.nan_to_num(diff)) > 1e-9) if tie.any() else tie
         for i in np.flatnonzero(tie.any(axis=1)):
-            out[i] = _single_circuit_errors(circuits[i], zz[i], angles if angles.ndim == 1 else angles[i])
+            out[i] = _single_circuit_errors(circuits[i], zz[i], angles if angles.ndim == 1 else angles[i],
+                                            first[i] if first is not None and reach[i] else None)
     return out
 
 
-def _single_circuit_errors(circuit: Circuit, z: np.ndarray, angles: np.ndarray) -> CircuitErrors:
-    """Errors of one circuit with each pose taken on the branch matching its angle."""
+def _single_circuit_errors(circuit: Circuit, z: np.ndarray, angles: np.ndarray, first=None) -> CircuitErrors:
+    """Errors of one circuit with each pose taken on the branch matching its angle (position 1 at loop
+    parameter ``first`` if given: where a crank MIC puts it)."""
     s = circuit.nearest(z)
     pose = ~np.isnan(angles)
     s = s.copy()
     s[pose] = _matching_branch(circuit, z[pose], angles[pose])
+    if first is not None:
+        s[0] = first
     point, zeta = circuit.at(s)
     diff = np.where(np.isnan(angles), np.nan, wrap_angle(np.nan_to_num(angles) - zeta))
     return CircuitErrors(np.abs(point - z), diff, s, point, zeta)
@@ -283,6 +297,26 @@ def _matching_branch(circuit: Circuit, z: np.ndarray, angles: np.ndarray, count:
     return frac(out)
 
 
+def _crank_parameters(batch: CircuitBatch, direction: float, z1) -> tuple[np.ndarray, np.ndarray]:
+    """Loop parameter of each circuit's configuration with its input at ``direction``, and whether it has one.
+
+    A full-turn circuit passes the direction once, at s = φ / 2π; a rocking one over its arc [φa, φb]
+    twice, φ = φa + (φb - φa)(1 - cos πu) / 2 out on sign +1 at s = u / 2 and back on sign -1 at
+    s = 1 - u / 2: the one nearer to position 1 (``z1``, one per circuit or one for all) is taken.
+    """
+    circuits = batch.circuits
+    C = len(circuits)
+    full = np.array([c.arc is None for c in circuits])
+    a, b = np.array([c.arc or (0.0, 0.0) for c in circuits], dtype=float).reshape(C, 2).T
+    phi = a + np.mod(direction - a, TWO_PI)
+    ok = full | (phi <= b)
+    u = np.arccos(np.clip(1 - 2 * (phi - a) / np.where(full, 1.0, b - a), -1.0, 1.0)) / np.pi
+    s = np.where(full[:, None], frac(direction / TWO_PI), np.stack([u / 2, frac(1 - u / 2)], axis=1))
+    point, _ = batch.at(s)
+    pick = np.argmin(np.abs(point - np.reshape(np.broadcast_to(z1, (C,)), (C, 1))), axis=1)
+    return s[np.arange(C), pick], ok
+
+
 def read_at_crank(circuits, errors, z, angles, direction: float) -> list[CircuitErrors]:
     """Each circuit's errors with position 1 read where its input link points at ``direction``.
 
@@ -327,19 +361,12 @@ def read_at_crank(circuits, errors, z, angles, direction: float) -> list[Circuit
     if not circuits:
         return errors
     C = len(circuits)
-    full = np.array([c.arc is None for c in circuits])
-    a, b = np.array([c.arc or (0.0, 0.0) for c in circuits], dtype=float).reshape(C, 2).T
-    # φ = a + (b - a)(1 - cos πu) / 2 on a rocking circuit: out on sign +1 at s = u / 2, back on -1 at s = 1 - u / 2
-    phi = a + np.mod(direction - a, TWO_PI)
-    ok = full | (phi <= b)
-    u = np.arccos(np.clip(1 - 2 * (phi - a) / np.where(full, 1.0, b - a), -1.0, 1.0)) / np.pi
-    s = np.where(full[:, None], frac(direction / TWO_PI), np.stack([u / 2, frac(1 - u / 2)], axis=1))
-    point, zeta = CircuitBatch(circuits).at(s)
+    batch = CircuitBatch(circuits)
     z1 = np.broadcast_to(np.asarray(z, dtype=complex)[..., 0], (C,))  # position 1 of each circuit's problem
     a1 = np.broadcast_to(np.asarray(angles, dtype=float)[..., 0], (C,))
-    pick = np.argmin(np.abs(point - z1[:, None]), axis=1)  # of a rocking circuit's two, the nearer to position 1
-    rows = np.arange(C)
-    s, point, zeta = s[rows, pick], point[rows, pick], zeta[rows, pick]
+    s, ok = _crank_parameters(batch, direction, z1)
+    point, zeta = batch.at(s[:, None])
+    point, zeta = point[:, 0], zeta[:, 0]
     path = np.array([e.path_errors for e in errors])
     diff = np.array([e.angle_errors for e in errors])
     params = np.array([e.parameters for e in errors])
@@ -371,7 +398,7 @@ def score_circuits(fourbars, z, angles, crank_direction: float | None = None) ->
     crank_direction : float, optional
         The crank MIC's direction θ1 + φ0 at position 1, which every four-bar's
         input carries: position 1 is read where the crank points there
-        (:func:`read_at_crank`).
+        (:func:`circuit_errors_many`, :func:`read_at_crank`).
 
     Returns
     -------
@@ -391,9 +418,5 @@ def score_circuits(fourbars, z, angles, crank_direction: float | None = None) ->
     if z.ndim > 1:  # each four-bar's positions, one row per circuit
         owner = np.repeat(np.arange(len(traced)), [len(cs) for cs in traced])
         z, angles = z[owner].reshape(len(owner), z.shape[-1]), angles[owner].reshape(len(owner), z.shape[-1])
-    circuits = [c for cs in traced for c in cs]
-    errors = circuit_errors_many(circuits, z, angles)
-    if crank_direction is not None:
-        errors = read_at_crank(circuits, errors, z, angles, crank_direction)
-    errors = iter(errors)
+    errors = iter(circuit_errors_many([c for cs in traced for c in cs], z, angles, crank_direction=crank_direction))
     return [[next(errors) for _ in circuits] for circuits in traced]

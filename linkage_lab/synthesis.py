@@ -483,7 +483,7 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
         notes.append(f"dropped {plural(found.oversized, 'linkage')} larger than max_size = {problem.max_size:g} "
                      "times the task's extent")
     # every circuit of every pair is traced and scored in one stacked computation; with a crank MIC (every
-    # input dyad carries it) position 1 is read where the crank points at its direction (metrics.read_at_crank)
+    # input dyad carries it) position 1 is read where the crank points at its direction, in the same pass
     pairs = found.pairs
     crank = problem.mixed_constraints.crank
     scored = []  # (dyads, four-bar, circuit, errors on each of its circuits)

@@ -126,3 +126,32 @@ def test_two_mic_claims_hold_on_one_pose_and_four_points(kinds):
             result = synthesize(replace(p, mixed_constraints=mic))
             assert result.linkages
             check_claims(result, fb, direction, mic)
+
+
+def test_the_stacked_reading_at_the_crank_is_read_at_crank():
+    """score_circuits reads position 1 at the crank's direction inside its one stacked pass
+    (circuit_errors_many); read_at_crank does it to errors already measured: the same errors, to 1e-12, on
+    every circuit of every linkage of crank-MIC problems (full-turn and rocking circuits, poses at position 1
+    or not)."""
+    from linkage_lab.fourbar import trace_circuits
+    from linkage_lab.metrics import circuit_errors_many, read_at_crank, score_circuits
+
+    rng = np.random.default_rng(4)
+    rocking = 0
+    for first_pose in (False, True):
+        for fb, p, direction in problems(2, 4, 4, 13, first_pose):
+            mic = source_mic(fb, direction, ("crank",), rng)
+            result = synthesize(replace(p, mixed_constraints=mic))
+            fourbars = list({id(link.fourbar): link.fourbar for link in result.linkages}.values())
+            stacked = [e for errs in score_circuits(fourbars, p.z, p.angles, direction) for e in errs]
+            circuits = [c for cs in trace_circuits(fourbars) for c in cs]
+            again = read_at_crank(circuits, circuit_errors_many(circuits, p.z, p.angles), p.z, p.angles, direction)
+            assert len(stacked) == len(again) == len(circuits)
+            for e, f in zip(stacked, again):
+                np.testing.assert_allclose(e.path_errors, f.path_errors, rtol=0, atol=1e-12)
+                np.testing.assert_allclose(np.exp(2j * np.pi * e.parameters), np.exp(2j * np.pi * f.parameters),
+                                           rtol=0, atol=1e-12)
+                np.testing.assert_allclose(e.angle_errors, f.angle_errors, rtol=0, atol=1e-12)
+                assert e.mean_path_error == pytest.approx(f.mean_path_error, abs=1e-12)
+            rocking += sum(c.arc is not None for c in circuits)
+    assert rocking >= 20
