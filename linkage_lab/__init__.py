@@ -29,7 +29,7 @@ from .errors import LinkageLabError, ProblemError, UnderconstrainedError
 __version__ = "0.1.0"
 
 #: Public name -> the module that defines it: the records of a task and of its answer, and the entry points.
-_HOME = {"Problem": "problem", "Position": "records", "MixedConstraints": "records", "MotionConstraint": "records",
+_HOME = {"Problem": "problem", "validate_problem": "problem", "Position": "records", "MixedConstraints": "records", "MotionConstraint": "records",
          "Crank": "records", "Coupler": "records",
          "load_problem": "io", "save_problem": "io", "load_result": "io", "save_result": "io",
          "Linkage": "results", "SynthesisResult": "results", "Refinement": "results",
