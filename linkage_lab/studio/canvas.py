@@ -98,6 +98,40 @@ class StudioCanvas(StudioDrawing):
         canvas.mpl_connect("figure_leave_event", self._on_leave)
         canvas.mpl_connect("key_press_event", self._on_key)
 
+    # -- where things are on the canvas ------------------------------------------------
+    def canvas_fraction(self, x: float, y: float) -> tuple[float, float]:
+        """Where the data point (x, y) is on the canvas, as fractions of its width and height from the top left.
+
+        Parameters
+        ----------
+        x, y : float
+            A point in data coordinates.
+
+        Returns
+        -------
+        (float, float)
+            Fractions of the figure's width from the left and height from the top.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from linkage_lab.studio import Studio
+        >>> canvas = Studio(ui=False).view
+        >>> fx, fy = canvas.canvas_fraction(*canvas.ax.get_xlim()[:1], canvas.ax.get_ylim()[1])
+        >>> bool(0 < fx < 0.2 and 0 < fy < 0.1)   # the top left corner of the axes
+        True
+        """
+        self.ax.apply_aspect()  # the axes box of equal aspect, even before the first draw
+        dx, dy = self.ax.transData.transform((x, y))
+        bbox = self.figure.bbox
+        return float(dx / bbox.width), float(1 - dy / bbox.height)
+
+    def _pixels(self, pts) -> np.ndarray:
+        pts = np.asarray(pts, dtype=complex).reshape(-1)
+        if pts.size == 0:
+            return np.zeros((0, 2))
+        return self.ax.transData.transform(np.column_stack([pts.real, pts.imag]))
+
     def _nearest(self, event, pts) -> int | None:
         px = self._pixels(pts)
         if len(px) == 0:
@@ -214,13 +248,32 @@ class StudioCanvas(StudioDrawing):
 
     def _resynthesize(self) -> None:
         start = time.perf_counter()
-        self.studio.update()
+        self.studio.update(panel_later=True)  # the frame first: the panel follows when the browser has drawn it
         self._stale = False
         self._last_update = time.perf_counter()
         self._update_seconds = self._last_update - start
 
     def end_drag(self) -> None:
-        """Finish a drag: re-synthesize, unless the last live update already showed where it ended."""
+        """Finish a drag: re-synthesize, unless the last live update already showed where it ended.
+
+        A drag that moved nothing (a click of the move tool) leaves no undo step.
+
+        Examples
+        --------
+        >>> import matplotlib; matplotlib.use("Agg")
+        >>> from matplotlib.backend_bases import MouseButton, MouseEvent
+        >>> from linkage_lab.studio import Studio
+        >>> studio = Studio(ui=False)
+        >>> canvas, fc = studio.view, studio.figure.canvas
+        >>> x, y = studio.ax.transData.transform(studio.positions[3][:2])
+        >>> before = studio.updates
+        >>> fc.callbacks.process("button_press_event", MouseEvent("button_press_event", fc, x, y, button=1))
+        >>> fc.callbacks.process("motion_notify_event", MouseEvent("motion_notify_event", fc, x, y + 8,
+        ...                                                        buttons=[MouseButton.LEFT]))
+        >>> canvas.end_drag()   # the move's live update showed where the drag ended: no second synthesis
+        >>> canvas.drag, studio.updates - before, studio.can_undo
+        (None, 1, True)
+        """
         self.drag = None
         if not self._moved:  # a click without a move: no edit, no undo step
             self.studio.discard_record()
