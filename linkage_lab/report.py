@@ -138,7 +138,9 @@ def format_report(result, max_linkages: int = 10, chosen: int = 0) -> str:
         b = linkages[chosen]
         lines.append("")
         which = "Best linkage" if chosen == 0 else f"Linkage of rank {chosen + 1} (*)"
-        lines.append(f"{which}, assembled nearest to position 1:")
+        where = ("at position 1 with its crank at the MIC's direction" if "crank" in b["mic"]
+                 else "nearest to position 1")  # a crank MIC prescribes the configuration there
+        lines.append(f"{which}, assembled {where}:")
         lines.append(f"  fixed pivots   {_fmt_xy(b['fixed_pivots'][0])} (input) | {_fmt_xy(b['fixed_pivots'][1])}")
         lines.append(f"  moving pivots  {_fmt_xy(b['moving_pivots'][0])} | {_fmt_xy(b['moving_pivots'][1])}")
         lines.append(f"  coupler point  {_fmt_xy(b['coupler_point'])}, angle {b['coupler_angle']:.4f} rad")

@@ -155,3 +155,24 @@ def test_the_stacked_reading_at_the_crank_is_read_at_crank():
                 assert e.mean_path_error == pytest.approx(f.mean_path_error, abs=1e-12)
             rocking += sum(c.arc is not None for c in circuits)
     assert rocking >= 20
+
+
+def test_the_report_says_where_a_crank_mic_linkage_is_assembled():
+    """The text report names the configuration it prints: with the crank MIC carried, the one with the crank at
+    the MIC's direction at position 1 (its input moving pivot printed there); without a crank MIC, nearest."""
+    from linkage_lab.report import format_report
+
+    rng = np.random.default_rng(5)
+    fb, p, direction = next(problems(2, 4, 1, 3, False))
+    mic = source_mic(fb, direction, ("crank",), rng)
+    result = synthesize(replace(p, mixed_constraints=mic))
+    assert "crank" in result.best.mic
+    text = format_report(result)
+    assert "Best linkage, assembled at position 1 with its crank at the MIC's direction:" in text
+    best = result.best
+    pin = best.fourbar.input.fixed_pivot + mic.crank.length * np.exp(1j * direction)
+    assert abs(best.configuration["moving"][0] - pin) < 1e-9
+    assert f"{best.configuration['moving'][0].real:.3f}" in text
+    fixed = MixedConstraints(fixed_pivot=(fb.input.fixed_pivot.real, fb.input.fixed_pivot.imag))
+    assert "Best linkage, assembled nearest to position 1:" in format_report(
+        synthesize(replace(p, mixed_constraints=fixed)))
