@@ -232,8 +232,11 @@ class Linkage:
     grashof : str
         The Grashof type ("crank-rocker", ...).
     configuration : dict
-        The assembled configuration nearest to position 1: ``fixed`` and
-        ``moving`` pivots (fixed frame), coupler ``point`` and ``angle``.
+        The assembled configuration of position 1, on the linkage's circuit:
+        the one nearest to position 1, or with a crank MIC the one where the
+        crank points in the MIC's direction θ1 + φ0 if the circuit reaches it
+        (:func:`linkage_lab.metrics.read_at_crank`); ``fixed`` and ``moving``
+        pivots (fixed frame), coupler ``point`` and ``angle``.
     score : float
         :func:`score`: the paper's errors in one number (the ``rank_by="error"`` key).
     defects : Defects or None
