@@ -679,6 +679,19 @@ def test_savefig_at_another_size_leaves_the_screen_frame_true(ex1, tmp_path):
 
 
 # -- the frame first, the panel after it (a drag in a kernel) -----------------------------
+def _in_own_loop(coroutine_function):
+    """Run an asyncio loop (as a kernel's) in a thread of its own: one may already run in this thread."""
+    import asyncio
+    import threading
+
+    out = []
+    thread = threading.Thread(target=lambda: out.append(asyncio.run(coroutine_function())))
+    thread.start()
+    thread.join()
+    assert out, "the coroutine raised (see the thread's traceback above)"
+    return out[0]
+
+
 def test_a_drag_sends_its_frame_before_the_panel_follows(ex1):
     """In a running asyncio loop (a kernel's) a drag's panel update comes PANEL_DELAY after its frame.
 
@@ -703,7 +716,7 @@ def test_a_drag_sends_its_frame_before_the_panel_follows(ex1):
         await asyncio.sleep(3 * PANEL_DELAY)
         return shown_before, moved, truth, frame_now, at_once, studio.panel.solution.value
 
-    before, moved, truth, (lx, ly), at_once, after = asyncio.run(run())
+    before, moved, truth, (lx, ly), at_once, after = _in_own_loop(run)
     assert moved.positions[3].x == pytest.approx(p["x"] + 0.05)
     assert studio.linkage.mean_path_error == truth.mean_path_error
     assert complex(lx[0], ly[0]) == studio.linkage.configuration["fixed"][0]  # the frame: the new linkage
@@ -716,7 +729,7 @@ def test_a_drag_sends_its_frame_before_the_panel_follows(ex1):
         studio.select_linkage(1)  # at once: the panel follows now, nothing stays pending
         return pending, studio._panel_due, studio.panel.linkage_picker.value
 
-    pending, left, picked = asyncio.run(button_after_drag())
+    pending, left, picked = _in_own_loop(button_after_drag)
     assert pending and left is None and picked == 1
     # without a running loop (a script) the panel follows at once
     drag(studio, (p["x"], p["y"]), (p["x"] + 0.03, p["y"]))

@@ -236,8 +236,10 @@ class Studio(StudioModel):
         ...     before = studio.panel.solution.value == studio.panel.solution_html()
         ...     await asyncio.sleep(2 * PANEL_DELAY)
         ...     return before, studio.panel.solution.value == studio.panel.solution_html()
-        >>> asyncio.run(drag())   # the panel follows the frame
-        (False, True)
+        >>> import threading   # a loop of its own in a thread of its own (one may run in this one)
+        >>> out = []; t = threading.Thread(target=lambda: out.append(asyncio.run(drag()))); t.start(); t.join()
+        >>> out   # the panel follows the frame
+        [(False, True)]
         """
         if self.panel is None:
             return
