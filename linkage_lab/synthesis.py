@@ -47,7 +47,7 @@ from .problem import DYAD_TYPES, MixedConstraints, MotionConstraint, Position, P
 from .quality import SHORT_LINK, assess_fourbar, task_extent
 from .quaternion import to_quaternion
 from .refine import refine_problem
-from .refine.ranking import ranked
+from .refine.ranking import ranked, rejoin
 from .straight_line import straight_line_task
 from .results import (RANK_BY, Case, Frame, Linkage, OrientationSet, SynthesisResult, plural, rank_linkages,
                       score)
@@ -394,9 +394,18 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
     if refine:
         # the refinement seeks accuracy: it compares solves and linkages by their errors; the result is then
         # ranked as asked
+        unrefined = synthesize(problem, senses=senses, parameters=parameters, rank_by="error")
+        design_best = (ranked(list(unrefined.linkages), problem, unrefined.frame, [], rank_by)[0]
+                       if unrefined.linkages else None)
         result = refine_problem(problem, lambda p, s, t: synthesize(p, senses=s, parameters=t, rank_by="error"),
-                                synthesize(problem, senses=senses, parameters=parameters, rank_by="error"))
+                                unrefined)
+        # the refinement compares by error; the algebraic best by this ranking rejoins, so the refined best is
+        # never worse than the unrefined best as ranked here
+        rejoined = design_best is not None and rejoin(result, design_best)
         result.linkages = ranked(result.linkages, problem, result.frame, result.notes, rank_by)
+        if rejoined and result.best.fourbar is design_best.fourbar:
+            result.notes.append(f"no refined linkage ranks better by {rank_by} than the algebraic best, "
+                                "which is kept unrefined")
         result.rank_by = rank_by
         if result.linkages:  # the refinement found what the algebra did not (collinear points)
             result.notes = [n for n in result.notes if not n.startswith("no linkage:")]

@@ -404,3 +404,25 @@ def test_refinement_with_poses_is_reproducible():
         assert a.score == b.score and a.refined == b.refined
         for da, db in [(a.fourbar.input, b.fourbar.input), (a.fourbar.output, b.fourbar.output)]:
             assert (da.fixed_pivot, da.moving_pivot, da.length) == (db.fixed_pivot, db.moving_pivot, db.length)
+
+
+@pytest.mark.parametrize("rank_by", ["quality", "error"])
+def test_the_refined_best_is_never_worse_than_the_unrefined_best_as_ranked(rank_by):
+    """Issue 16: ranked as the result asks (defect-free first, then the design score or the errors), the
+    refined best never ranks after the unrefined best: noisy (5, 7) positions and exact (3, 5) ones over part of
+    a turn (where the refinement compares by error and replaced algebraic linkages of better design score)."""
+    from linkage_lab.results import rank_key
+
+    problems = [p for _, p in random_problems(5, 7, 14, np.random.default_rng(19), noise=0.02)]
+    problems += [p for _, p in random_problems(3, 5, 6, np.random.default_rng(1), span=(0.5, 0.95))]
+    kept = 0
+    for p in problems:
+        before = synthesize(p, rank_by=rank_by).best
+        after = synthesize(p, refine=True, rank_by=rank_by)
+        a, b = rank_key(after.best, rank_by), rank_key(before, rank_by)
+        assert a[0] <= b[0] and a[1] <= b[1] + 1e-12 * max(1.0, abs(b[1])), (a, b)
+        kept += not after.best.refined
+        if any("kept unrefined" in n for n in after.notes):
+            assert not after.best.refined
+    if rank_by == "quality":
+        assert kept >= 1  # the rule is exercised: some algebraic best outranks every refined linkage by design

@@ -23,7 +23,7 @@ from ..results import Linkage, rank_key, rank_linkages, score
 from .budget import EXACT, SANE_SIZE, SIZE_LIMIT
 
 __all__ = ["diagonal", "extent", "ranking", "sane", "ranked", "resorted", "as_linkage", "good", "settled",
-           "add_dyads", "Kept"]
+           "add_dyads", "rejoin", "Kept"]
 
 
 def diagonal(z) -> float:
@@ -341,6 +341,48 @@ def add_dyads(result, linkage) -> None:
     result.dyads += [linkage.fourbar.input, linkage.fourbar.output]
     result.dyad_sets += [linkage.orientation_set, linkage.orientation_set]
     result.dyad_roles += ["mic" if linkage.mic else "input", "output"]
+
+
+def rejoin(result, linkage) -> bool:
+    """Put an unrefined linkage back among a refined result's linkages, unless it is there already.
+
+    The refinement compares linkages by their errors, so a refined linkage can
+    replace an algebraic one that has the better design score; putting the
+    algebraic design-best back lets the final ranking by quality choose it, so
+    the refined result's best is never worse than the unrefined best by the
+    result's own ranking.
+
+    Parameters
+    ----------
+    result : SynthesisResult
+        The refined result; changed in place (the linkage's dyads are appended, :func:`add_dyads`).
+    linkage : Linkage
+        A linkage of the unrefined result.
+
+    Returns
+    -------
+    bool
+        Whether it joined (False: it was there already).
+
+    Examples
+    --------
+    >>> from linkage_lab import load_problem, synthesize
+    >>> problem = load_problem("data/examples/example2.json")
+    >>> result, other = synthesize(problem), synthesize(problem)
+    >>> before = len(result.linkages)
+    >>> rejoin(result, result.best)                  # there already: nothing changes
+    False
+    >>> rejoin(result, other.linkages[3])            # another solve's linkage joins with its dyads
+    True
+    >>> len(result.linkages) - before, result.dyads[result.linkages[-1].dyads[1]] is other.linkages[3].fourbar.output
+    (1, True)
+    """
+    if any(l is linkage for l in result.linkages):
+        return False
+    n = len(result.dyads)
+    add_dyads(result, linkage)
+    result.linkages.append(replace(linkage, dyads=(n, n + 1)))
+    return True
 
 
 class Kept:
