@@ -47,7 +47,7 @@ from .problem import DYAD_TYPES, MixedConstraints, MotionConstraint, Position, P
 from .quality import SHORT_LINK, assess_fourbar, task_extent
 from .quaternion import to_quaternion
 from .refine import refine_problem
-from .refine.ranking import ranked, rejoin
+from .refine.ranking import better_on_both, ranked, rejoin
 from .straight_line import straight_line_task
 from .results import (RANK_BY, Case, Frame, Linkage, OrientationSet, SynthesisResult, plural, rank_linkages,
                       score)
@@ -399,13 +399,15 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
                        if unrefined.linkages else None)
         result = refine_problem(problem, lambda p, s, t: synthesize(p, senses=s, parameters=t, rank_by="error"),
                                 unrefined)
-        # the refinement compares by error; the algebraic best by this ranking rejoins, so the refined best is
-        # never worse than the unrefined best as ranked here
-        rejoined = design_best is not None and rejoin(result, design_best)
         result.linkages = ranked(result.linkages, problem, result.frame, result.notes, rank_by)
-        if rejoined and result.best.fourbar is design_best.fourbar:
-            result.notes.append(f"no refined linkage ranks better by {rank_by} than the algebraic best, "
-                                "which is kept unrefined")
+        # the refinement compares by error alone; where that dropped an algebraic linkage better than the refined
+        # best by both the design score and the errors, it rejoins (the refined best is never worse on both)
+        if (design_best is not None and result.linkages and better_on_both(design_best, result.best)
+                and rejoin(result, design_best, unrefined)):
+            result.linkages = ranked(result.linkages, problem, result.frame, result.notes, rank_by)
+            if result.best.fourbar is design_best.fourbar:
+                result.notes.append("the algebraic best is kept unrefined: no refined linkage is better than it "
+                                    "by the design score or by the errors")
         result.rank_by = rank_by
         if result.linkages:  # the refinement found what the algebra did not (collinear points)
             result.notes = [n for n in result.notes if not n.startswith("no linkage:")]

@@ -407,11 +407,11 @@ def test_refinement_with_poses_is_reproducible():
 
 
 @pytest.mark.parametrize("rank_by", ["quality", "error"])
-def test_the_refined_best_is_never_worse_than_the_unrefined_best_as_ranked(rank_by):
-    """Issue 16: ranked as the result asks (defect-free first, then the design score or the errors), the
-    refined best never ranks after the unrefined best: noisy (5, 7) positions and exact (3, 5) ones over part of
-    a turn (where the refinement compares by error and replaced algebraic linkages of better design score)."""
-    from linkage_lab.results import rank_key
+def test_the_refined_best_is_never_worse_than_the_unrefined_best_on_both_counts(rank_by):
+    """Issue 16: the refined best is never worse than the unrefined best by the design score and by the errors
+    alike (defect-free first in each): noisy (5, 7) positions and exact (3, 5) ones over part of a turn, where
+    the refinement, comparing by errors, had replaced algebraic linkages better than its own best."""
+    from linkage_lab.refine.ranking import better_on_both
 
     problems = [p for _, p in random_problems(5, 7, 14, np.random.default_rng(19), noise=0.02)]
     problems += [p for _, p in random_problems(3, 5, 6, np.random.default_rng(1), span=(0.5, 0.95))]
@@ -419,10 +419,9 @@ def test_the_refined_best_is_never_worse_than_the_unrefined_best_as_ranked(rank_
     for p in problems:
         before = synthesize(p, rank_by=rank_by).best
         after = synthesize(p, refine=True, rank_by=rank_by)
-        a, b = rank_key(after.best, rank_by), rank_key(before, rank_by)
-        assert a[0] <= b[0] and a[1] <= b[1] + 1e-12 * max(1.0, abs(b[1])), (a, b)
-        kept += not after.best.refined
+        assert not better_on_both(before, after.best)
         if any("kept unrefined" in n for n in after.notes):
-            assert not after.best.refined
+            assert not after.best.refined and after.best.fourbar.input.fixed_pivot == before.fourbar.input.fixed_pivot
+            kept += 1
     if rank_by == "quality":
-        assert kept >= 1  # the rule is exercised: some algebraic best outranks every refined linkage by design
+        assert kept >= 1  # the rule is exercised

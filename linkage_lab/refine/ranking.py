@@ -23,7 +23,7 @@ from ..results import Linkage, rank_key, rank_linkages, score
 from .budget import EXACT, SANE_SIZE, SIZE_LIMIT
 
 __all__ = ["diagonal", "extent", "ranking", "sane", "ranked", "resorted", "as_linkage", "good", "settled",
-           "add_dyads", "rejoin", "Kept"]
+           "add_dyads", "better_on_both", "rejoin", "Kept"]
 
 
 def diagonal(z) -> float:
@@ -343,14 +343,38 @@ def add_dyads(result, linkage) -> None:
     result.dyad_roles += ["mic" if linkage.mic else "input", "output"]
 
 
-def rejoin(result, linkage) -> bool:
+def better_on_both(a, b) -> bool:
+    """Whether linkage ``a`` ranks before ``b`` by the design score and by the errors alike.
+
+    Each comparison is :func:`linkage_lab.results.rank_key`'s: defect-free
+    first, then the score. The refinement compares by errors alone; a linkage
+    better on both counts is better whatever the result's ranking.
+
+    Parameters
+    ----------
+    a, b : Linkage
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from linkage_lab import load_problem, synthesize
+    >>> result = synthesize(load_problem("data/examples/example2.json"))
+    >>> better_on_both(result.best, result.best), better_on_both(result.best, result.linkages[-1])
+    (False, True)
+    """
+    return all(rank_key(a, by) < rank_key(b, by) for by in ("quality", "error"))
+
+
+def rejoin(result, linkage, source) -> bool:
     """Put an unrefined linkage back among a refined result's linkages, unless it is there already.
 
     The refinement compares linkages by their errors, so a refined linkage can
-    replace an algebraic one that has the better design score; putting the
-    algebraic design-best back lets the final ranking by quality choose it, so
-    the refined result's best is never worse than the unrefined best by the
-    result's own ranking.
+    replace an algebraic one that was better on every count than the linkage
+    the refinement ends with (:func:`better_on_both`); putting that one back
+    lets the final ranking choose it.
 
     Parameters
     ----------
@@ -358,6 +382,9 @@ def rejoin(result, linkage) -> bool:
         The refined result; changed in place (the linkage's dyads are appended, :func:`add_dyads`).
     linkage : Linkage
         A linkage of the unrefined result.
+    source : SynthesisResult
+        The result ``linkage`` belongs to (its orientation set joins too where the
+        refined result is another solve's).
 
     Returns
     -------
@@ -370,18 +397,27 @@ def rejoin(result, linkage) -> bool:
     >>> problem = load_problem("data/examples/example2.json")
     >>> result, other = synthesize(problem), synthesize(problem)
     >>> before = len(result.linkages)
-    >>> rejoin(result, result.best)                  # there already: nothing changes
+    >>> rejoin(result, result.best, result)                  # there already: nothing changes
     False
-    >>> rejoin(result, other.linkages[3])            # another solve's linkage joins with its dyads
+    >>> rejoin(result, other.linkages[3], other)             # another solve's linkage joins with its dyads
     True
-    >>> len(result.linkages) - before, result.dyads[result.linkages[-1].dyads[1]] is other.linkages[3].fourbar.output
+    >>> joined = result.linkages[-1]
+    >>> len(result.linkages) - before, result.dyads[joined.dyads[1]] is other.linkages[3].fourbar.output
     (1, True)
+    >>> result.orientation_sets[joined.orientation_set] is other.orientation_sets[other.linkages[3].orientation_set]
+    True
     """
     if any(l is linkage for l in result.linkages):
         return False
+    own = source.orientation_sets[linkage.orientation_set]
+    k = next((i for i, o in enumerate(result.orientation_sets) if o is own), None)
+    if k is None:
+        k = len(result.orientation_sets)
+        result.orientation_sets.append(own)
     n = len(result.dyads)
+    linkage = replace(linkage, dyads=(n, n + 1), orientation_set=k)
     add_dyads(result, linkage)
-    result.linkages.append(replace(linkage, dyads=(n, n + 1)))
+    result.linkages.append(linkage)
     return True
 
 
