@@ -15,7 +15,8 @@ JSON contract of a result (keys other tools read; see README "Result format"):
   prismatic dyads carry a ``line`` (two points it passes through) instead of
   the pivot at infinity;
 * ``linkages`` -- best first (``rank_by``: "quality" or "error"), each stating
-  one assembled configuration of itself (on its circuit, nearest to position 1),
+  one assembled configuration of itself at position 1 (on its circuit, nearest to
+  it, or with the crank at a carried crank MIC's direction),
   its errors, its ``score`` and ``quality`` terms (:mod:`linkage_lab.quality`) and
   the ``mic`` its input dyad carries; each dyad says its ``role`` ("mic",
   "input", "output" or "both").

@@ -10,7 +10,8 @@ JSON contract (keys other tools read; see README "Result format"):
   prismatic dyads carry a ``line`` (two points it passes through) instead of
   the pivot at infinity;
 * ``linkages`` -- best first, each stating one assembled configuration of
-  itself (on its circuit, nearest to position 1) and its errors.
+  itself at position 1 (on its circuit, nearest to it, or with the crank at a
+  carried crank MIC's direction) and its errors.
 """
 
 from __future__ import annotations
