@@ -404,3 +404,24 @@ def test_refinement_with_poses_is_reproducible():
         assert a.score == b.score and a.refined == b.refined
         for da, db in [(a.fourbar.input, b.fourbar.input), (a.fourbar.output, b.fourbar.output)]:
             assert (da.fixed_pivot, da.moving_pivot, da.length) == (db.fixed_pivot, db.moving_pivot, db.length)
+
+
+@pytest.mark.parametrize("rank_by", ["quality", "error"])
+def test_the_refined_best_is_never_worse_than_the_unrefined_best_on_both_counts(rank_by):
+    """Issue 16: the refined best is never worse than the unrefined best by the design score and by the errors
+    alike (defect-free first in each): noisy (5, 7) positions and exact (3, 5) ones over part of a turn, where
+    the refinement, comparing by errors, had replaced algebraic linkages better than its own best."""
+    from linkage_lab.refine.ranking import better_on_both
+
+    problems = [p for _, p in random_problems(5, 7, 14, np.random.default_rng(19), noise=0.02)]
+    problems += [p for _, p in random_problems(3, 5, 6, np.random.default_rng(1), span=(0.5, 0.95))]
+    kept = 0
+    for p in problems:
+        before = synthesize(p, rank_by=rank_by).best
+        after = synthesize(p, refine=True, rank_by=rank_by)
+        assert not better_on_both(before, after.best)
+        if any("kept unrefined" in n for n in after.notes):
+            assert not after.best.refined and after.best.fourbar.input.fixed_pivot == before.fourbar.input.fixed_pivot
+            kept += 1
+    if rank_by == "quality":
+        assert kept >= 1  # the rule is exercised
