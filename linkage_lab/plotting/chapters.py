@@ -361,11 +361,11 @@ def animate_linkage(fourbar, circuit: int = 0, frames: int = 48, problem=None, f
     pad = 0.1 * max(np.ptp(allp.real), np.ptp(allp.imag))
     ax.set_xlim(allp.real.min() - pad, allp.real.max() + pad)
     ax.set_ylim(allp.imag.min() - pad, allp.imag.max() + pad)
-    # Both limits are fixed, so the equal aspect is kept by the box, not by moving the limits.
-    ax.set_aspect("equal", adjustable="box")
     ax.plot(np.append(trace, trace[0]).real, np.append(trace, trace[0]).imag, "--", color="0.6", lw=1)
     if problem is not None:
         draw_positions(problem, ax, label=False)
+    # both limits are fixed, so the equal aspect is kept by the box, not by moving the limits
+    ax.set_aspect("equal", adjustable="box")
     (links,) = ax.plot([], [], "-o", color="C0", lw=2.5, ms=4)
     (coupler,) = ax.plot([], [], "-", color="C0", lw=1)
     ax.set_title(f"{fourbar.grashof()}, circuit {circuit}")
