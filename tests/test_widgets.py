@@ -731,6 +731,12 @@ def test_a_drag_sends_its_frame_before_the_panel_follows(ex1):
 
     pending, left, picked = _in_own_loop(button_after_drag)
     assert pending and left is None and picked == 1
-    # without a running loop (a script) the panel follows at once
-    drag(studio, (p["x"], p["y"]), (p["x"] + 0.03, p["y"]))
+    # without a running loop (a script) the panel follows at once; in a thread of its own, since this thread
+    # may hold a loop that runs elsewhere (Playwright's sync API keeps one set while the browser tests run)
+    import threading
+
+    thread = threading.Thread(target=lambda: drag(studio, (p["x"], p["y"]), (p["x"] + 0.03, p["y"])))
+    thread.start()
+    thread.join()
+    assert studio.positions[3][0] == pytest.approx(p["x"] + 0.03)
     assert studio.panel.solution.value == solution_html(studio) and studio._panel_due is None
