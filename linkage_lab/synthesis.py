@@ -406,8 +406,8 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
                 and rejoin(result, design_best, unrefined)):
             result.linkages = ranked(result.linkages, problem, result.frame, result.notes, rank_by)
             if result.best.fourbar is design_best.fourbar:
-                result.notes.append("the algebraic best is kept unrefined: no refined linkage is better than it "
-                                    "by the design score or by the errors")
+                result.notes.append("the algebraic best is kept unrefined: it is better than the refined best "
+                                    "by the design score and by the errors")
         result.rank_by = rank_by
         if result.linkages:  # the refinement found what the algebra did not (collinear points)
             result.notes = [n for n in result.notes if not n.startswith("no linkage:")]
