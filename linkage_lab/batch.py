@@ -25,7 +25,7 @@ pencil, intersects it by the fast form :func:`~linkage_lab.gmanifold.pencil_poin
 errors in one stacked computation for the whole batch
 (:func:`linkage_lab.metrics.score_circuits`) and ranks them
 (:func:`linkage_lab.results.score`, :func:`~linkage_lab.results.rank_key`), as
-``synthesize`` does.
+``synthesize`` does (a batch gives no MIC: the MIC tier of the ranking orders nothing).
 
 Shapes handled: no mixed or motion constraints, m + n >= 5 and either n = 0
 (poses only) or m >= 3 (the MSP of Eq. 17 needs no MIC). RR dyads only: a
@@ -372,11 +372,12 @@ def solve_batch(z, angles, senses=("ccw", "cw"), chunk: int = CHUNK) -> BatchRes
 
 # -- pairing and scoring --------------------------------------------------------------------------
 class _Ranked(NamedTuple):
-    """A batch linkage as :func:`linkage_lab.results.rank_key` reads it."""
+    """A batch linkage as :func:`linkage_lab.results.rank_key` reads it (a batch gives no MIC: it carries none)."""
 
     defects: object
     score: float
     quality: object
+    mic: tuple = ()
 
 
 def _evaluate(result: BatchResult, defects: bool = False) -> BatchEvaluation:
@@ -412,7 +413,7 @@ def _evaluate(result: BatchResult, defects: bool = False) -> BatchEvaluation:
     best = np.full(B, np.nan)
     rank_by = "quality" if defects else "error"
     for i, items in enumerate(per_problem):
-        items.sort(key=lambda t: rank_key(t[1], rank_by))
+        items.sort(key=lambda t: rank_key(t[1], rank_by, given=()))  # the shapes handled give no MIC
         if items:
             mean[i] = items[0][0][3].mean_path_error
             mx = items[0][0][3].max_angle_error

@@ -18,8 +18,8 @@ JSON contract of a result (keys other tools read; see README "Result format"):
   one assembled configuration of itself at position 1 (on its circuit, nearest to
   it, or with the crank at a carried crank MIC's direction),
   its errors, its ``score`` and ``quality`` terms (:mod:`linkage_lab.quality`) and
-  the ``mic`` its input dyad carries; each dyad says its ``role`` ("mic",
-  "input", "output" or "both").
+  the ``mic`` it carries; each dyad says its ``role`` ("mic": it carries every
+  given MIC in each linkage it drives; "input", "output" or "both").
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ import numpy as np
 
 from .dyads import Dyad
 from .errors import ProblemError
+from .input_link import given_mic
 from .problem import MAX_POSITIONS, Position, Problem, validate_problem  # noqa: F401 (Position: the doctests)
 
 __all__ = ["MAX_FILE_BYTES", "RESULT_KEYS", "load_problem", "save_problem", "save_result", "load_result",
@@ -404,11 +405,15 @@ def result_to_dict(result) -> dict:
                      "modulus": [float(v) for v in s.modulus], "msp": msp,
                      "singular_values": [float(v) for v in s.fit.singular_values], "reached_by": s.reached_by})
     dyads = []
-    for d, k, role in zip(result.dyads, result.dyad_sets, result.dyad_roles):
+    # a dyad fitted to carry the MIC that drives a linkage missing part of it (with a crank MIC: a circuit that
+    # never points the crank at its direction) does not carry it there: its role says so
+    given = set(given_mic(problem.mixed_constraints))
+    lost = {l.dyads[0] for l in result.linkages if not given <= set(l.mic)}
+    for i, (d, k, role) in enumerate(zip(result.dyads, result.dyad_sets, result.dyad_roles)):
         entry = dyad_to_dict(d, z[0], float(result.orientation_sets[k].orientations[0]))
         entry["orientation_set"] = k
         entry["sense"] = result.orientation_sets[k].sense
-        entry["role"] = role
+        entry["role"] = "input" if role == "mic" and i in lost else role
         dyads.append(entry)
     linkages = []
     for l in result.linkages:

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .input_link import given_mic
 from .io import result_to_dict
 from .io import point_xy as _xy
 
@@ -123,7 +124,9 @@ def format_report(result, max_linkages: int = 10, chosen: int = 0) -> str:
         lines.append("No linkage.")
     else:
         by = {"quality": "design score: errors, worst transmission angle, size", "error": "the paper's errors"}
-        lines.append(f"Linkages, best first (defect-free first, then by {by[data['rank_by']]}):")
+        given = given_mic(p.mixed_constraints)
+        tier = "keeping every given MIC, then " if given else ""
+        lines.append(f"Linkages, best first (defect-free first, then {tier}by {by[data['rank_by']]}):")
         lines.append(f"{'rank':>4}  {'dyads':>6}  {'sense':5}  {'circuit':>7}  {'grashof':22}  {'mean path err':>13}  "
                      f"{'max angle err':>13}  {'score':>7}  {'μ min':>5}  {'size':>5}  defects")
         shown = [r for r in range(len(linkages)) if r < max_linkages or r == chosen]
@@ -145,10 +148,15 @@ def format_report(result, max_linkages: int = 10, chosen: int = 0) -> str:
         lines.append(f"  fixed pivots   {_fmt_xy(b['fixed_pivots'][0])} (input) | {_fmt_xy(b['fixed_pivots'][1])}")
         lines.append(f"  moving pivots  {_fmt_xy(b['moving_pivots'][0])} | {_fmt_xy(b['moving_pivots'][1])}")
         lines.append(f"  coupler point  {_fmt_xy(b['coupler_point'])}, angle {b['coupler_angle']:.4f} rad")
+        names = {"fixed_pivot": "fixed pivot", "crank": "crank", "coupler": "coupler"}
+        missed = [names[k] for k in given if k not in b["mic"]]
+        see = " (see the note)" if chosen == 0 else ""  # lost_mic_note's is of the best
         if b["mic"]:
-            names = {"fixed_pivot": "fixed pivot", "crank": "crank", "coupler": "coupler"}
             lines.append(f"  the input dyad (dyad {b['dyads'][0]}) carries the MIC: "
-                         + ", ".join(names[k] for k in b["mic"]))
+                         + ", ".join(names[k] for k in b["mic"])
+                         + (f"; not the {' and '.join(missed)} MIC{see}" if missed else ""))
+        elif missed:
+            lines.append(f"  it carries none of the given MIC: not the {' and '.join(missed)} MIC{see}")
     if data["notes"]:
         lines.append("")
         lines += ["Note: " + n for n in data["notes"]]

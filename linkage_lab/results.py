@@ -6,9 +6,10 @@ first; :func:`score` the paper's errors in one number (mean path error over the
 positions' RMS radius plus max angle error, both dimensionless), which with the
 worst transmission angle and the size makes the design score of
 :mod:`linkage_lab.quality`; :func:`rank_linkages` the ranking every driver
-(``synthesize``, the refinement, the batch) uses: defect-free first, then by
-the design score (``rank_by="quality"``, the default) or by :func:`score`
-(``"error"``). :class:`Refinement` is what the refinement carries from one of
+(``synthesize``, the refinement, the batch) uses: defect-free first, then
+those that keep every given MIC (:func:`keeps_mic`), then by the design score
+(``rank_by="quality"``, the default) or by :func:`score` (``"error"``);
+:func:`linkage_lab.lost_mic.note_lost_mic` says where the best linkage does not keep a given MIC. :class:`Refinement` is what the refinement carries from one of
 its stages to the next on a result (:mod:`linkage_lab.refine`).
 """
 
@@ -25,6 +26,7 @@ from .fourbar import FourBar
 from .frame import Frame
 from .fourier import TaskCurve
 from .gmanifold import ManifoldFit
+from .input_link import given_mic
 from .io import result_to_dict
 from .metrics import CircuitErrors
 from .orientation import MSP
@@ -32,7 +34,7 @@ from .problem import Problem
 from .quality import SHORT_LINK, Quality, assess_fourbar, is_degenerate, task_extent
 
 __all__ = ["Case", "Frame", "OrientationSet", "Linkage", "Refinement", "SynthesisResult", "TIE", "RANK_BY", "score",
-           "rank_key", "has_defect", "assess", "rank_linkages", "plural"]
+           "rank_key", "has_defect", "keeps_mic", "assess", "rank_linkages", "plural"]
 
 
 def plural(k: int, word: str) -> str:
@@ -305,7 +307,9 @@ class SynthesisResult:
     refinement : Refinement
         What the refinement carries between its stages (empty for a plain solve).
     dyad_roles : list of str
-        Of each dyad: "mic" (an input dyad carrying the MIC, :mod:`linkage_lab.input_link`),
+        Of each dyad: "mic" (an input dyad fitted to carry the MIC, :mod:`linkage_lab.input_link`;
+        a refined linkage's own only where it keeps every given MIC; the JSON's role is "input" where a
+        linkage it drives misses part of it, :func:`linkage_lab.io.result_to_dict`),
         "input" or "output" (fitted with the constraints that bind that dyad) or
         "both" (fitted with every constraint: either dyad of a pair).
     rank_by : str
@@ -373,8 +377,17 @@ TIE = 1e-9  # scores (dimensionless) closer than this rank by geometry, not by r
 RANK_BY = ("quality", "error")
 
 
-def rank_key(linkage: Linkage, rank_by: str = "quality") -> tuple:
-    """The sort key of a linkage: defect-free first (see :mod:`linkage_lab.defects`), then by its score.
+def rank_key(linkage: Linkage, rank_by: str = "quality", *, given: tuple[str, ...]) -> tuple:
+    """The sort key of a linkage: defect-free first, then keeping every given MIC, then by its score.
+
+    Defect-free: no circuit, branch or order defect (:mod:`linkage_lab.defects`); keeping every
+    given MIC: :func:`keeps_mic`. Why the MIC after the defects: a linkage with a defect does not
+    do the task (it cannot run through the positions in order on one circuit, driven by its
+    crank), whatever it keeps; a defect-free linkage that misses a MIC does the task, with its
+    input elsewhere than the designer put it (a crank MIC: its circuit never points the crank at
+    the MIC's direction at position 1). Of two linkages that do the task, the one keeping the
+    designer's MIC comes first however much better the other fits: the MIC is a requirement, the
+    score a measure. :func:`linkage_lab.lost_mic.note_lost_mic` says where the best misses one.
 
     Parameters
     ----------
@@ -383,21 +396,53 @@ def rank_key(linkage: Linkage, rank_by: str = "quality") -> tuple:
         "quality": by the design score ``linkage.quality.score`` (errors, worst
         transmission angle and size, :mod:`linkage_lab.quality`); "error": by
         :func:`score` alone (the paper's errors).
+    given : tuple of str
+        The MIC the problem gives (:func:`linkage_lab.input_link.given_mic` of its
+        ``mixed_constraints``; ``()`` without).
 
     Returns
     -------
-    tuple (bool, float)
-        Whether the linkage has a defect, and its score.
+    tuple (bool, bool, float)
+        Whether the linkage has a defect, whether it misses a given MIC, and its score.
 
     Examples
     --------
     >>> from types import SimpleNamespace
-    >>> rank_key(SimpleNamespace(defects=None, score=0.5), "error")
-    (False, 0.5)
-    >>> rank_key(SimpleNamespace(defects=None, score=0.5, quality=SimpleNamespace(score=0.7)))
-    (False, 0.7)
+    >>> rank_key(SimpleNamespace(defects=None, score=0.5, mic=(), quality=SimpleNamespace(score=0.7)), given=())
+    (False, False, 0.7)
+
+    A linkage whose crank cannot point at the crank MIC's direction ranks after one that keeps it:
+
+    >>> lost = SimpleNamespace(defects=None, score=0.1, mic=("fixed_pivot",))
+    >>> kept = SimpleNamespace(defects=None, score=0.3, mic=("fixed_pivot", "crank"))
+    >>> rank_key(kept, "error", given=("fixed_pivot", "crank")), rank_key(lost, "error", given=("fixed_pivot", "crank"))
+    ((False, False, 0.3), (False, True, 0.1))
     """
-    return (has_defect(linkage.defects), _ranking_score(linkage, rank_by))
+    return (has_defect(linkage.defects), not keeps_mic(linkage, given), _ranking_score(linkage, rank_by))
+
+
+def keeps_mic(linkage: Linkage, given: tuple[str, ...]) -> bool:
+    """Whether a linkage carries every MIC given (its ``mic`` holds each of ``given``).
+
+    Parameters
+    ----------
+    linkage : Linkage
+    given : tuple of str
+        Out of "fixed_pivot", "crank", "coupler" (:func:`linkage_lab.input_link.given_mic`).
+
+    Returns
+    -------
+    bool
+        True without a MIC given.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> link = SimpleNamespace(mic=("fixed_pivot",))
+    >>> keeps_mic(link, ("fixed_pivot",)), keeps_mic(link, ("fixed_pivot", "crank")), keeps_mic(link, ())
+    (True, False, True)
+    """
+    return set(given) <= set(linkage.mic)
 
 
 def has_defect(defects: Defects | None) -> bool:
@@ -471,7 +516,8 @@ def rank_linkages(linkages: list[Linkage], problem: Problem, frame: Frame, notes
     chord as x axis and the RMS radius as unit: the same under any translation,
     rotation and scaling of the problem. Linkages with a non-finite error are
     dropped with a note. Defect-free linkages (:mod:`linkage_lab.defects`) come
-    first, each kind ranked so. Degenerate linkages (two dyads sharing a pivot,
+    first, then within each of the two kinds those that keep every given MIC
+    (:func:`rank_key` says why in that order), each tier ranked so. Degenerate linkages (two dyads sharing a pivot,
     :func:`linkage_lab.quality.is_degenerate`) are dropped with a note. A
     linkage without its quality is replaced by a
     copy with it (:func:`assess`); whoever tells linkages by identity gives
@@ -544,8 +590,9 @@ def rank_linkages(linkages: list[Linkage], problem: Problem, frame: Frame, notes
             group.append(l)
         return out + by_shape(group)
 
-    defective = [rank_key(l, rank_by)[0] for l in finite]
-    return (ranked([l for l, d in zip(finite, defective) if not d])
-            + ranked([l for l, d in zip(finite, defective) if d]))
+    given = given_mic(problem.mixed_constraints)
+    tiers = [rank_key(l, rank_by, given=given)[:2] for l in finite]  # (has a defect, misses a MIC)
+    return [l for tier in sorted(set(tiers)) for l in ranked([l for l, t in zip(finite, tiers) if t == tier])]
+
 
 

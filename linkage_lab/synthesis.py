@@ -19,8 +19,9 @@ For m poses and n path points:
 5. dyads of one orientation set are paired into four-bars (an input dyad that
    carries the MIC with the fitted ones; no pair sharing a pivot), each circuit
    is traced and scored with the paper's errors, and the linkages are ranked:
-   defect-free first, then by the design score (:mod:`linkage_lab.quality`)
-   or the errors alone (``rank_by``).
+   defect-free first, then keeping every given MIC, then by the design score
+   (:mod:`linkage_lab.quality`) or the errors alone (``rank_by``,
+   :func:`linkage_lab.results.rank_key`).
 
 The whole computation runs in coordinates centred on the positions and scaled
 to unit RMS radius, so the answer does not depend on where the problem sits.
@@ -49,6 +50,7 @@ from .quaternion import to_quaternion
 from .refine import refine_problem
 from .refine.ranking import better_on_both, ranked, rejoin
 from .straight_line import straight_line_task
+from .lost_mic import note_lost_mic
 from .results import (RANK_BY, Case, Frame, Linkage, OrientationSet, SynthesisResult, plural, rank_linkages,
                       score)
 
@@ -357,9 +359,10 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
         Task-curve parameters t_i of the positions for a sense (``{"ccw": t}``);
         chord length by default.
     rank_by : str
-        "quality" (default): defect-free linkages first, then by the design
-        score of :mod:`linkage_lab.quality` (errors, worst transmission angle,
-        size); "error": defect-free first, then by the paper's errors alone.
+        "quality" (default): defect-free linkages first, then those keeping
+        every given MIC, then by the design score of :mod:`linkage_lab.quality`
+        (errors, worst transmission angle, size); "error": the same tiers, then
+        by the paper's errors alone.
 
     Returns
     -------
@@ -402,7 +405,7 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
         result.linkages = ranked(result.linkages, problem, result.frame, result.notes, rank_by)
         # the refinement compares by error alone; where that dropped an algebraic linkage better than the refined
         # best by both the design score and the errors, it rejoins (the refined best is never worse on both)
-        if (design_best is not None and result.linkages and better_on_both(design_best, result.best)
+        if (design_best is not None and result.linkages and better_on_both(design_best, result.best, given_mic(problem.mixed_constraints))
                 and rejoin(result, design_best, unrefined)):
             result.linkages = ranked(result.linkages, problem, result.frame, result.notes, rank_by)
             if result.best.fourbar is design_best.fourbar:
@@ -411,7 +414,7 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
         result.rank_by = rank_by
         if result.linkages:  # the refinement found what the algebra did not (collinear points)
             result.notes = [n for n in result.notes if not n.startswith("no linkage:")]
-        return result
+        return note_lost_mic(result)
     validate_problem(problem)  # a hand-built Problem gets the loader's checks (NaN, repeats, ...)
     if isinstance(senses, str) or not senses or any(s not in SENSES for s in senses):
         raise ProblemError("senses", f"is {senses!r}", "give a tuple of crank senses out of 'ccw' and 'cw'")
@@ -522,5 +525,5 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
     elif not linkages:
         notes.append(f"no linkage: {plural(len(dyads), 'real dyad')} found, and no two of them assemble "
                      "into a four-bar; add positions or change the constraints")
-    return SynthesisResult(problem, case, sets, dyads, dyad_sets, linkages, notes, frame, dyad_roles=dyad_roles,
-                           rank_by=rank_by)
+    return note_lost_mic(SynthesisResult(problem, case, sets, dyads, dyad_sets, linkages, notes, frame,
+                                         dyad_roles=dyad_roles, rank_by=rank_by))

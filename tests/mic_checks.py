@@ -2,6 +2,9 @@
 
 import numpy as np
 
+from linkage_lab.mechanisms import random_problems
+from linkage_lab.problem import Coupler, Crank, MixedConstraints
+
 
 def wrap(a):
     """An angle wrapped to (-π, π]."""
@@ -63,3 +66,39 @@ def check_coupler(link, coupler, tol):
     a = link.fourbar.input.moving_pivot  # the input moving pivot, moving frame, from the coupler point
     assert abs(abs(a) - coupler.r) <= tol * coupler.r
     assert abs(wrap(np.angle(-1 / a) - (coupler.delta - coupler.alpha))) <= tol
+
+
+SPAN = (0.4, 0.95)
+
+
+def problems(m, n, count, seed, first_pose):
+    """(source, problem, its crank direction at position 1): poses at positions 1.. m, or 2.. m + 1."""
+    poses = list(range(m)) if first_pose else list(range(1, m + 1))
+    for fb, p in random_problems(m, n, count, np.random.default_rng(seed), span=SPAN, pose_indices=poses):
+        assert p.positions[0].is_pose == first_pose
+        yield fb, p, position_1_direction(fb, 0, p.positions[0].z)
+
+
+def source_mic(fb, direction, kinds, rng):
+    """The MIC ``kinds`` of the source mechanism ``fb``."""
+    A0, a = fb.input.fixed_pivot, fb.input.moving_pivot
+    split, alpha = rng.uniform(-np.pi, np.pi, 2)
+    return MixedConstraints(
+        fixed_pivot=(A0.real, A0.imag) if "fixed_pivot" in kinds else None,
+        crank=Crank(fb.input.length, split, direction - split) if "crank" in kinds else None,
+        coupler=Coupler(abs(a), alpha, alpha + float(np.angle(-1 / a))) if "coupler" in kinds else None)
+
+
+def check_claims(result, fb, direction, mic):
+    """Every linkage's claims checked; returns how many carry the crank MIC and whether the best does."""
+    carried = 0
+    for link in result.linkages:
+        tol = 1e-6 if link.refined else 1e-9
+        assert set(link.mic) <= {k for k in ("fixed_pivot", "crank", "coupler") if getattr(mic, k) is not None}
+        if mic.fixed_pivot is not None:
+            check_fixed_pivot(link, complex(*mic.fixed_pivot), tol)
+        if mic.coupler is not None:
+            check_coupler(link, mic.coupler, tol)
+        if mic.crank is not None:
+            carried += check_crank(link, result.problem, mic.crank.length, direction, tol)
+    return carried, bool(result.linkages) and (mic.crank is None or "crank" in result.best.mic)

@@ -20,53 +20,17 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from linkage_lab.mechanisms import random_problems
-from linkage_lab.problem import Coupler, Crank, MixedConstraints
+from linkage_lab.problem import MixedConstraints
 from linkage_lab.synthesis import synthesize
 
 sys.path.insert(0, os.path.dirname(__file__))
-from mic_checks import check_coupler, check_crank, check_fixed_pivot, position_1_direction  # noqa: E402
-
-SPAN = (0.4, 0.95)
-
-
-def problems(m, n, count, seed, first_pose):
-    """(source, problem, its crank direction at position 1): poses at positions 1.. m, or 2.. m + 1."""
-    poses = list(range(m)) if first_pose else list(range(1, m + 1))
-    for fb, p in random_problems(m, n, count, np.random.default_rng(seed), span=SPAN, pose_indices=poses):
-        assert p.positions[0].is_pose == first_pose
-        yield fb, p, position_1_direction(fb, 0, p.positions[0].z)
-
-
-def source_mic(fb, direction, kinds, rng):
-    """The MIC ``kinds`` of the source mechanism ``fb``."""
-    A0, a = fb.input.fixed_pivot, fb.input.moving_pivot
-    split, alpha = rng.uniform(-np.pi, np.pi, 2)
-    return MixedConstraints(
-        fixed_pivot=(A0.real, A0.imag) if "fixed_pivot" in kinds else None,
-        crank=Crank(fb.input.length, split, direction - split) if "crank" in kinds else None,
-        coupler=Coupler(abs(a), alpha, alpha + float(np.angle(-1 / a))) if "coupler" in kinds else None)
-
-
-def check_claims(result, fb, direction, mic):
-    """Every linkage's claims checked; returns how many carry the crank MIC and whether the best does."""
-    carried = 0
-    for link in result.linkages:
-        tol = 1e-6 if link.refined else 1e-9
-        assert set(link.mic) <= {k for k in ("fixed_pivot", "crank", "coupler") if getattr(mic, k) is not None}
-        if mic.fixed_pivot is not None:
-            check_fixed_pivot(link, complex(*mic.fixed_pivot), tol)
-        if mic.coupler is not None:
-            check_coupler(link, mic.coupler, tol)
-        if mic.crank is not None:
-            carried += check_crank(link, result.problem, mic.crank.length, direction, tol)
-    return carried, bool(result.linkages) and (mic.crank is None or "crank" in result.best.mic)
-
+from mic_checks import check_claims, problems, source_mic  # noqa: E402
 
 def test_every_linkage_that_says_it_carries_the_crank_mic_does():
     """120 problems, (2, 4) and (3, 5), three seeds, with and without a pose at position 1. Measured: every
-    problem has linkages that carry the crank MIC; the best carries it in 115 of 120 (96 %); before position 1
-    was read at the crank's direction, every best linkage claimed it, up to 3.1 rad off there."""
+    problem has linkages that carry the crank MIC; the best carries it in all 120 (ranked before those that miss
+    it, results.rank_key; 115 of 120 when the ranking did not look at the MIC); before position 1 was read at the
+    crank's direction, every best linkage claimed it, up to 3.1 rad off there."""
     total = best = 0
     rng = np.random.default_rng(0)
     for m, n in ((2, 4), (3, 5)):
@@ -80,9 +44,8 @@ def test_every_linkage_that_says_it_carries_the_crank_mic_does():
                     assert carried >= 1
                     group += best_carries
                     total += 1
-                assert group >= 7, (m, n, first_pose, seed)
                 best += group
-    assert total == 120 and best >= 108
+    assert total == 120 and best == 120
 
 
 @pytest.mark.parametrize("first_pose", [False, True])

@@ -411,6 +411,7 @@ def test_the_refined_best_is_never_worse_than_the_unrefined_best_on_both_counts(
     """Issue 16: the refined best is never worse than the unrefined best by the design score and by the errors
     alike (defect-free first in each): noisy (5, 7) positions and exact (3, 5) ones over part of a turn, where
     the refinement, comparing by errors, had replaced algebraic linkages better than its own best."""
+    from linkage_lab.input_link import given_mic
     from linkage_lab.refine.ranking import better_on_both
 
     problems = [p for _, p in random_problems(5, 7, 14, np.random.default_rng(19), noise=0.02)]
@@ -419,7 +420,7 @@ def test_the_refined_best_is_never_worse_than_the_unrefined_best_on_both_counts(
     for p in problems:
         before = synthesize(p, rank_by=rank_by).best
         after = synthesize(p, refine=True, rank_by=rank_by)
-        assert not better_on_both(before, after.best)
+        assert not better_on_both(before, after.best, given_mic(p.mixed_constraints))
         if any("kept unrefined" in n for n in after.notes):
             assert not after.best.refined and after.best.fourbar.input.fixed_pivot == before.fourbar.input.fixed_pivot
             kept += 1

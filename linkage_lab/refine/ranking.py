@@ -13,13 +13,13 @@ import numpy as np
 
 from ..defects import linkage_defects
 from ..fourbar import FourBar
-from ..input_link import carried_mic
+from ..input_link import carried_mic, given_mic
 from ..metrics import read_at_crank
 from ..problem import Problem
 from ..quality import assess_fourbar, task_extent
 from dataclasses import replace
 
-from ..results import Linkage, rank_key, rank_linkages, score
+from ..results import Linkage, keeps_mic, rank_key, rank_linkages, score
 from .budget import EXACT, SANE_SIZE, SIZE_LIMIT
 
 __all__ = ["diagonal", "extent", "ranking", "sane", "ranked", "resorted", "as_linkage", "good", "settled",
@@ -47,10 +47,11 @@ def diagonal(z) -> float:
 
 
 def ranking(problem: Problem):
-    """The sort key of the refinement: :func:`linkage_lab.results.rank_key`, and in pure path synthesis
-    first whether the linkage is *sane*: meets the points in input order and is at most ``SANE_SIZE``
-    diagonals of their bounding box large (:func:`extent`). The refinement seeks accuracy: it compares
-    linkages by their errors (``rank_by="error"``); :func:`ranked` orders the result as it was asked.
+    """The sort key of the refinement: :func:`linkage_lab.results.rank_key` (defect-free, then keeping
+    every given MIC, then the score), and in pure path synthesis first whether the linkage is *sane*: meets
+    the points in input order and is at most ``SANE_SIZE`` diagonals of their bounding box large
+    (:func:`extent`). The refinement seeks accuracy: it compares linkages by their errors
+    (``rank_by="error"``); :func:`ranked` orders the result as it was asked.
 
     Parameters
     ----------
@@ -74,19 +75,15 @@ def ranking(problem: Problem):
     >>> sum(key(lk)[0] for lk in synthesize(problem).linkages)
     16
     """
+    given = given_mic(problem.mixed_constraints)
     if problem.m:
-        return _error_key
+        return lambda linkage: rank_key(linkage, "error", given=given)
     limit = SANE_SIZE * diagonal(problem.z)
 
     def key(linkage) -> tuple:
-        return (not sane(linkage, limit), *_error_key(linkage))
+        return (not sane(linkage, limit), *rank_key(linkage, "error", given=given))
 
     return key
-
-
-def _error_key(linkage) -> tuple:
-    """:func:`linkage_lab.results.rank_key` by the errors: defect-free first, then by score."""
-    return rank_key(linkage, "error")
 
 
 def sane(linkage, limit: float) -> bool:
@@ -340,19 +337,25 @@ def add_dyads(result, linkage) -> None:
     """
     result.dyads += [linkage.fourbar.input, linkage.fourbar.output]
     result.dyad_sets += [linkage.orientation_set, linkage.orientation_set]
-    result.dyad_roles += ["mic" if linkage.mic else "input", "output"]
+    # the dyads are this linkage's alone: "mic" only where it keeps every given MIC (with the crank MIC, a
+    # circuit that never points the crank at its direction keeps the fixed pivot at most)
+    keeps = linkage.mic and keeps_mic(linkage, given_mic(result.problem.mixed_constraints))
+    result.dyad_roles += ["mic" if keeps else "input", "output"]
 
 
-def better_on_both(a, b) -> bool:
+def better_on_both(a, b, given: tuple[str, ...]) -> bool:
     """Whether linkage ``a`` ranks before ``b`` by the design score and by the errors alike.
 
     Each comparison is :func:`linkage_lab.results.rank_key`'s: defect-free
-    first, then the score. The refinement compares by errors alone; a linkage
-    better on both counts is better whatever the result's ranking.
+    first, then keeping every given MIC, then the score. The refinement
+    compares by errors alone; a linkage better on both counts is better
+    whatever the result's ranking.
 
     Parameters
     ----------
     a, b : Linkage
+    given : tuple of str
+        The MIC the problem gives (:func:`linkage_lab.input_link.given_mic`).
 
     Returns
     -------
@@ -362,10 +365,10 @@ def better_on_both(a, b) -> bool:
     --------
     >>> from linkage_lab import load_problem, synthesize
     >>> result = synthesize(load_problem("data/examples/example2.json"))
-    >>> better_on_both(result.best, result.best), better_on_both(result.best, result.linkages[-1])
+    >>> better_on_both(result.best, result.best, ()), better_on_both(result.best, result.linkages[-1], ())
     (False, True)
     """
-    return all(rank_key(a, by) < rank_key(b, by) for by in ("quality", "error"))
+    return all(rank_key(a, by, given=given) < rank_key(b, by, given=given) for by in ("quality", "error"))
 
 
 def rejoin(result, linkage, source) -> bool:

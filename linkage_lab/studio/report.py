@@ -19,6 +19,7 @@ from __future__ import annotations
 import html
 import math
 
+from ..input_link import given_mic
 from ..io import dyad_to_dict
 
 __all__ = ["dyad_table_html", "solution_html"]
@@ -75,18 +76,22 @@ def solution_html(s) -> str:
     return (head + f"<div class='lls-solution'>linkage {s.linkage_index + 1} of {len(s.result.linkages)}"
             f"{' (the best)' if s.linkage_index == 0 else ''}: dyads {lk.dyads[0]} + {lk.dyads[1]}, {lk.grashof}, "
             f"circuit {lk.circuit}</div>"
-            f"<div class='lls-quality'>{html.escape(quality)}; {html.escape(_score_text(lk))}</div>"
+            f"<div class='lls-quality'>{html.escape(quality)}; "
+            f"{html.escape(_score_text(lk, given_mic(p.mixed_constraints)))}</div>"
             "<table class='lls-errors'><tr><th>circuit</th><th>mean path error</th><th>max angle error</th></tr>"
             + "".join(r for _, r in rows) + "</table>")
 
-def _score_text(lk) -> str:
-    """The chosen linkage's score (the ranking's key) and the MIC its input dyad carries."""
+def _score_text(lk, given: tuple) -> str:
+    """The chosen linkage's score (the ranking's key), the MIC its input dyad carries and the given MIC it misses."""
     q = lk.quality
     text = (f"score {lk.score:.4f}" if q is None else
             f"design score {q.score:.4f} (error {q.error:.4f} + transmission {q.transmission_term:.4f} "
             f"+ size {q.size_term:.4f})")
     if lk.mic:
         text += "; the input dyad carries the MIC: " + ", ".join(m.replace("_", " ") for m in lk.mic)
+    missed = [m.replace("_", " ") for m in given if m not in lk.mic]
+    if missed:
+        text += "; it misses the " + " and ".join(missed) + " MIC"
     return text
 
 
