@@ -70,8 +70,8 @@ def _parser() -> argparse.ArgumentParser:
                        help="re-parametrize from the crank angles and refine the best candidates by nonlinear "
                             "least squares")
     solve.add_argument("--rank-by", choices=("quality", "error"), default="quality",
-                       help="rank defect-free linkages by the design score (errors, transmission angle, size) "
-                            "or by the errors alone")
+                       help="after defect-free first and keeping every given MIC, rank linkages by the design "
+                            "score (errors, transmission angle, size) or by the errors alone")
     solve.add_argument("--rank", type=_positive_int, default=1, metavar="N",
                        help="report, draw and animate the N-th linkage of the ranking (default 1, the best)")
     solve.add_argument("--plot", metavar="OUT.png",

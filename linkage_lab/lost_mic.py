@@ -53,12 +53,19 @@ def lost_mic_note(linkages: list[Linkage], problem: Problem) -> str | None:
     >>> from types import SimpleNamespace
     >>> from linkage_lab.problem import Crank, MixedConstraints
     >>> problem = SimpleNamespace(m=2, mixed_constraints=MixedConstraints(crank=Crank(1.0, 0.0, 0.5)))
-    >>> free, flawed = SimpleNamespace(defects=None, mic=()), SimpleNamespace(defects=SimpleNamespace(defect_free=False),
-    ...                                                                        mic=("crank",))
-    >>> lost_mic_note([free, flawed], problem)
-    'the best linkage does not keep the crank MIC: the 1 linkage that keeps every given MIC has defects (the best of them ranks 2; defect-free linkages rank first)'
+    >>> free = SimpleNamespace(defects=None, mic=())
+    >>> flawed = SimpleNamespace(defects=SimpleNamespace(defect_free=False), mic=("crank",))
+    >>> print(lost_mic_note([free, flawed, flawed], problem))
+    the best linkage does not keep the crank MIC: all 2 linkages that keep every given MIC have defects (the best of them ranks 2; defect-free linkages rank first)
     >>> lost_mic_note([flawed, free], problem) is None
     True
+
+    No linkage keeps it: here one whose input rocks over [1, 2] rad, never at the MIC's 0.5:
+
+    >>> rocker = SimpleNamespace(defects=None, mic=(), circuit=0,
+    ...                          fourbar=SimpleNamespace(circuits=lambda: [SimpleNamespace(arc=(1.0, 2.0))]))
+    >>> print(lost_mic_note([rocker], problem))
+    the best linkage does not keep the crank MIC: no returned linkage keeps every given MIC (the circuit of each that misses the crank MIC rocks over an arc that leaves its direction at position 1 out)
     """
     given = given_mic(problem.mixed_constraints)
     if not linkages or keeps_mic(linkages[0], given):
@@ -67,22 +74,22 @@ def lost_mic_note(linkages: list[Linkage], problem: Problem) -> str | None:
     head = _LOST + " and ".join(_MIC_NAMES[k] for k in given if k not in best.mic) + " MIC: "
     keeping = [r for r, l in enumerate(linkages) if keeps_mic(l, given)]
     if keeping:
-        r = keeping[0]
+        r, one = keeping[0], len(keeping) == 1
+        who = "the one linkage that keeps" if one else f"all {len(keeping)} linkages that keep"
         if has_defect(linkages[r].defects) and not has_defect(best.defects):
-            why = "defect-free linkages rank first"
-            have = "has defects" if len(keeping) == 1 else "all have defects"
+            flaw, why = "has defects" if one else "have defects", "defect-free linkages rank first"
+        elif problem.m == 0:  # the refinement of pure path synthesis ranks sane linkages first
+            flaw, why = "is not sane" if one else "are not sane", "sane linkages rank first"
         else:
-            why = "sane linkages rank first" if problem.m == 0 else ""
-            have = "is not sane" if len(keeping) == 1 else "are not sane"
-            if not why:
-                return head + f"the best linkage that keeps every given MIC ranks {r + 1}"
-        that = "that keeps" if len(keeping) == 1 else "that keep"
-        return head + f"the {plural(len(keeping), 'linkage')} {that} every given MIC {have} (the best of them ranks {r + 1}; {why})"
+            return head + f"the best linkage that keeps every given MIC ranks {r + 1}"
+        rank = f"it ranks {r + 1}" if one else f"the best of them ranks {r + 1}"
+        return head + f"{who} every given MIC {flaw} ({rank}; {why})"
     crank = problem.mixed_constraints.crank
     text = head + "no returned linkage keeps every given MIC"
-    if crank is not None and all(_never_points(l, crank.theta1 + crank.phi0) for l in linkages if "crank" not in l.mic):
-        text += " (the circuit of each that misses the crank MIC rocks over an arc that leaves its direction at " \
-                "position 1 out)"
+    direction = None if crank is None else crank.theta1 + crank.phi0
+    if crank is not None and all(_never_points(l, direction) for l in linkages if "crank" not in l.mic):
+        text += " (the circuit of each that misses the crank MIC rocks over an arc that leaves its direction at "
+        text += "position 1 out)"
     return text
 
 

@@ -138,7 +138,8 @@ def format_report(result, max_linkages: int = 10, chosen: int = 0) -> str:
                          f"{_ranking_columns(l, data['rank_by'])}  {_defect_text(l)}")
         if len(linkages) > len(shown):
             lines.append(f"      ... {_count(len(linkages) - len(shown), 'more linkage')} (see --json)")
-        lines += _wrap(RANKING_LEGEND)
+        lines += _wrap(RANKING_LEGEND.replace("first).", "first, then keeping every given MIC).") if given
+                       else RANKING_LEGEND)
         b = linkages[chosen]
         lines.append("")
         which = "Best linkage" if chosen == 0 else f"Linkage of rank {chosen + 1} (*)"

@@ -9,7 +9,8 @@ worst transmission angle and the size makes the design score of
 (``synthesize``, the refinement, the batch) uses: defect-free first, then
 those that keep every given MIC (:func:`keeps_mic`), then by the design score
 (``rank_by="quality"``, the default) or by :func:`score` (``"error"``);
-:func:`linkage_lab.lost_mic.note_lost_mic` says where the best linkage does not keep a given MIC. :class:`Refinement` is what the refinement carries from one of
+(:func:`linkage_lab.lost_mic.note_lost_mic` says where the best does not keep
+a given MIC). :class:`Refinement` is what the refinement carries from one of
 its stages to the next on a result (:mod:`linkage_lab.refine`).
 """
 

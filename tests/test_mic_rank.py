@@ -108,6 +108,7 @@ def test_the_note_says_which_mic_the_best_loses_and_why():
     text = format_report(result)
     assert "Note: " + note in text
     assert "(defect-free first, then keeping every given MIC, then by" in text
+    assert "(after defect-free first, then keeping every given MIC)." in " ".join(text.split())
     assert "carries the MIC: fixed pivot; not the crank MIC (see the note)" in text
     assert data["linkages"][0]["mic"] == ["fixed_pivot"]
 
