@@ -283,10 +283,12 @@ def test_pure_path_ranking_puts_outsized_linkages_after_sane_ones():
     order = ranked([big, *result.linkages], p, result.frame, [])
     assert order[0] is not big and order.index(big) >= len(sane)
     assert all(extent(l.fourbar) <= SANE_SIZE * d and l.defects.in_order for l in order[:len(sane)])
-    # with poses the ranking is synthesize's own (defect-free first, then by score)
+    # with poses the ranking is synthesize's own (defect-free first, then keeping every given MIC: none here,
+    # then by score)
     _, q = list(random_problems(3, 5, 1, np.random.default_rng(5)))[0]
     plain = synthesize(q)
-    assert ranking(q)(plain.linkages[0]) == (not plain.linkages[0].defects.defect_free, plain.linkages[0].score)
+    assert ranking(q)(plain.linkages[0]) == (not plain.linkages[0].defects.defect_free, False,
+                                             plain.linkages[0].score)
 
 
 @pytest.mark.parametrize("seed, k", [(99, 3), (99, 7), (99, 13)])
