@@ -116,8 +116,9 @@ def test_the_note_says_which_mic_the_best_loses_and_why():
 def test_a_dyad_is_a_mic_dyad_in_the_json_only_where_every_linkage_it_drives_keeps_every_mic():
     """The JSON's dyad role "mic" is true of every linkage the dyad drives (the crank MIC of a circuit that never
     points the crank at its direction is not carried there); refined linkages' own dyads say what their linkage
-    keeps. (2, 4) crank-MIC problems, plain and refined: measured, some "mic" dyads of the solve drive a linkage
-    that misses the crank MIC, and turn "input" in the JSON."""
+    keeps. (2, 4) crank-MIC problems, plain and refined: measured, 77 of the 192 dyads fitted to carry the MIC in
+    the 16 plain solves (16 of 48 in the 4 refined) drive a linkage that misses the crank MIC, and are "input" in
+    the JSON."""
     turned = 0
     for refine, count in ((False, 8), (True, 2)):
         for result, mic in solved([CELLS[0]], (1,), count, refine=refine):
