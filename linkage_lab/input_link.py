@@ -19,7 +19,9 @@ linear in them once the MIC are substituted (the G-manifold fit of the RR
 dyad with the MIC as its constraints). These are the candidate input dyads
 (:func:`mic_dyads`); the synthesis pairs them with the G-manifold dyads of the
 same orientations, and of the orientations at which each reaches every path
-point (:func:`reaching_orientations`).
+point (:mod:`linkage_lab.reach`). With a crank MIC and a second one the dyad is
+fixed but for the orientation at position 1, which the poses fix
+(:func:`first_orientations`).
 """
 
 from __future__ import annotations
@@ -34,8 +36,8 @@ from .dyads import Dyad, q_rr_values
 from .orientation import MSP
 from .problem import MixedConstraints
 
-__all__ = ["MIC_KINDS", "given_mic", "rr_dyad", "msp_dyad", "held_dyad", "poses_first", "mic_dyads",
-           "reaching_orientations", "carried_mic"]
+__all__ = ["MIC_KINDS", "given_mic", "rr_dyad", "msp_dyad", "held_dyad", "poses_first", "first_orientations",
+           "mic_dyads", "carried_mic"]
 
 #: The MIC an input dyad can carry, in the order of Eqs. 13-15's z2, z3, z1.
 MIC_KINDS = ("fixed_pivot", "crank", "coupler")
@@ -275,6 +277,85 @@ def poses_first(M: np.ndarray, b: np.ndarray, pose: np.ndarray) -> np.ndarray:
     return x_p + N @ y
 
 
+def first_orientations(mic: MixedConstraints, z: np.ndarray, zeta: np.ndarray, pose_mask=None) -> np.ndarray:
+    """The orientations at position 1 that a crank MIC with a second MIC leaves, met at every pose.
+
+    The crank MIC with the fixed pivot (or the coupler) fixes the whole input
+    dyad but for the orientation ζ1 of the moving frame at position 1: the
+    input link's moving pivot there is A1 = A0 + l2 u (u = exp(j(θ1 + φ0))), and
+
+    * fixed pivot given: a = exp(-jζ1) (A1 - z_1);
+    * coupler given: A0 = z_1 + exp(jζ1) a - l2 u.
+
+    Where position 1 is a pose, ζ1 is given. Where it is a path point, each pose
+    k puts the moving pivot on the crank circle, |z_k + exp(jζ_k) a - A0| = l2,
+    which is Re(w_k x) = h_k in the unit number x = exp(-jζ1) (fixed pivot) or
+    exp(jζ1) (coupler): two roots a pose. Each root is polished to the least
+    squares of all poses' conditions (Gauss-Newton in the angle); the distinct
+    ones are returned. Without a pose, or without a second MIC, ``zeta[0]``
+    (Eq. 16's estimate; without a pose the frame's orientation is free).
+
+    Parameters
+    ----------
+    mic : MixedConstraints
+    z : ndarray of complex
+        Every position.
+    zeta : ndarray
+        Every position's orientation (given at poses).
+    pose_mask : ndarray of bool, optional
+        Which positions are poses (default: none).
+
+    Returns
+    -------
+    ndarray
+        The candidate orientations ζ1, one or more.
+
+    Examples
+    --------
+    A crank of length 0.5 about 1j pointing along +x at position 1, a moving-frame pivot 0.5 exp(1.3j):
+    position 1 (a path point) at orientation 0.4, and one pose at orientation 0.6 with the crank at 2.2 rad.
+    Of the two roots the pose leaves, one is 0.4:
+
+    >>> from linkage_lab.problem import Crank
+    >>> A0, a = 1j, 0.5 * np.exp(1.3j)
+    >>> z = np.array([A0 + 0.5 - np.exp(0.4j) * a, A0 + 0.5 * np.exp(2.2j) - np.exp(0.6j) * a])
+    >>> mic = MixedConstraints(fixed_pivot=(0.0, 1.0), crank=Crank(0.5, 0.0, 0.0))
+    >>> roots = first_orientations(mic, z, np.array([0.0, 0.6]), np.array([False, True]))
+    >>> len(roots), bool(np.min(np.abs(np.angle(np.exp(1j * (roots - 0.4))))) < 1e-12)
+    (2, True)
+    """
+    z = np.asarray(z, dtype=complex)
+    zeta = np.asarray(zeta, dtype=float)
+    pose = np.zeros(len(z), dtype=bool) if pose_mask is None else np.asarray(pose_mask, dtype=bool)
+    crank, by_pivot = mic.crank, mic.fixed_pivot is not None
+    if crank is None or (by_pivot == (mic.coupler is not None)) or pose[0] or not pose.any():
+        return zeta[:1].copy()
+    l2 = crank.length
+    u = cmath.exp(1j * (crank.theta1 + crank.phi0))
+    zk, Ek = z[pose], np.exp(1j * zeta[pose])
+    if by_pivot:
+        A0 = complex(*mic.fixed_pivot)
+        c, g = zk - A0, Ek * (A0 + l2 * u - z[0])
+        w, h = np.conj(c) * g, (l2 * l2 - np.abs(c) ** 2 - np.abs(g) ** 2) / 2
+    else:
+        a = -1 / mic.z1
+        B = zk + Ek * a - z[0] + l2 * u
+        w, h = np.conj(B) * a, (np.abs(B) ** 2 + abs(a) ** 2 - l2 * l2) / 2
+    turn = np.arccos(np.clip(h / np.where(np.abs(w) > 0, np.abs(w), np.inf), -1.0, 1.0))
+    roots = []
+    for phi in np.concatenate([-np.angle(w) + turn, -np.angle(w) - turn]):
+        for _ in range(50):  # Gauss-Newton on the angle: r_k = Re(w_k e^{jφ}) - h_k
+            e = w * cmath.exp(1j * phi)
+            r, dr = e.real - h, -e.imag
+            step = float(r @ dr) / max(float(dr @ dr), 1e-300)
+            phi -= step
+            if abs(step) < 1e-15:
+                break
+        if not any(abs(cmath.exp(1j * (phi - q)) - 1) < 1e-9 for q in roots):
+            roots.append(phi)
+    return np.array([-q if by_pivot else q for q in roots])
+
+
 def _real_dyad(A0: complex, a: complex, l2: float) -> Dyad | None:
     if not (cmath.isfinite(A0) and cmath.isfinite(a) and math.isfinite(l2)) or l2 <= 0:
         return None
@@ -284,7 +365,8 @@ def _real_dyad(A0: complex, a: complex, l2: float) -> Dyad | None:
 def mic_dyads(msp: MSP | None, mic: MixedConstraints, z: np.ndarray, zeta: np.ndarray, pose_mask=None,
               constraints=(), same: float = 1e-9) -> list[Dyad]:
     """The candidate input dyads that carry the MIC: :func:`msp_dyad` and :func:`held_dyad`, the latter
-    with every position's condition alike and, given ``pose_mask``, with the poses' met first.
+    with every position's condition alike and, given ``pose_mask``, with the poses' met first; with a crank
+    MIC and a second one, at each orientation of position 1 that the poses leave (:func:`first_orientations`).
 
     Which is best depends on how far the MSP (their orientations at the path points) are off: the
     synthesis scores them all.
@@ -320,66 +402,15 @@ def mic_dyads(msp: MSP | None, mic: MixedConstraints, z: np.ndarray, zeta: np.nd
     [0.5]
     """
     out: list[Dyad] = []
-    fits = [held_dyad(mic, z, zeta, None, constraints)] + (
-        [held_dyad(mic, z, zeta, pose_mask, constraints)] if pose_mask is not None else [])
+    fits = []
+    for zeta1 in first_orientations(mic, z, zeta, pose_mask):
+        held = np.concatenate([[zeta1], np.asarray(zeta, dtype=float)[1:]])
+        fits += [held_dyad(mic, z, held, None, constraints)] + (
+            [held_dyad(mic, z, held, pose_mask, constraints)] if pose_mask is not None else [])
     for d in [None if msp is None else msp_dyad(msp)] + fits:
         if d is not None and not any(np.linalg.norm(d.q - e.q) < same for e in out):
             out.append(d)
     return out
-
-
-def reaching_orientations(dyad: Dyad, z: np.ndarray, zeta: np.ndarray, pose_mask: np.ndarray):
-    """The orientations at which an input dyad's coupler point reaches each path point.
-
-    Eq. 16 read geometrically (notes, sec. 3): at orientation ζ the input link's
-    moving pivot is A = z + exp(jζ) a (a: its moving-frame pivot) and must lie on
-    its circle |A - A0| = l. With d = z - A0 and w = conj(d) a that is
-    |w| cos(ζ + arg w) = (l² - |d|² - |a|²) / 2: two orientations, of which the
-    one nearer to ``zeta`` (the MSP's, Eq. 16) is taken. Where the circle is out
-    of reach the nearest orientation is taken. Poses keep their given angles.
-
-    Parameters
-    ----------
-    dyad : Dyad
-        An RR input dyad.
-    z : ndarray of complex
-        Every position.
-    zeta : ndarray
-        The orientations of Eq. 16 (the given angles at poses).
-    pose_mask : ndarray of bool
-        Which positions are poses.
-
-    Returns
-    -------
-    zeta : ndarray
-        One angle per position.
-    modulus : ndarray
-        |A - A0| / l at each position: 1 where the dyad meets it, the measure of
-        consistency of :meth:`linkage_lab.orientation.MSP.orientation`.
-
-    Examples
-    --------
-    A pin on the unit circle about the origin, the coupler point 1 behind it (a = 1): the pose at
-    -2 is met at angle 0, the path point 1 + j at angle π (pin at j):
-
-    >>> d = rr_dyad(0j, 1 + 0j, 1.0)
-    >>> zeta, modulus = reaching_orientations(d, np.array([-2 + 0j, 1 + 1j]), np.array([0.0, 2.0]),
-    ...                                       np.array([True, False]))
-    >>> zeta.round(9).tolist(), modulus.round(9).tolist()
-    ([0.0, 3.141592654], [1.0, 1.0])
-    """
-    A0, a, l = dyad.fixed_pivot, dyad.moving_pivot, dyad.length
-    d = np.asarray(z, dtype=complex) - A0
-    w = np.conj(d) * a
-    h = (l * l - np.abs(d) ** 2 - abs(a) ** 2) / 2
-    ok = np.abs(w) > 0
-    c = np.clip(np.divide(h, np.abs(w), out=np.zeros_like(h), where=ok), -1.0, 1.0)
-    psi, turn = np.angle(w), np.arccos(c)
-    up, down = -psi + turn, -psi - turn
-    near_up = np.abs(np.angle(np.exp(1j * (up - zeta)))) <= np.abs(np.angle(np.exp(1j * (down - zeta))))
-    out = np.where(pose_mask | ~ok, zeta, np.where(near_up, up, down))
-    modulus = np.abs(z + np.exp(1j * out) * a - A0) / l
-    return out, modulus
 
 
 def carried_mic(dyad: Dyad, mic: MixedConstraints, tol: float, pin: complex | None = None) -> tuple[str, ...]:

@@ -192,7 +192,7 @@ class OrientationSet:
         Singular values and pencil of the constrained G-manifold fit.
     reached_by : int or None
         With a MIC: the dyad (index into ``SynthesisResult.dyads``) at whose reach of
-        every path point the orientations are taken (:func:`linkage_lab.input_link.reaching_orientations`);
+        every path point the orientations are taken (:mod:`linkage_lab.reach`);
         None where they are Eq. 16's (or given).
 
     Examples

@@ -39,13 +39,14 @@ from .errors import ProblemError, UnderconstrainedError
 from .fourbar import FourBar
 from .fourier import fit_task_curve
 from .gmanifold import ManifoldFit, fit_manifold, manifold_rows, pencil_points
-from .input_link import carried_mic, given_mic, mic_dyads, reaching_orientations
+from .input_link import carried_mic, given_mic, mic_dyads
 from .metrics import frozen_record, score_circuits
 from .pairing import pair_dyads
 from .orientation import path_msp, solve_msp
 from .problem import DYAD_TYPES, MixedConstraints, MotionConstraint, Position, Problem, validate_problem  # noqa: F401
 from .quality import SHORT_LINK, assess_fourbar, task_extent
 from .quaternion import to_quaternion
+from .reach import fitting_orientations, reach_modulus, reaching_orientations
 from .refine import refine_problem
 from .refine.ranking import better_on_both, ranked, rejoin
 from .straight_line import straight_line_task
@@ -464,9 +465,18 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
             # With a MIC, each input dyad that carries it also gives a set of its own: the orientations at
             # which it reaches every path point (Eq. 16 met exactly by it), the other dyad fitted to those.
             variants = [(held, zeta, modulus, fit_z, fit_zeta, False)]
+            # Of the two orientations at each path point the one nearer Eq. 16's is taken, and the choice at
+            # which an output dyad fits every position best as well (with five positions, every choice).
+            crank_pin = local.mixed_constraints.z3  # the crank MIC: the input's pin at position 1 is A0 - z3
+            known = local.pose_mask.copy()
+            known[0] |= crank_pin is not None
             for d in held if problem.n else ():
-                zd, md = reaching_orientations(d, local.z, zeta, local.pose_mask)
+                zd, md = reaching_orientations(d, local.z, zeta, local.pose_mask,
+                                               None if crank_pin is None else d.fixed_pivot - crank_pin)
                 variants.append(([d], zd, md, local.z, zd, True))
+                for zf in fitting_orientations(d, local.z, zd, known, rows[roles[-1]],
+                                               None if s_ is None else (1 if s_ == "ccw" else -1)):
+                    variants.append(([d], zf, reach_modulus(d, local.z, zf), local.z, zf, True))
             for k_held, k_zeta, k_modulus, k_z, k_fit_zeta, reached in variants:
                 k = len(sets)
                 label = f"orientation set {k}" + (f" ({s_})" if s_ else "")

@@ -197,7 +197,8 @@ LONG_MODULES: dict[str, str] = {}
 
 OWNERS = {
     "PIPELINE": ("synthesis", "batch", "fourier", "parameters", "gmanifold", "dyads", "closure", "circuits",
-                 "fourbar", "metrics", "nearest", "quaternion", "input_link", "orientation", "pairing", "_kernels"),
+                 "fourbar", "metrics", "nearest", "quaternion", "input_link", "reach", "orientation", "pairing",
+                 "_kernels"),
     "POSE": ("refine",),
     "PATH": ("defects", "refine.path"),
     "STUDIO": ("studio",),

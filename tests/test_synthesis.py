@@ -1,3 +1,5 @@
+import os
+import sys
 from dataclasses import replace
 
 import numpy as np
@@ -8,6 +10,9 @@ from linkage_lab.errors import UnderconstrainedError
 from linkage_lab.mechanisms import random_grashof_fourbar, random_problems, sample_problem
 from linkage_lab.problem import MixedConstraints, MotionConstraint
 from linkage_lab.synthesis import classify, synthesize, table1_entry
+
+sys.path.insert(0, os.path.dirname(__file__))
+from mic_checks import position_1_direction  # noqa: E402
 
 # the paper's errors (Sec. 6): best linkage must be within 1.25 times each
 PAPER = {"example1": (0.0694, 0.0736), "example2": (0.0226, 0.0106),
@@ -60,8 +65,8 @@ def with_constraints(fb, p, needs):
     if needs.get("mixed", 0) >= 2:
         from linkage_lab.problem import Crank
 
-        phi = np.angle(p.positions[0].z - fb.input.moving_pivot * np.exp(1j * (p.positions[0].angle or 0)) - A0)
-        mic = replace(mic, crank=Crank(fb.input.length, 0.0, float(phi)))
+        # the source's crank direction at position 1 (its own configuration there, not a guessed orientation)
+        mic = replace(mic, crank=Crank(fb.input.length, 0.0, position_1_direction(fb, 0, p.positions[0].z)))
     moc = []
     if needs.get("motion", 0) >= 1:
         f1, f2 = fb.input.fixed_pivot, fb.output.fixed_pivot
@@ -118,20 +123,28 @@ def test_every_cell_of_table1_is_solved_or_refused_with_what_to_add(m, n):
         assert result.best.mean_path_error < 0.1 * size
 
 
-@pytest.mark.xfail(strict=True, reason="with its crank at the MIC's direction at position 1 the algebra's best misses "
-                   "by 0.33 of the positions' RMS radius (read nearest to position 1, with its crank 1.55-1.73 rad off "
-                   "the MIC's direction there, the best met them within 0.067-0.096)")
 @pytest.mark.parametrize("m, n", [(1, 4), (1, 5), (1, 6)])
-def test_cells_with_a_crank_mic_are_met_within_a_tenth_of_their_size(m, n):
-    """The cells of Table 1 with two MIC (fixed pivot and crank of the source mechanism): the best linkage meets
-    the positions, position 1 with its crank where the MIC puts it, within 0.1 of their RMS radius."""
-    fb, p = cell_problem(m, n)
-    with pytest.raises(UnderconstrainedError) as exc:
-        classify(p)
-    p = with_constraints(fb, p, exc.value.needs)
-    assert p.mixed_constraints.crank is not None
-    size = np.sqrt(np.mean(np.abs(p.z - p.z.mean()) ** 2))
-    assert synthesize(p).best.mean_path_error < 0.1 * size
+def test_cells_with_a_crank_mic_meet_the_source_exactly(m, n):
+    """The cells of Table 1 with two MIC, the fixed pivot and the crank of the source mechanism (its length and
+    direction at position 1, read off its own configuration there): the input dyad is fixed but for position 1's
+    orientation, which the pose fixes (input_link.first_orientations), and at every path point it reaches the
+    coupler at one of two orientations, the choice that lets an output dyad fit every position taken
+    (input_link.fitting_orientations). Ranked by the errors, the best linkage meets the source's positions,
+    position 1 with its crank at the MIC. Measured over these 12 sources a cell: 12 of 12 exact (before
+    first_orientations and fitting_orientations, the best was 0.007-0.24 of the size off, none exact for
+    (1, 5) and (1, 6) but one)."""
+    exact = 0
+    for seed in range(7, 19):
+        fb, p = cell_problem(m, n, seed)
+        with pytest.raises(UnderconstrainedError) as exc:
+            classify(p)
+        p = with_constraints(fb, p, exc.value.needs)
+        assert p.mixed_constraints.crank is not None and p.mixed_constraints.fixed_pivot is not None
+        size = np.sqrt(np.mean(np.abs(p.z - p.z.mean()) ** 2))
+        best = synthesize(p, rank_by="error").best
+        assert set(best.mic) == {"fixed_pivot", "crank"}
+        exact += best.mean_path_error < 1e-9 * size and best.max_angle_error < 1e-9
+    assert exact >= 11, exact
 
 
 def test_two_poses_and_four_points_message_names_the_mic():
