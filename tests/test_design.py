@@ -320,7 +320,8 @@ def test_the_dyad_held_to_the_mic_is_the_source_input_at_its_true_orientations(k
     """Given a mechanism's true orientations at every position, the dyad fitted with any combination of its
     true MIC held is its input dyad, to rounding; its reach gives back those orientations; and the MSP made of
     that dyad (Eqs. 13-15) is that dyad again."""
-    from linkage_lab.input_link import held_dyad, msp_dyad, reaching_orientations
+    from linkage_lab.input_link import held_dyad, msp_dyad
+    from linkage_lab.reach import reaching_orientations
     from linkage_lab.orientation import MSP
 
     for seed in range(5):
