@@ -29,8 +29,8 @@ from mic_checks import check_claims, problems, source_mic  # noqa: E402
 def test_every_linkage_that_says_it_carries_the_crank_mic_does():
     """120 problems, (2, 4) and (3, 5), three seeds, with and without a pose at position 1. Measured: every
     problem has linkages that carry the crank MIC; the best carries it in all 120 (ranked before those that miss
-    it, results.rank_key; 115 of 120 when the ranking did not look at the MIC); before position 1 was read at the
-    crank's direction, every best linkage claimed it, up to 3.1 rad off there."""
+    it, results.rank_key; 118 of 120 when the ranking did not look at the MIC, 115 at c55b727); before position 1
+    was read at the crank's direction, every best linkage claimed it, up to 3.1 rad off there."""
     total = best = 0
     rng = np.random.default_rng(0)
     for m, n in ((2, 4), (3, 5)):

@@ -74,21 +74,21 @@ def judge(result, mic):
 def test_the_best_keeps_every_given_mic_where_a_linkage_of_its_kind_does():
     """448 problems: (2, 4), (3, 5) and (0, 6) with the crank or the fixed-pivot MIC, (1, 5) with the fixed pivot
     and crank or the crank and coupler; four seeds, eight problems each, a pose at position 1 or not (not in
-    (0, 6)). Measured: a linkage keeps every MIC in all 448; the best keeps them in 443; in the other 5 (all
-    (1, 5)) the best is defect-free and every linkage keeping them has a defect. Before the MIC tier: 433 of
-    448 (10 of the 15 lost where a linkage as free of defects as the best kept the MIC)."""
+    (0, 6)). Measured: the best keeps every MIC in all 448; before the MIC tier in 441 (the 7 lost where a
+    linkage as free of defects as the best kept the MIC: 2 (2, 4), 1 (3, 5), 4 (0, 6) crank problems)."""
     counts = {"kept": 0, "defects": 0, "none": 0}
     for result, mic in solved(CELLS, (1, 2, 3, 4), 8):
         counts[judge(result, mic)] += 1
     assert sum(counts.values()) == 448
-    assert counts["kept"] >= 430 and counts["none"] == 0
+    assert counts["kept"] >= 440 and counts["none"] == 0
 
 
 @pytest.mark.parametrize("cell", [CELLS[0], CELLS[1], CELLS[4]], ids=["2-4-crank", "3-5-crank", "1-5-pivot-crank"])
 def test_refined_the_best_keeps_every_given_mic_where_a_linkage_of_its_kind_does(cell):
     """refine=True on (2, 4) and (3, 5) with the crank MIC, (1, 5) with the fixed pivot and crank: three seeds,
     three problems each, a pose at position 1 or not (54 problems). Measured: the best keeps every MIC in all
-    54; before the MIC tier in 53 (one (3, 5) problem lost it to a linkage as free of defects)."""
+    54 (before the MIC tier as well, on main 99b4344; on c55b727, before the two-MIC cells' new input dyads,
+    in 53)."""
     kept = 0
     for result, mic in solved([cell], (5, 6, 7), 3, refine=True):
         kept += judge(result, mic) == "kept"
@@ -96,11 +96,10 @@ def test_refined_the_best_keeps_every_given_mic_where_a_linkage_of_its_kind_does
 
 
 def test_the_note_says_which_mic_the_best_loses_and_why():
-    """A (1, 5) problem whose defect-free best misses the crank MIC that only linkages with defects keep: the
-    note names the crank MIC and the rank of the best that keeps it, in the result, the JSON and the text report;
-    the report's best linkage says what it carries and what not."""
-    cell = [((1, 5), ("fixed_pivot", "crank"))]
-    result, mic = next((r, m) for r, m in solved(cell, (1,), 8) if judge(r, m) == "defects")
+    """A (3, 5) problem (seed 8, measured: the one of 128) whose defect-free best misses the crank MIC that only
+    linkages with defects keep: the note names the crank MIC and the rank of the best that keeps it, in the
+    result, the JSON and the text report; the report's best linkage says it carries none of the given MIC."""
+    result, mic = next((r, m) for r, m in solved([((3, 5), ("crank",))], (8,), 8) if judge(r, m) == "defects")
     note = next(n for n in result.notes if n.startswith(LOST))
     assert note.startswith(LOST + "crank MIC: ")
     data = json.loads(json.dumps(result.to_dict()))
@@ -109,8 +108,8 @@ def test_the_note_says_which_mic_the_best_loses_and_why():
     assert "Note: " + note in text
     assert "(defect-free first, then keeping every given MIC, then by" in text
     assert "(after defect-free first, then keeping every given MIC)." in " ".join(text.split())
-    assert "carries the MIC: fixed pivot; not the crank MIC (see the note)" in text
-    assert data["linkages"][0]["mic"] == ["fixed_pivot"]
+    assert "it carries none of the given MIC: not the crank MIC (see the note)" in text
+    assert data["linkages"][0]["mic"] == []
 
 
 def test_a_dyad_is_a_mic_dyad_in_the_json_only_where_every_linkage_it_drives_keeps_every_mic():
