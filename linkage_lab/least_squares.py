@@ -301,10 +301,8 @@ def lm_stack(stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 1e-13, 
         rest = b[~fin_b]
         lam[rest], nu[rest] = lam[rest] * nu[rest], 2 * nu[rest]
         new = a[~fin_a]
-        if len(new):  # the normal equations of every fit just evaluated (one call on its closure), those accepted kept
-            Hn, gn = stack.normal_equations(live, x_new, r_new)
-            if len(new) < len(live):
-                keep = np.flatnonzero(good)[~fin_a]
-                Hn, gn = Hn[keep], gn[keep]
+        if len(new):  # the normal equations of the fits that accepted their step (on the closure just evaluated)
+            keep = np.flatnonzero(good)[~fin_a]
+            Hn, gn = stack.normal_equations(new, x_new[keep], r_new[keep])
     return x, r, conv, failed
 

@@ -28,6 +28,7 @@ from ..straight_line import placed_on_segment, straight_line_task
 from . import budget
 from .budget import EXACT, MAX_NFEV
 from .fit import Fit, Start, fits_of, refine_linkage, refine_starts
+from .stack import fit_results, run_stacked
 from .ranking import Kept, add_dyads, as_linkage, good, ranked, ranking, resorted, settled
 from .reparametrize import crank_parameters, reparametrize
 
@@ -35,7 +36,7 @@ __all__ = ["refine", "refine_result", "alternate", "other_parameters", "poor_pat
 
 
 def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool = False,
-                  finalists: int | None = None, msp: bool = True):
+                  finalists: int | None = None, msp: bool = True, stacked: bool = False):
     """Refine the best ``candidates`` linkages of a result, and the MSP starts, each in turn; keep what ranks better.
 
     No screening: each start is run to convergence (``MAX_NFEV``) in the order
@@ -45,6 +46,15 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     where ``all_sets`` or MIC are given. A refined linkage replaces its start
     where it ranks better, or where it fits worse but made an insane start sane
     (:class:`~linkage_lab.refine.ranking.Kept`).
+
+    With ``stacked``, every start's least squares runs at once first
+    (:func:`~linkage_lab.refine.stack.run_stacked`: the same iteration and
+    options, one numpy call a round for all of them) and their results are
+    scored at once (:func:`~linkage_lab.refine.stack.fit_results`); the loop
+    above then reads them in the same order, so the starts it would not have
+    run are run but not used. This is the fast form of the loop (the
+    fallback over every start uses it); ``tests/test_refine_stacked.py``
+    checks that the two end at the same linkages.
 
     Parameters
     ----------
@@ -60,6 +70,8 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         At most this many starts run (``budget.PATH.finalists``).
     msp : bool
         Whether MSP starts are refined at all.
+    stacked : bool
+        Run the starts at once (see above), not one by one.
 
     Returns
     -------
@@ -86,21 +98,28 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     starts = refine_starts(problem, result, candidates, msp, all_sets, scored=True,
                            msp_count=None if all_sets else budget.PATH.msp_starts)
     kept = Kept(problem, result, sane_exception=True)
+    fits = fits_of(problem, starts, size)
+    links = [fit.model.full(fit.x)[:10] for _, _, fit in fits]  # each start's four-bar
+    if stacked:  # every start run ahead at once, and scored at once
+        run_stacked([fit for _, _, fit in fits], MAX_NFEV, structured=True)
+        outcomes = fit_results([fit for _, _, fit in fits], size) if fits else []
     done: list[np.ndarray] = []
-    for k, link, fit in fits_of(problem, starts, size):
-        if kept.settled() or len(done) >= finalists or fit.failed:
+    for i, ((k, link, fit), f) in enumerate(zip(fits, links)):
+        if kept.settled() or len(done) >= finalists:
             break
-        f = fit.model.full(fit.x)[:10]
         if any(np.abs(f - g).max() < 1e-6 * size for g in done):
             continue  # the same four-bar as one carried on already
-        fit.run(MAX_NFEV)
+        if stacked:
+            refined, defects = outcomes[i]
+        else:
+            refined, defects = fit.run(MAX_NFEV).result(), None
         done.append(fit.model.full(fit.x)[:10])
-        kept.take(k, link, fit, fit.result())
+        kept.take(k, link, fit, refined, defects)
     return kept.close(len(starts))
 
 
 def refine(problem: Problem, solve, result, candidates: int | None = None, rounds: int | None = None,
-           exact: float = EXACT, reparametrize_rounds: int | None = None):
+           exact: float = EXACT, reparametrize_rounds: int | None = None, stacked: bool = True):
     """The path strategy's stages (see the module text); ``None`` settings are ``budget.PATH``'s.
 
     Parameters
@@ -116,6 +135,8 @@ def refine(problem: Problem, solve, result, candidates: int | None = None, round
         re-parametrization.
     exact : float
         The score below which a linkage meets the points exactly.
+    stacked : bool
+        The fallback's starts run at once (:func:`refine_result`'s ``stacked``), else one by one.
 
     Returns
     -------
@@ -144,7 +165,7 @@ def refine(problem: Problem, solve, result, candidates: int | None = None, round
     best = alternate(problem, solve, first, rounds, exact)
     if best.linkages and (not good(best.best, problem) or poor_path(best.best, problem)):
         # no good linkage yet, or a poor one: start from every candidate and every orientation set's input link
-        best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True)
+        best = refine_result(problem, best, candidates=len(best.linkages), all_sets=True, stacked=stacked)
     if not (best.linkages and good(best.best, problem) and best.best.score <= budget.PATH.other_poor):
         best = other_parameters(problem, solve, best)
     if not (best.linkages and settled(best.best, problem, exact)):

@@ -37,6 +37,9 @@ class Stack:
     fits : list of Fit
         Fits of one problem (:class:`~linkage_lab.refine.fit.Fit`, with their
         :class:`~linkage_lab.refine.model.Model` and :class:`~linkage_lab.refine.model.Residuals`).
+    structured : bool
+        :meth:`normal_equations` formed row by row without J (cheaper where most rows of J
+        are zero, as in pure path synthesis with 40 points); else J^T J of :meth:`jacobian`.
 
     Examples
     --------
@@ -55,8 +58,9 @@ class Stack:
     True
     """
 
-    def __init__(self, fits):
+    def __init__(self, fits, structured: bool = False):
         res = fits[0].res
+        self.structured = structured
         self.fits = fits
         self.N, self.size, self.z, self.pose, self.angles = res.N, res.size, res.z, res.pose, res.angles
         self.theta, self.theta_rows = res.theta, res.theta_rows
@@ -64,6 +68,8 @@ class Stack:
         self.M = np.array([f.model.M for f in fits])
         self.sign = np.array([float(f.res.sign) for f in fits])
         self.step = np.array([f.res.step for f in fits])
+        self.sense = np.array([float(f.model.sense) for f in fits])
+        self.step_up = np.eye(self.N - 1, self.N, 1) - np.eye(self.N - 1, self.N)  # φ_(k+1) - φ_k = step_up @ φ
         self.weights = np.array([f.res.weights for f in fits])
         self._last = None  # (rows, x, closure) of the last residual evaluation
 
@@ -121,6 +127,15 @@ class Stack:
         """J^T J and J^T r of the fits ``rows`` at ``x`` with residuals ``r`` there (:meth:`jacobian`), for
         :func:`~linkage_lab.least_squares.lm_stack`.
 
+        ``structured``: without J. Each row of dr/df (f = c0 + M x, :meth:`Model.full
+        <linkage_lab.refine.model.Model.full>`) reads the ten link entries and at most two
+        neighbouring input angles: a path or angle row its φ_i, an assembly row the two φ it
+        lies between, an order row a step. So J^T J by f is formed from the rows' ten link
+        derivatives and one derivative by the angle each (its part by the angles tridiagonal,
+        :func:`_rows_by`); an assembly row only where some fit's linkage does not assemble there,
+        for the fits where it does not, an order row only where a step is negative, and the
+        travel row where more than a turn is travelled. Then J^T J = M^T (J^T J by f) M.
+
         Parameters
         ----------
         rows : array of int
@@ -153,10 +168,44 @@ class Stack:
         >>> J = stack.jacobian(np.arange(2), x)
         >>> JtJ.shape == (2, x.shape[1], x.shape[1]) and bool(np.allclose(Jtr, np.einsum("kni,kn->ki", J, r)))
         True
+        >>> H, g = Stack(fits, structured=True).normal_equations(np.arange(2), x, r)
+        >>> bool(np.allclose(H, JtJ, rtol=1e-12, atol=1e-12 * abs(JtJ).max())), bool(np.allclose(g, Jtr))
+        (True, True)
         """
-        J = self.jacobian(rows, x)
-        Jt = J.transpose(0, 2, 1)
-        return Jt @ J, (Jt @ r[:, :, None])[:, :, 0]
+        if not self.structured:
+            J = self.jacobian(rows, x)
+            Jt = J.transpose(0, 2, 1)
+            return Jt @ J, (Jt @ r[:, :, None])[:, :, 0]
+        # by dr/df's rows: each reads the link entries and at most two neighbouring φ_i (``_rows_by``)
+        out, V = self._top_rows(rows, x)
+        N, top = self.N, 2 * self.N + len(self.pose)
+        k, T = out[1].shape
+        Hf, gf = np.zeros((k, 10 + N, 10 + N)), np.zeros((k, 10 + N))
+        _rows_by(Hf, gf, V, self.theta_rows[:top], r[:, :top])
+        assembly = self._assembly(out)
+        if assembly is not None:
+            fits, sel, d = assembly
+            H1, g1 = Hf[fits], gf[fits]
+            _rows_by(H1, g1, d, self.theta[sel], r[fits[:, None], top + sel])
+            Hf[fits], gf[fits] = H1, g1
+        phi = out[0][:, 10:]
+        steps = (self.step[rows] @ phi[:, :, None])[:, :, 0]
+        if np.any(steps < 0):  # the order rows: PENALTY.order sense (φ_(k+1) - φ_k) where negative
+            s = PENALTY.order * (steps < 0) * self.sense[rows, None]
+            _rows_by(Hf, gf, np.concatenate([np.zeros((k, N - 1, 10)), s[:, :, None]], axis=2),
+                     self.step_up, r[:, top + T:top + T + N - 1])
+        travel = phi[:, -1] - phi[:, 0]
+        s = np.where(np.abs(travel) > TWO_PI, np.sign(travel) * PENALTY.assembly, 0.0)
+        if np.any(s):  # the travel row: s (φ_N - φ_1)
+            ends, s2, sr = [10, 9 + N], s * s, s * r[:, -1]
+            Hf[:, ends, ends] += s2[:, None]
+            Hf[:, 10, 9 + N] -= s2
+            Hf[:, 9 + N, 10] -= s2
+            gf[:, 10] -= sr
+            gf[:, 9 + N] += sr
+        M = self.M[rows]
+        Mt = M.transpose(0, 2, 1)
+        return Mt @ Hf @ M, (Mt @ gf[:, :, None])[:, :, 0]
 
     def jacobian(self, rows, x) -> np.ndarray:
         """dr/dx of the fits ``rows`` at ``x`` (see :meth:`Residuals.jacobian`), (K, residuals, unknowns).
@@ -193,6 +242,18 @@ class Stack:
         >>> bool(all(np.allclose(J[k], f.res.jacobian(f.model.full(f.x)) @ f.model.M) for k, f in enumerate(fits)))
         True
         """
+        out, V = self._top_rows(rows, x)
+        N, top = self.N, 2 * self.N + len(self.pose)
+        k, T = out[1].shape
+        Jf = np.zeros((k, top + T + N, 10 + N))
+        Jf[:, :top, :10] = V[:, :, :10]
+        Jf[:, :top, 10:] = V[:, :, 10:] * self.theta_rows[:top]
+        self._penalty_rows(rows, out, Jf[:, top:])
+        return Jf @ self.M[rows]
+
+    def _top_rows(self, rows, x):
+        """The closure at ``x`` and the path and angle rows' derivatives V (K, top, 11): by the ten link
+        entries and by the evaluation angle each row reads (``theta_rows``: one φ_i each)."""
         N = self.N
         out = None
         last = self._last
@@ -248,43 +309,79 @@ class Stack:
         dPi[:, :, 3] -= u.imag
         dPi[:, :, 4] -= u.real
         dPi[:, :, 10] += la * er
-        top = 2 * N + len(self.pose)
-        Jf = np.zeros((k, top + T + N, 10 + N))
-        V = np.concatenate([dPr * scale, dPi * scale, PENALTY.angle * dzeta[:, self.pose]], axis=1)  # (K, top, 11)
-        Jf[:, :top, :10] = V[:, :, :10]
-        Jf[:, :top, 10:] = V[:, :, 10:] * self.theta_rows[:top]
+        V = np.concatenate([dPr * scale, dPi * scale, PENALTY.angle * dzeta[:, self.pose]], axis=1)
+        return out, V
+
+    def _assembly(self, out):
+        """The assembly penalty rows where some fit's ratio exceeds 1: (the fits with any, their evaluations,
+        d (fits, evaluations, 11) by the ten link entries and the evaluation angle, zero where that fit's ratio
+        does not exceed 1), or None."""
+        f, e, A, w, c, E, F, G, R, ratio, zeta = out
         over = np.abs(ratio) > 1
-        if over.any():  # the assembly penalty: d|ratio| = sign(ratio) (dG - ratio dR) / R, dR = (E dE + F dF) / R
-            sel = np.flatnonzero(over.any(axis=0))
-            e, w, E, F, ratio, R, o = e[:, sel], w[:, sel], E[:, sel], F[:, sel], ratio[:, sel], R[:, sel], over[:, sel]
-            n = len(sel)
-            dw = np.zeros((k, n, 11), dtype=complex)
-            dw[:, :, 0], dw[:, :, 1], dw[:, :, 2], dw[:, :, 10] = 1.0, 1j, e, 1j * la * e
-            dw[:, :, 5], dw[:, :, 6] = -1.0, -1j
-            dc = Residuals.DC
-            wc, cc = np.conj(w)[:, :, None], c[:, :n, None]
-            dK = np.conj(dw) * cc + wc * dc
-            dE, dF = 2 * dK.real, -2 * dK.imag
-            dG = -2 * (wc * dw).real - 2 * (np.conj(cc) * dc).real
-            dG[:, :, 9] += 2 * lb
-            E3, F3, ratio3 = E[:, :, None], F[:, :, None], ratio[:, :, None]
-            R3 = np.where(R > 0, R, 1e-300)[:, :, None]
-            dR = (E3 * dE + F3 * dF) / R3
-            d = np.where(o[:, :, None], (dG - ratio3 * dR) / R3 * (PENALTY.assembly * np.sign(ratio3)), 0.0)
-            Jf[:, top + sel, :10] = d[:, :, :10]
-            Jf[:, top + sel, 10:] = d[:, :, 10:] * self.theta[sel]
+        if not over.any():
+            return None
+        fits, sel = np.flatnonzero(over.any(axis=1)), np.flatnonzero(over.any(axis=0))
+        kk, tt = np.nonzero(over)  # d|ratio| = sign(ratio) (dG - ratio dR) / R, dR = (E dE + F dF) / R
+        la, lb = f[kk, 2:3], f[kk, 9]
+        e, w, E, F, ratio, R = e[kk, tt], w[kk, tt], E[kk, tt], F[kk, tt], ratio[kk, tt], R[kk, tt]
+        dw = np.zeros((len(kk), 11), dtype=complex)
+        dw[:, 0], dw[:, 1], dw[:, 2], dw[:, 10] = 1.0, 1j, e, 1j * la[:, 0] * e
+        dw[:, 5], dw[:, 6] = -1.0, -1j
+        dc = Residuals.DC
+        wc, cc = np.conj(w)[:, None], c[kk]
+        dK = np.conj(dw) * cc + wc * dc
+        dE, dF = 2 * dK.real, -2 * dK.imag
+        dG = -2 * (wc * dw).real - 2 * (np.conj(cc) * dc).real
+        dG[:, 9] += 2 * lb
+        R1 = np.where(R > 0, R, 1e-300)[:, None]
+        dR = (E[:, None] * dE + F[:, None] * dF) / R1
+        d = np.zeros((len(fits), len(sel), 11))
+        d[np.searchsorted(fits, kk), np.searchsorted(sel, tt)] = \
+            (dG - ratio[:, None] * dR) / R1 * (PENALTY.assembly * np.sign(ratio))[:, None]
+        return fits, sel, d
+
+    def _penalty_rows(self, rows, out, Jp) -> None:
+        """The penalty rows of dr/df (assembly, order, travel) into ``Jp`` (K, T + N, 10 + N), zeros before."""
+        N = self.N
+        f = out[0]
+        T = out[1].shape[1]
+        assembly = self._assembly(out)
+        if assembly is not None:
+            fits, sel, d = assembly
+            Jp[fits[:, None], sel, :10] = d[:, :, :10]
+            Jp[fits[:, None], sel, 10:] = d[:, :, 10:] * self.theta[sel]
         step = self.step[rows]
         phi = f[:, 10:]
         steps = (step @ phi[:, :, None])[:, :, 0]
         if np.any(steps < 0):
-            Jf[:, top + T:top + T + N - 1, 10:] = PENALTY.order * (steps < 0)[:, :, None] * step
+            Jp[:, T:T + N - 1, 10:] = PENALTY.order * (steps < 0)[:, :, None] * step
         travel = phi[:, -1] - phi[:, 0]
         s = np.where(np.abs(travel) > TWO_PI, np.sign(travel) * PENALTY.assembly, 0.0)
-        Jf[:, -1, 10], Jf[:, -1, -1] = -s, s
-        return Jf @ self.M[rows]
+        Jp[:, -1, 10], Jp[:, -1, -1] = -s, s
 
 
-def run_stacked(fits, nfev: int) -> None:
+def _rows_by(Hf, gf, V, theta, r) -> None:
+    """Add rows of dr/df to J^T J and J^T r (``Hf``, ``gf``, by f): row j of fit k is ``V[k, j, :10]`` by the
+    link entries and ``V[k, j, 10] * theta[j]`` by φ, where each row of ``theta`` (shared) is zero but at two
+    neighbouring φ_i at most, so that its part of J^T J by φ is tridiagonal."""
+    N = theta.shape[1]
+    Vl, s = V[:, :, :10], V[:, :, 10]
+    VlT = Vl.transpose(0, 2, 1)
+    Hf[:, :10, :10] += VlT @ Vl
+    cross = (VlT * s[:, None, :]) @ theta
+    Hf[:, :10, 10:] += cross
+    Hf[:, 10:, :10] += cross.transpose(0, 2, 1)
+    s2 = s * s
+    at = 10 + np.arange(N)
+    Hf[:, at, at] += s2 @ (theta * theta)
+    off = s2 @ (theta[:, :-1] * theta[:, 1:])
+    Hf[:, at[:-1], at[1:]] += off
+    Hf[:, at[1:], at[:-1]] += off
+    gf[:, :10] += (VlT @ r[:, :, None])[:, :, 0]
+    gf[:, 10:] += (s * r) @ theta
+
+
+def run_stacked(fits, nfev: int, structured: bool = False) -> None:
     """:meth:`~linkage_lab.refine.fit.Fit.run` of many fits of one problem in one :func:`lm_stack` (those not
     converged or failed).
 
@@ -294,6 +391,8 @@ def run_stacked(fits, nfev: int) -> None:
         Fits of one problem; each is changed in place (``x``, ``cost``, ``converged``, ``failed``).
     nfev : int
         Evaluations allowed to each.
+    structured : bool
+        :class:`Stack`'s ``structured`` (the normal equations without J).
 
     Examples
     --------
@@ -317,7 +416,7 @@ def run_stacked(fits, nfev: int) -> None:
     if len(todo) == 1:  # one alone: the plain iteration is cheaper
         todo[0].run(nfev)
         return
-    x, r, conv, failed = lm_stack(Stack(todo), np.array([f.x for f in todo]), nfev,
+    x, r, conv, failed = lm_stack(Stack(todo, structured), np.array([f.x for f in todo]), nfev,
                                    ftol=budget.POSE.ftol if todo[0].problem.m else 1e-13)
     for k, fit in enumerate(todo):
         if failed[k] or not np.all(np.isfinite(x[k])):
