@@ -9,7 +9,9 @@ with ``synthesize(p, refine=True, rank_by="error")`` and one JSON line is printe
   25 or 35 points with a near-coincident pair),
 - ``error``: the best linkage's mean path error over the points' diagonal, ``score`` its score,
 - ``defect_free``, ``in_order``, ``good`` (defect-free, in order and sane: ``refine.ranking.good``),
-- ``cpu``: CPU time of the call (``time.process_time``, BLAS on one thread).
+- ``cpu``: CPU time of the call (``time.process_time``, BLAS on one thread),
+- ``linkage``: the best four-bar (input then output dyad: fixed pivot x, y, moving pivot x, y, length) and
+  ``diagonal`` the points' diagonal, so that ``--summary`` can say where two versions' best linkages differ.
 
 Run one version with it first on ``PYTHONPATH``, the other version alternately, on the same machine at the
 same load; ``--summary A.jsonl B.jsonl`` prints the paired table (median, 90 % and largest error; counts of
@@ -76,9 +78,13 @@ def run(which: str) -> None:
         best = synthesize(p, refine=True, rank_by="error").best
         cpu = time.process_time() - c
         d = best.defects
+        fb = best.fourbar
+        link = [v for dyad in (fb.input, fb.output)
+                for v in (dyad.fixed_pivot.real, dyad.fixed_pivot.imag, dyad.moving_pivot.real, dyad.moving_pivot.imag,
+                          dyad.length)]
         print(json.dumps({"set": name, "i": i, "error": best.mean_path_error / diagonal(p.z), "score": best.score,
                           "defect_free": bool(d.defect_free), "in_order": bool(d.in_order), "good": good(best, p),
-                          "cpu": cpu}), flush=True)
+                          "cpu": cpu, "linkage": link, "diagonal": diagonal(p.z)}), flush=True)
 
 
 def summary(paths) -> None:
@@ -98,6 +104,15 @@ def summary(paths) -> None:
             print(f"| {label} | {os.path.basename(path)} | {len(rows)} | {np.median(e):.2e} | {np.quantile(e, 0.9):.2e} | "
                   f"{e.max():.2e} | {count('defect_free')} | {count('in_order')} | {count('good')} | "
                   f"{np.median(t):.2f} s | {np.quantile(t, 0.9):.2f} s | {t.max():.2f} s |")
+    first = {(r["set"], r["i"]): r for r in runs[0]}
+    for path, rows in zip(paths[1:], runs[1:]):  # the best linkages against the first file's
+        pairs = [(first[(r["set"], r["i"])], r) for r in rows if (r["set"], r["i"]) in first and "linkage" in r]
+        pairs = [(a, b) for a, b in pairs if "linkage" in a]
+        if pairs:
+            gap = [np.abs(np.subtract(a["linkage"], b["linkage"])).max() / a["diagonal"] for a, b in pairs]
+            print(f"{os.path.basename(path)}: best linkage as {os.path.basename(paths[0])}'s to 1e-6 of the points' "
+                  f"diagonal in {sum(g < 1e-6 for g in gap)} of {len(pairs)}, to 1e-9 in {sum(g < 1e-9 for g in gap)}"
+                  + "".join(f"; {b['set']} #{b['i']}: {g:.1e}" for (a, b), g in zip(pairs, gap) if g >= 1e-6))
 
 
 if __name__ == "__main__":

@@ -32,6 +32,11 @@ from .stack import fit_results, run_stacked
 from .ranking import Kept, add_dyads, as_linkage, good, ranked, ranking, resorted, settled
 from .reparametrize import crank_parameters, reparametrize
 
+#: Starts run ahead first where they are stacked (:func:`refine_result`): a settled linkage ends the loop
+#: (in 1 of the 6 fallbacks of the (0, 40) timing set, after 10 of 56 starts), and each stack costs about a
+#: millisecond a round more than the fits in it; the others run ahead together after them.
+STACKED_FIRST = 16
+
 __all__ = ["refine", "refine_result", "alternate", "other_parameters", "poor_path", "straight_line", "refit"]
 
 
@@ -47,14 +52,16 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     where it ranks better, or where it fits worse but made an insane start sane
     (:class:`~linkage_lab.refine.ranking.Kept`).
 
-    With ``stacked``, every start's least squares runs at once first
+    With ``stacked``, the starts' least squares run ahead many at once
     (:func:`~linkage_lab.refine.stack.run_stacked`: the same iteration and
-    options, one numpy call a round for all of them) and their results are
+    options, one numpy call a round for all of them), the first
+    ``STACKED_FIRST`` of them, then all the others if none settled it, and are
     scored at once (:func:`~linkage_lab.refine.stack.fit_results`); the loop
-    above then reads them in the same order, so the starts it would not have
-    run are run but not used. This is the fast form of the loop (the
-    fallback over every start uses it); ``tests/test_refine_stacked.py``
-    checks that the two end at the same linkages.
+    reads them in the same order, so a start that it would not have run
+    (after a settled linkage, or a duplicate) may be run but is not used.
+    This is the fast form of the loop (the fallback over every start uses
+    it); ``tests/test_refine_stacked.py`` checks that the two end at the same
+    linkages.
 
     Parameters
     ----------
@@ -100,9 +107,7 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
     kept = Kept(problem, result, sane_exception=True)
     fits = fits_of(problem, starts, size)
     links = [fit.model.full(fit.x)[:10] for _, _, fit in fits]  # each start's four-bar
-    if stacked:  # every start run ahead at once, and scored at once
-        run_stacked([fit for _, _, fit in fits], MAX_NFEV, structured=True)
-        outcomes = fit_results([fit for _, _, fit in fits], size) if fits else []
+    outcomes: list = []  # stacked: (result, defects) of the starts run ahead
     done: list[np.ndarray] = []
     for i, ((k, link, fit), f) in enumerate(zip(fits, links)):
         if kept.settled() or len(done) >= finalists:
@@ -110,6 +115,10 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
         if any(np.abs(f - g).max() < 1e-6 * size for g in done):
             continue  # the same four-bar as one carried on already
         if stacked:
+            if i >= len(outcomes):  # run the next starts ahead at once, and score them at once
+                ahead = [fit for _, _, fit in fits[len(outcomes):i + STACKED_FIRST if not outcomes else len(fits)]]
+                run_stacked(ahead, MAX_NFEV, structured=True)
+                outcomes += fit_results(ahead, size)
             refined, defects = outcomes[i]
         else:
             refined, defects = fit.run(MAX_NFEV).result(), None
