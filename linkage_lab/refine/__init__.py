@@ -40,7 +40,10 @@ steps close the gap:
    are screened together, one stacked residual and Jacobian evaluation for
    all of them per iteration (:class:`stack.Stack`, :func:`lm_stack`), within a
    budget of their own (:data:`budget.POSE`: a few starts, one finalist, a looser
-   ``ftol``); pure path synthesis keeps its own budget and iteration, bit for bit.
+   ``ftol``); pure path synthesis keeps its own budget and runs its starts one by
+   one, but for the fallback over every start, which runs them stacked
+   (:func:`path.refine_result` with ``stacked``, the normal equations formed
+   without J: ``Stack(fits, structured=True)``).
 3. **Alternation and polish** (:func:`refine_problem`, :func:`polish`): the
    refined best linkage's crank angles give new t_i, the problem is solved and
    refined again while it improves (not from a converged least-squares

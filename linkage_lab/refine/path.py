@@ -33,8 +33,8 @@ from .ranking import Kept, add_dyads, as_linkage, good, ranked, ranking, resorte
 from .reparametrize import crank_parameters, reparametrize
 
 #: Starts run ahead first where they are stacked (:func:`refine_result`): a settled linkage ends the loop
-#: (in 1 of the 6 fallbacks of the (0, 40) timing set, after 10 of 56 starts), and each stack costs about a
-#: millisecond a round more than the fits in it; the others run ahead together after them.
+#: (in 1 of the 6 fallbacks of the (0, 40) timing set, after 10 of 56 starts), and a stack costs about
+#: 0.7 ms a round besides its fits' 0.1 ms each; the others run ahead together after them.
 STACKED_FIRST = 16
 
 __all__ = ["refine", "refine_result", "alternate", "other_parameters", "poor_path", "straight_line", "refit"]
