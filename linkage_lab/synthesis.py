@@ -376,10 +376,15 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
 
     Notes
     -----
-    With a MIC, every linkage's input dyad carries it exactly (the MSP's own
+    With a MIC, every linkage's input dyad is built to carry it (the MSP's own
     dyad, or the dyad fitted to the positions with the MIC held,
     :mod:`linkage_lab.input_link`), paired with the G-manifold dyads fitted with
-    the motion constraints that bind the output. Without one, a motion
+    the motion constraints that bind the output, at the orientations of the
+    MSP and at those at which the input dyad reaches every path point
+    (:mod:`linkage_lab.reach`). The fixed pivot, the crank's length and the
+    coupler MIC hold exactly; the crank's direction at position 1 holds where the
+    linkage's circuit reaches it (``Linkage.mic`` says which MIC each keeps, and
+    the ranking puts those keeping every given MIC first among the defect-free). Without one, a motion
     constraint that binds one dyad only (``applies_to``) gives that dyad's fit,
     the other dyad coming from the fit with the constraints that bind it
     (:func:`fitted_roles`). Two dyads sharing a pivot or any link shorter than
