@@ -164,6 +164,30 @@ def levenberg_marquardt(fun, jac, x, max_nfev: int, xtol: float = 1e-13, ftol: f
 
 
 
+#: From this many unknowns on, :func:`lm_stack` solves each fit's damped normal equations by its own
+#: Cholesky (LAPACK's dposv, as :func:`levenberg_marquardt` does): 67 fits of 50 unknowns 0.9 ms against
+#: 2.4 ms for numpy's stacked Cholesky test and LU solve, of 22 unknowns 0.23 against 0.40 ms; below it the
+#: stacked solve is cheaper (67 fits of 3 unknowns, the pure-path MSP's: 0.03 against 0.12 ms).
+EACH_SOLVE = 16
+
+
+def _damped_steps(damped, rhs, ok) -> np.ndarray:
+    """The solutions of the damped normal equations ``damped`` (K, P, P) for ``rhs`` (K, P), by Cholesky;
+    ``ok`` (K,) is set False where one is not positive definite to rounding (its step is then not used)."""
+    K, P = rhs.shape
+    if P < EACH_SOLVE:
+        try:  # where every damped matrix is positive definite to rounding, in one solve
+            np.linalg.cholesky(damped)
+            return np.linalg.solve(damped, rhs[:, :, None])[:, :, 0]
+        except np.linalg.LinAlgError:  # some is not: Cholesky of each, as the readable iteration does
+            pass
+    step = np.empty((K, P))
+    for j in range(K):
+        _, step[j], bad = dposv(damped[j], rhs[j])
+        ok[j] = not bad
+    return step
+
+
 def lm_stack(stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 1e-13, gtol: float = 1e-13,
              lam0: float = LM_DAMPING, scaled: bool = True, escaped=None):
     """:func:`levenberg_marquardt` of every fit of a :class:`Stack` at once, each with its own λ and tests.
@@ -251,17 +275,11 @@ def lm_stack(stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 1e-13, 
         if not len(live):
             break
         ok = np.ones(len(live), bool)
-        damped = As[live]
+        A_live = As[live]
+        damped = A_live.copy()
         damped[:, diag, diag] += lam[live, None]
         rhs = -gs[live]
-        try:  # the scaled steps D δ; where every damped matrix is positive definite to rounding, in one solve
-            np.linalg.cholesky(damped)
-            step = np.linalg.solve(damped, rhs[:, :, None])[:, :, 0]
-        except np.linalg.LinAlgError:  # some is not: Cholesky of each, as the readable iteration does
-            step = np.empty((len(live), P))
-            for j in range(len(live)):
-                _, step[j], bad = dposv(damped[j], rhs[j])
-                ok[j] = not bad
+        step = _damped_steps(damped, rhs, ok)  # the scaled steps D δ
         step_norm = np.sqrt((step * step).sum(axis=1))
         ok &= np.isfinite(step_norm)
         if not ok.all():  # not positive definite to rounding: damp more, no evaluation this round
@@ -278,7 +296,7 @@ def lm_stack(stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 1e-13, 
         ss_new = sum_squares(r_new)
         s_old = ss[live]
         # the decrease of |r|² the linear model predicts, and the actual one
-        predicted = -(step * (2 * gs[live] + (As[live] @ step[:, :, None])[:, :, 0])).sum(axis=1)
+        predicted = -(step * (2 * gs[live] + (A_live @ step[:, :, None])[:, :, 0])).sum(axis=1)
         actual = np.where(np.isfinite(ss_new), s_old - np.where(np.isfinite(ss_new), ss_new, 0.0), -np.inf)
         small = step_norm <= xtol * (xnorm[live] + xtol)
         good = actual > 0
