@@ -207,7 +207,8 @@ def lm_stack(stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 1e-13, 
         With ``stack.residuals(rows, x)`` (K, residuals) and
         ``stack.normal_equations(rows, x, r)``, J^T J (K, unknowns, unknowns) and
         J^T r (K, unknowns), of the fits ``rows`` (indices into the stack) at
-        their unknowns ``x`` (K, unknowns) with residuals ``r`` there: a
+        their unknowns ``x`` (K, unknowns) with residuals ``r`` there (J^T J a new
+        array each time: it is scaled in place), a
         :class:`~linkage_lab.refine.stack.Stack` or
         :class:`~linkage_lab.orientation.ConstantLength`.
     x : array_like (K, unknowns)
@@ -263,7 +264,9 @@ def lm_stack(stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 1e-13, 
                 Dn = np.maximum(D[new], np.sqrt(np.diagonal(H, axis1=1, axis2=2)))
                 iv = 1.0 / np.where(Dn > 0, Dn, 1.0)
                 D[new], inv[new] = Dn, iv
-                As[new] = H * iv[:, :, None] * iv[:, None, :]  # columns scaled to unit norm (at most)
+                H *= iv[:, :, None]  # columns scaled to unit norm (at most); in place: a fresh (K, P, P)
+                H *= iv[:, None, :]  # array is a page fault per page on this machine (benchmarks/README.md)
+                As[new] = H
                 gs[new] = g = g * iv
             else:
                 As[new], gs[new] = H, g
@@ -286,7 +289,7 @@ def lm_stack(stack, x, max_nfev: int, xtol: float = 1e-13, ftol: float = 1e-13, 
             b = live[~ok]
             done[b[lam[b] > 1e30]] = True
             lam[b], nu[b] = lam[b] * nu[b], 2 * nu[b]
-            live, step, step_norm = live[ok], step[ok], step_norm[ok]
+            live, step, step_norm, A_live = live[ok], step[ok], step_norm[ok], A_live[ok]
             if not len(live):
                 new = live
                 continue

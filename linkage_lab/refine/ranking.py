@@ -206,7 +206,7 @@ def extent(fourbar: FourBar) -> float:
     return float(max(list(L.values()) + [fourbar.input.length] + pins))
 
 
-def as_linkage(result, start, fb: FourBar, ci: int, errs, defects=None):
+def as_linkage(result, start, fb: FourBar, ci: int, errs, defects=None, task: float | None = None):
     """A refined four-bar as a ranked Linkage (None if it grew out of all proportion); ``defects`` if known.
 
     Parameters
@@ -224,6 +224,8 @@ def as_linkage(result, start, fb: FourBar, ci: int, errs, defects=None):
         points at its direction (:func:`~linkage_lab.metrics.read_at_crank`), as the synthesis reads it.
     defects : Defects, optional
         Computed when not given (and with a crank MIC, from the errors read again).
+    task : float, optional
+        The task's extent (:func:`~linkage_lab.quality.task_extent` of the positions), computed when not given.
 
     Returns
     -------
@@ -258,7 +260,8 @@ def as_linkage(result, start, fb: FourBar, ci: int, errs, defects=None):
     error = score(err, size)
     defects = defects if defects is not None else linkage_defects(fb, ci, errs, size)
     return Linkage((i, i + 1), start.orientation_set, fb, ci, err, fb.grashof(), conf, error, defects, refined=True,
-                   quality=assess_fourbar(fb, error, defects.transmission_angle, task_extent(problem.z)),
+                   quality=assess_fourbar(fb, error, defects.transmission_angle,
+                                          task_extent(problem.z) if task is None else task),
                    mic=carried_mic(fb.input, problem.mixed_constraints, 1e-9 * size, conf["moving"][0]))
 
 
@@ -460,6 +463,7 @@ class Kept:
         self.problem, self.result, self.sane_exception = problem, result, sane_exception
         self.key = ranking(problem)
         self.size = result.frame.scale if result.frame is not None else 1.0
+        self.task = task_extent(result.problem.z)  # once for every refined linkage (as_linkage)
         self.out = list(result.linkages)
         # refined linkages at a least-squares minimum (kept as objects, not by id: the id of a linkage dropped
         # meanwhile may be reused by a new one), and each refined linkage with its fit (the polish continues it)
@@ -527,7 +531,7 @@ class Kept:
         if refined is None:
             return
         key = self.key
-        new = as_linkage(self.result, link, *refined, defects=defects)
+        new = as_linkage(self.result, link, *refined, defects=defects, task=self.task)
         e = link.errors
         start_score = score(e, self.size) if e is not None else np.inf
         if new is None or (new.score > start_score
