@@ -108,3 +108,27 @@ def test_stacked_fallback_ends_at_the_linkage_of_the_sequential_one(seed, index)
     assert b.best.score == pytest.approx(a.best.score, rel=1e-6, abs=1e-15)
     key = ranking(p)
     assert key(a.best)[0] == key(b.best)[0]
+
+
+@pytest.mark.parametrize("P", [3, 20, 50])
+def test_damped_steps_solve_each_positive_definite_system_and_flag_the_others(P):
+    """lm_stack's solve of the damped normal equations, stacked (below EACH_SOLVE unknowns) or fit by fit
+    (dposv, from it on): the solutions of the positive definite systems (against numpy's LU solve), and
+    False in ``ok`` exactly for the one that is not positive definite (its neighbours still solved)."""
+    from linkage_lab.least_squares import EACH_SOLVE, _damped_steps
+
+    rng = np.random.default_rng(P)
+    A = rng.normal(size=(6, 2 * P, P))
+    H = A.transpose(0, 2, 1) @ A + 1e-3 * np.eye(P)
+    rhs = rng.normal(size=(6, P))
+    for indefinite in (None, 2):
+        damped = H.copy()
+        if indefinite is not None:
+            damped[indefinite] -= 2 * np.linalg.eigvalsh(damped[indefinite]).max() * np.eye(P)
+        ok = np.ones(6, bool)
+        step = _damped_steps(damped, rhs, ok)
+        assert ok.tolist() == [k != indefinite for k in range(6)]
+        for k in np.flatnonzero(ok):
+            ref = np.linalg.solve(damped[k], rhs[k])
+            assert np.abs(step[k] - ref).max() <= 1e-9 * np.abs(ref).max()
+    assert 3 < EACH_SOLVE <= 20  # the parameters exercise both forms
