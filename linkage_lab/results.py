@@ -518,7 +518,8 @@ def rank_linkages(linkages: list[Linkage], problem: Problem, frame: Frame, notes
     rotation and scaling of the problem. Linkages with a non-finite error are
     dropped with a note. Defect-free linkages (:mod:`linkage_lab.defects`) come
     first, then within each of the two kinds those that keep every given MIC
-    (:func:`rank_key` says why in that order), each tier ranked so. Degenerate linkages (two dyads sharing a pivot,
+    (:func:`rank_key` says why in that order), each tier ranked so.
+    Degenerate linkages (two dyads sharing a pivot,
     :func:`linkage_lab.quality.is_degenerate`) are dropped with a note. A
     linkage without its quality is replaced by a
     copy with it (:func:`assess`); whoever tells linkages by identity gives

@@ -41,6 +41,7 @@ from .fourbar import FourBar
 from .fourier import fit_task_curve
 from .gmanifold import ManifoldFit, fit_manifold, manifold_rows, pencil_points
 from .input_link import carried_mic, given_mic, mic_dyads
+from .lost_mic import note_lost_mic
 from .metrics import frozen_record, score_circuits
 from .pairing import pair_dyads
 from .orientation import path_msp, solve_msp
@@ -51,7 +52,6 @@ from .reach import fitting_orientations, reach_modulus, reaching_orientations
 from .refine import refine_problem
 from .refine.ranking import better_on_both, ranked, rejoin
 from .straight_line import straight_line_task
-from .lost_mic import note_lost_mic
 from .results import (RANK_BY, Case, Frame, Linkage, OrientationSet, SynthesisResult, plural, rank_linkages,
                       score)
 
@@ -382,9 +382,10 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
     the motion constraints that bind the output, at the orientations of the
     MSP and at those at which the input dyad reaches every path point
     (:mod:`linkage_lab.reach`). The fixed pivot, the crank's length and the
-    coupler MIC hold exactly; the crank's direction at position 1 holds where the
-    linkage's circuit reaches it (``Linkage.mic`` says which MIC each keeps, and
-    the ranking puts those keeping every given MIC first among the defect-free). Without one, a motion
+    coupler MIC hold exactly; the crank's direction at position 1 holds where
+    the linkage's circuit reaches it (``Linkage.mic`` says which MIC each
+    keeps, and the ranking puts those keeping every given MIC first among the
+    defect-free). Without one, a motion
     constraint that binds one dyad only (``applies_to``) gives that dyad's fit,
     the other dyad coming from the fit with the constraints that bind it
     (:func:`fitted_roles`). Two dyads sharing a pivot or any link shorter than
@@ -484,7 +485,7 @@ def synthesize(problem: Problem, refine: bool = False, senses=("ccw", "cw"), par
                                                None if crank_pin is None else d.fixed_pivot - crank_pin)
                 variants.append(([d], zd, md, local.z, zd, True))
                 for zf in fitting_orientations(d, local.z, zd, known, rows[roles[-1]],
-                                               None if s_ is None else (1 if s_ == "ccw" else -1)):
+                                               None if s_ is None else int(np.sign(SENSES[s_]))):
                     variants.append(([d], zf, reach_modulus(d, local.z, zf), local.z, zf, True))
             for k_held, k_zeta, k_modulus, k_z, k_fit_zeta, reached in variants:
                 k = len(sets)

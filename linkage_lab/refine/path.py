@@ -116,7 +116,8 @@ def refine_result(problem: Problem, result, candidates: int = 4, all_sets: bool 
             continue  # the same four-bar as one carried on already
         if stacked:
             if i >= len(outcomes):  # run the next starts ahead at once, and score them at once
-                ahead = [fit for _, _, fit in fits[len(outcomes):i + STACKED_FIRST if not outcomes else len(fits)]]
+                stop = len(fits) if outcomes else i + STACKED_FIRST  # the first STACKED_FIRST, then the rest
+                ahead = [fit for _, _, fit in fits[len(outcomes):stop]]
                 run_stacked(ahead, MAX_NFEV, structured=True)
                 outcomes += fit_results(ahead, size)
             refined, defects = outcomes[i]
